@@ -1,0 +1,45 @@
+cmake_minimum_required(VERSION 3.22)
+project(translucent_fpga LANGUAGES CXX VERSION 0.1)
+
+set(CMAKE_CXX_STANDARD 20)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+if(NOT CMAKE_BUILD_TYPE)
+  set(CMAKE_BUILD_TYPE Release)
+endif()
+set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
+
+find_package(embree 3 REQUIRED)
+find_package(OpenImageIO REQUIRED)
+find_package(glm REQUIRED)
+find_package(nlohmann_json 3 REQUIRED)
+find_package(Catch2 2 REQUIRED)
+find_package(Threads REQUIRED)
+
+add_compile_options(-Wall -Wextra)
+# The project's data folder, so the executable finds data/materials.json from any working directory.
+add_compile_definitions(SSS_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+
+# HLS kernels and their support library: header-only templates (one source for every backend).
+add_library(hls INTERFACE)
+target_include_directories(hls INTERFACE ${CMAKE_SOURCE_DIR})
+target_link_libraries(hls INTERFACE glm::glm)
+
+# The host: meshes, scene, Embree, sampling, dipole, the two passes, images.
+file(GLOB HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
+list(REMOVE_ITEM HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp)
+add_library(host STATIC ${HOST_SOURCES})
+target_include_directories(host PUBLIC ${CMAKE_SOURCE_DIR})
+target_link_libraries(host PUBLIC hls embree OpenImageIO::OpenImageIO glm::glm
+                      nlohmann_json::nlohmann_json Threads::Threads)
+
+add_executable(sss host/main.cpp)
+target_link_libraries(sss PRIVATE host)
+
+enable_testing()
+file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/testbench/csim/*.cpp)
+add_executable(csim_tests ${TEST_SOURCES})
+target_link_libraries(csim_tests PRIVATE host Catch2::Catch2)
+target_compile_definitions(csim_tests PRIVATE SSS_BUNNY_PATH="${CMAKE_SOURCE_DIR}/../shared/models/bunny.ply")
+include(Catch)
+catch_discover_tests(csim_tests)

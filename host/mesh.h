@@ -1,0 +1,46 @@
+// Triangle meshes: loading (PLY ascii / binary little and big endian, OBJ), validation,
+// area-weighted vertex normals and per-vertex areas.
+#pragma once
+
+#include <glm/glm.hpp>
+
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sss {
+
+struct Mesh {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;     // one per vertex, unit length (zero only for isolated vertices)
+  std::vector<glm::uvec3> triangles;  // counter-clockwise seen from outside
+};
+
+// Raised for unreadable or malformed input; what() names the file and the problem.
+class MeshError : public std::runtime_error {
+ public:
+  using std::runtime_error::runtime_error;
+};
+
+// Loads a PLY or OBJ file (chosen by extension, case-insensitive). Polygons with more than three
+// corners are fan-triangulated. Normals from the file are used when every vertex has one (and are
+// normalised); otherwise area-weighted vertex normals are computed. Throws MeshError.
+Mesh load_mesh(const std::string& path);
+
+// Checks indices are in range and coordinates finite; throws MeshError naming `what`.
+void validate_mesh(const Mesh& mesh, const std::string& what);
+
+// Sum over incident triangles of the (unnormalised) cross product, normalised: the
+// area-weighted vertex normal. Vertices on no triangle, or whose incident faces cancel,
+// get a zero normal.
+std::vector<glm::vec3> area_weighted_normals(const Mesh& mesh);
+
+// One third of the area of every incident triangle: the vertex areas sum to the surface area.
+std::vector<double> vertex_areas(const Mesh& mesh);
+
+double surface_area(const Mesh& mesh);
+
+// Applies a 4x4 affine transform to positions and (inverse-transpose) to normals.
+void transform_mesh(Mesh& mesh, const glm::mat4& transform);
+
+}  // namespace sss
