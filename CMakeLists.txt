@@ -10,7 +10,14 @@ endif()
 set(CMAKE_RUNTIME_OUTPUT_DIRECTORY ${CMAKE_BINARY_DIR}/bin)
 
 find_package(embree 3 REQUIRED)
-find_package(OpenImageIO REQUIRED)
+# Debian 12's OpenImageIOConfig.cmake names /usr/include/opencv4 even when OpenCV is absent, which
+# breaks configuration; the library itself needs no OpenCV, so it is found directly.
+find_path(OIIO_INCLUDE_DIR OpenImageIO/imageio.h REQUIRED)
+find_library(OIIO_LIBRARY OpenImageIO REQUIRED)
+find_library(OIIO_UTIL_LIBRARY OpenImageIO_Util REQUIRED)
+add_library(oiio INTERFACE)
+target_include_directories(oiio INTERFACE ${OIIO_INCLUDE_DIR})
+target_link_libraries(oiio INTERFACE ${OIIO_LIBRARY} ${OIIO_UTIL_LIBRARY})
 find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Catch2 2 REQUIRED)
@@ -30,7 +37,7 @@ file(GLOB HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
 list(REMOVE_ITEM HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp)
 add_library(host STATIC ${HOST_SOURCES})
 target_include_directories(host PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(host PUBLIC hls embree OpenImageIO::OpenImageIO glm::glm
+target_link_libraries(host PUBLIC hls embree oiio glm::glm
                       nlohmann_json::nlohmann_json Threads::Threads)
 
 add_executable(sss host/main.cpp)

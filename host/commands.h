@@ -1,0 +1,12 @@
+// The subcommands of the sss executable. Each returns the process exit code.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sss {
+
+int render_command(const std::vector<std::string>& args);
+int bench_command(const std::vector<std::string>& args);
+
+}  // namespace sss

@@ -1,0 +1,123 @@
+#include "host/dipole.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace sss {
+
+double diffuse_fresnel_reflectance(double eta) {
+  if (eta >= 1.0) return -1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta;
+  return -0.4399 + 0.7099 / eta - 0.3319 / (eta * eta) + 0.0636 / (eta * eta * eta);
+}
+
+DipoleChannel dipole_channel(double sigma_s_prime, double sigma_a, double eta) {
+  DipoleChannel c{};
+  c.sigma_t_prime = sigma_s_prime + sigma_a;
+  c.alpha_prime = sigma_s_prime / c.sigma_t_prime;
+  c.sigma_tr = std::sqrt(3.0 * sigma_a * c.sigma_t_prime);
+  c.fdr = diffuse_fresnel_reflectance(eta);
+  c.a = (1.0 + c.fdr) / (1.0 - c.fdr);
+  c.z_r = 1.0 / c.sigma_t_prime;
+  c.z_v = c.z_r * (1.0 + 4.0 * c.a / 3.0);
+  return c;
+}
+
+std::array<DipoleChannel, 3> dipole_channels(const Material& material) {
+  std::array<DipoleChannel, 3> channels{};
+  for (int c = 0; c < 3; ++c)
+    channels[c] = dipole_channel(material.sigma_s_prime[c], material.sigma_a[c], material.eta);
+  return channels;
+}
+
+namespace {
+
+// One pole's term z (sigma_tr d + 1) e^(-sigma_tr d) / d^3 of eq. (4).
+double pole(double z, double sigma_tr, double r_mm) {
+  const double d = std::sqrt(r_mm * r_mm + z * z);
+  return z * (sigma_tr * d + 1.0) * std::exp(-sigma_tr * d) / (d * d * d);
+}
+
+// The cumulative integral of one pole, see dipole_reflectance_within.
+double pole_within(double z, double sigma_tr, double radius_mm) {
+  const double d = std::sqrt(radius_mm * radius_mm + z * z);
+  return std::exp(-sigma_tr * z) - z * std::exp(-sigma_tr * d) / d;
+}
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr std::array<double, 8> kGaussNodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                               0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> kGaussWeights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                                 0.2223810344533745, 0.1012285362903763};
+
+// Integral of 2 pi r Rd(r) over [r0, r1], split into pieces no longer than a quarter of z_r
+// (the width of the peak at r = 0) so that 8 nodes per piece resolve it.
+double annulus_reflectance(const DipoleChannel& channel, double r0, double r1) {
+  const int pieces = std::clamp(static_cast<int>(std::ceil((r1 - r0) / (0.25 * channel.z_r))), 1, 256);
+  const double piece = (r1 - r0) / pieces;
+  double sum = 0.0;
+  for (int p = 0; p < pieces; ++p) {
+    const double mid = r0 + (p + 0.5) * piece;
+    for (std::size_t k = 0; k < kGaussNodes.size(); ++k) {
+      const double r = mid + 0.5 * piece * kGaussNodes[k];
+      sum += kGaussWeights[k] * 0.5 * piece * 2.0 * std::numbers::pi * r * dipole_rd(channel, r);
+    }
+  }
+  return sum;
+}
+
+}  // namespace
+
+double dipole_rd(const DipoleChannel& channel, double r_mm) {
+  return channel.alpha_prime / (4.0 * std::numbers::pi) *
+         (pole(channel.z_r, channel.sigma_tr, r_mm) + pole(channel.z_v, channel.sigma_tr, r_mm));
+}
+
+double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm) {
+  return 0.5 * channel.alpha_prime *
+         (pole_within(channel.z_r, channel.sigma_tr, radius_mm) + pole_within(channel.z_v, channel.sigma_tr, radius_mm));
+}
+
+double dipole_energy_radius(const Material& material, double fraction) {
+  double radius = 0.0;
+  for (const DipoleChannel& channel : dipole_channels(material)) {
+    const double total = dipole_reflectance_within(channel, INFINITY);
+    // The cumulative reflectance grows monotonically with R: bisect on a log scale.
+    double lo = 1e-9, hi = 1e9;
+    for (int i = 0; i < 200 && hi / lo > 1.0 + 1e-9; ++i) {
+      const double mid = std::sqrt(lo * hi);
+      (dipole_reflectance_within(channel, mid) >= fraction * total ? hi : lo) = mid;
+    }
+    radius = std::max(radius, hi);
+  }
+  return radius;
+}
+
+std::array<double, 3> RdTable::lookup(double r_mm) const {
+  const double address = r_mm / spacing_mm();
+  if (!(address >= 0.0) || address >= static_cast<double>(entries.size())) return {0.0, 0.0, 0.0};
+  return entries[static_cast<std::size_t>(address)];
+}
+
+RdTable build_rd_table(const Material& material, int size, double r_max_mm) {
+  if (size < 1) throw std::runtime_error("Rd table size must be at least 1, got " + std::to_string(size));
+  if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
+    throw std::runtime_error("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
+  RdTable table;
+  table.r_max_mm = r_max_mm;
+  table.entries.resize(size);
+  const std::array<DipoleChannel, 3> channels = dipole_channels(material);
+  const double dr = r_max_mm / size;
+  for (int i = 0; i < size; ++i) {
+    const double r0 = i * dr, r1 = (i + 1) * dr;
+    const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
+    for (int c = 0; c < 3; ++c) table.entries[i][c] = annulus_reflectance(channels[c], r0, r1) / annulus_area;
+  }
+  return table;
+}
+
+}  // namespace sss

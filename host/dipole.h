@@ -1,0 +1,59 @@
+// The dipole diffusion approximation of Jensen, Marschner, Levoy and Hanrahan 2001
+// ("A Practical Model for Subsurface Light Transport", section 4 and eq. (4)), in double, and
+// the Rd table the hardware reads (paper 3.2).
+#pragma once
+
+#include "host/material.h"
+
+#include <array>
+#include <vector>
+
+namespace sss {
+
+// Derived constants of one colour channel; every length in mm.
+struct DipoleChannel {
+  double sigma_t_prime;  // reduced extinction sigma_t' = sigma_s' + sigma_a
+  double alpha_prime;    // reduced albedo alpha' = sigma_s' / sigma_t'
+  double sigma_tr;       // effective transport coefficient sqrt(3 sigma_a sigma_t')
+  double fdr;            // diffuse Fresnel reflectance Fdr(eta)
+  double a;              // boundary term A = (1 + Fdr) / (1 - Fdr)
+  double z_r;            // depth of the real source, 1 / sigma_t'
+  double z_v;            // height of the virtual source, z_r (1 + 4A/3)
+};
+
+// Fdr(eta): the polynomial fits quoted by Jensen 2001 (eta >= 1; Egan-Hilgeman for eta < 1).
+double diffuse_fresnel_reflectance(double eta);
+
+DipoleChannel dipole_channel(double sigma_s_prime, double sigma_a, double eta);
+std::array<DipoleChannel, 3> dipole_channels(const Material& material);
+
+// Rd(r) in mm^-2 (Jensen 2001 eq. (4)):
+//   alpha'/(4 pi) [ z_r (sigma_tr d_r + 1) e^(-sigma_tr d_r) / d_r^3
+//                 + z_v (sigma_tr d_v + 1) e^(-sigma_tr d_v) / d_v^3 ],
+// d_r = sqrt(r^2 + z_r^2), d_v = sqrt(r^2 + z_v^2).
+double dipole_rd(const DipoleChannel& channel, double r_mm);
+
+// Integral of 2 pi r Rd(r) over [0, R]: since d/dd(-e^(-s d)/d) = (s d + 1) e^(-s d)/d^2, each
+// pole integrates in closed form to  alpha'/2 (e^(-sigma_tr z) - z e^(-sigma_tr D)/D),
+// D = sqrt(R^2 + z^2). Used to choose the table range by the energy it keeps.
+double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm);
+
+// Smallest radius (mm) that keeps `fraction` of the total diffuse reflectance in every channel.
+double dipole_energy_radius(const Material& material, double fraction);
+
+// The Rd table: entry i holds, per channel, the mean of Rd over the annulus
+// [i dr, (i+1) dr), dr = r_max / size, weighted by area (2 pi r dr), computed by Gauss-Legendre
+// quadrature of dipole_rd. So the table conserves the reflected energy inside r_max whatever its
+// size; r >= r_max reads as zero.
+struct RdTable {
+  double r_max_mm = 0.0;
+  std::vector<std::array<double, 3>> entries;
+
+  double spacing_mm() const { return r_max_mm / static_cast<double>(entries.size()); }
+  // The value the hardware reads for r (nearest-lower entry, zero beyond the table).
+  std::array<double, 3> lookup(double r_mm) const;
+};
+
+RdTable build_rd_table(const Material& material, int size, double r_max_mm);
+
+}  // namespace sss

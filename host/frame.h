@@ -1,0 +1,55 @@
+// What every mode of a frame shares: the scene, the loaded mesh, the Embree scene and the pixel
+// records from the primary rays, and the per-pixel subsurface term each mode computes.
+#pragma once
+
+#include "host/dipole.h"
+#include "host/mesh.h"
+#include "host/ray_scene.h"
+#include "host/sampling.h"
+#include "host/scene.h"
+
+#include <memory>
+#include <string>
+#include <vector>
+
+namespace sss {
+
+struct FrameInputs {
+  Scene scene;
+  Mesh mesh;
+  std::unique_ptr<RayScene> rays;
+  std::vector<PixelHit> pixels;
+  double load_ms = 0.0, bvh_ms = 0.0, primary_ms = 0.0;
+};
+
+// Loads the mesh (file or built-in shape), applies the transform, builds the BVH and traces the
+// camera. Throws std::runtime_error / MeshError naming the input.
+FrameInputs prepare_frame(const Scene& scene);
+
+// The subsurface term L_sss (eq. (1)) for each pixel record, and what it cost.
+struct SubsurfaceResult {
+  std::vector<glm::vec3> radiance;  // one per FrameInputs::pixels entry
+  int stl_count = 0;
+  int asl_count = 0;
+  int asl_overflow = 0;
+  int virtual_points = 0;
+  std::string sampling;
+  int grid_cells = 0;
+  int table_size = 0;
+  double table_range_mm = 0.0;
+  double pass1_ms = 0.0, pass2_ms = 0.0;
+};
+
+// The Rd table range for a scene: the configured one, or the radius that keeps 99.9 % of the
+// diffuse reflectance in every channel, capped by the object's bounding-box diagonal (no two
+// surface points are farther apart, so the cap loses nothing).
+double table_range_mm(const Scene& scene, const Mesh& mesh);
+
+// Samples (x_in, N_in, area) with the visibility words of every light.
+struct SampledSurface {
+  SampleSet samples;
+  std::vector<uint32_t> visibility;
+};
+SampledSurface sample_surface(const FrameInputs& frame, const SampleSet& samples);
+
+}  // namespace sss

@@ -1,0 +1,36 @@
+// sss: the translucent-rendering pipeline's one executable.
+#include "host/commands.h"
+
+
+#include <cstdio>
+#include <exception>
+#include <string>
+#include <vector>
+
+namespace {
+
+constexpr const char* kUsage =
+    "usage: sss COMMAND [options]   (sss COMMAND --help for its options)\n\n"
+    "commands:\n"
+    "  render   render a scene (reference or float mode) and write images and report.json\n"
+    "  bench    time and compare the modes side by side on the default scene (and a mesh)\n";
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  const std::vector<std::string> args(argv + 1, argv + argc);
+  if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
+    std::fputs(kUsage, args.empty() ? stderr : stdout);
+    return args.empty() ? 2 : 0;
+  }
+  const std::vector<std::string> rest(args.begin() + 1, args.end());
+  try {
+    if (args[0] == "render") return sss::render_command(rest);
+    if (args[0] == "bench") return sss::bench_command(rest);
+    std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
+    return 2;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "sss %s: error: %s\n", args[0].c_str(), e.what());
+    return 1;
+  }
+}

@@ -1,0 +1,42 @@
+// Work sharing over the machine's cores, with a progress line for long loops.
+#pragma once
+
+#include <atomic>
+#include <chrono>
+#include <cstddef>
+#include <functional>
+#include <mutex>
+#include <string>
+
+namespace sss {
+
+// Number of worker threads: SSS_THREADS if set, otherwise the hardware concurrency.
+int worker_count();
+
+// Progress of a long loop on stderr: silent for the first second, then updated at most twice a
+// second (in place on a terminal, one line per 10 % otherwise), and a final line when done.
+class Progress {
+ public:
+  Progress(std::string label, std::size_t total);
+  ~Progress();
+  void advance(std::size_t done);
+
+ private:
+  std::string label_;
+  std::size_t total_;
+  std::atomic<std::size_t> done_{0};
+  std::chrono::steady_clock::time_point start_;
+  std::mutex print_mutex_;
+  double last_print_s_ = 0.0;
+  int last_decile_ = -1;
+  bool printed_ = false;
+  bool terminal_;
+};
+
+// Calls body(begin, end) over [0, count) in chunks of `grain`, on worker_count() threads.
+// Each index is visited exactly once; chunks are handed out dynamically. The first exception
+// thrown by a body is re-thrown on the caller's thread after all workers stop.
+void parallel_for(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body,
+                  Progress* progress = nullptr);
+
+}  // namespace sss

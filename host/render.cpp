@@ -1,0 +1,97 @@
+#include "host/render.h"
+
+#include "host/kernel_pipeline.h"
+#include "host/reference.h"
+#include "host/shading.h"
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <stdexcept>
+
+namespace sss {
+
+Mode parse_mode(const std::string& name) {
+  if (name == "reference") return Mode::Reference;
+  if (name == "float") return Mode::Float;
+  if (name == "fixed" || name == "rtl")
+    throw std::runtime_error("mode '" + name + "' is not in this build yet: the bit-accurate kernels and the RTL flow "
+                             "are still to come; available modes: reference, float");
+  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float)");
+}
+
+std::string mode_name(Mode mode) { return mode == Mode::Reference ? "reference" : "float"; }
+
+Frame render_frame(const FrameInputs& inputs, Mode mode) {
+  using clock = std::chrono::steady_clock;
+  const auto start = clock::now();
+  Frame frame;
+  frame.mode = mode;
+  frame.sss = mode == Mode::Reference ? reference_subsurface(inputs) : kernel_subsurface<float>(inputs);
+
+  const auto shade_start = clock::now();
+  const std::vector<glm::vec3> surface = surface_radiance(inputs.pixels, inputs.scene, *inputs.rays);
+  const Camera& camera = inputs.scene.camera;
+  frame.beauty = Image(camera.width, camera.height, inputs.scene.background);
+  frame.subsurface = Image(camera.width, camera.height);
+  frame.surface = Image(camera.width, camera.height, inputs.scene.background);
+  for (std::size_t p = 0; p < inputs.pixels.size(); ++p) {
+    const uint32_t pixel = inputs.pixels[p].pixel;
+    frame.subsurface.pixels[pixel] = frame.sss.radiance[p];
+    frame.surface.pixels[pixel] = surface[p];
+    frame.beauty.pixels[pixel] = surface[p] + frame.sss.radiance[p];  // Fig. 5: surface + subsurface
+  }
+  frame.shade_ms = std::chrono::duration<double, std::milli>(clock::now() - shade_start).count();
+  frame.total_ms = std::chrono::duration<double, std::milli>(clock::now() - start).count();
+  return frame;
+}
+
+void write_frame_images(const Frame& frame, const std::string& dir, float exposure) {
+  std::filesystem::create_directories(dir);
+  write_png(frame.beauty, dir + "/beauty.png", exposure);
+  write_exr(frame.beauty, dir + "/beauty.exr");
+  write_exr(frame.subsurface, dir + "/sss.exr");
+  write_png(frame.surface, dir + "/surface.png", exposure);
+}
+
+nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame) {
+  const Scene& scene = inputs.scene;
+  const double total = inputs.load_ms + inputs.bvh_ms + inputs.primary_ms + frame.total_ms;
+  return {
+      {"mode", mode_name(frame.mode)},
+      {"scene", scene.name},
+      {"width", scene.camera.width},
+      {"height", scene.camera.height},
+      {"vertices", inputs.mesh.positions.size()},
+      {"faces", inputs.mesh.triangles.size()},
+      {"material", {{"name", scene.material.name}, {"sigma_s_prime", scene.material.sigma_s_prime},
+                    {"sigma_a", scene.material.sigma_a}, {"eta", scene.material.eta}}},
+      {"lights", scene.lights.size()},
+      {"mm_per_unit", scene.mm_per_unit},
+      {"stl_count", frame.sss.stl_count},
+      {"asl_count", frame.sss.asl_count},
+      {"asl_overflow", frame.sss.asl_overflow},
+      {"sampling", {{"strategy", frame.sss.sampling}, {"grid_cells", frame.sss.grid_cells},
+                    {"virtual_points", frame.sss.virtual_points}, {"stl_capacity", scene.algorithm.stl_capacity},
+                    {"asl_capacity", scene.algorithm.asl_capacity}, {"threshold", scene.algorithm.threshold}}},
+      {"rd_table", frame.mode == Mode::Reference
+                       ? nlohmann::json{{"analytic", true}}
+                       : nlohmann::json{{"size", frame.sss.table_size}, {"range_mm", frame.sss.table_range_mm}}},
+      {"visible_pixels", inputs.pixels.size()},
+      {"time_ms", {{"load", inputs.load_ms}, {"bvh", inputs.bvh_ms}, {"primary_rays", inputs.primary_ms},
+                   {"pass1", frame.sss.pass1_ms}, {"pass2", frame.sss.pass2_ms}, {"shade", frame.shade_ms},
+                   {"total", total}}},
+  };
+}
+
+void write_text_file(const std::string& path, const std::string& text) {
+  const std::string temporary = path + ".partial";
+  {
+    std::ofstream out(temporary);
+    out << text;
+    if (!out) throw std::runtime_error(path + ": cannot write");
+  }
+  std::filesystem::rename(temporary, path);
+}
+
+}  // namespace sss

@@ -1,0 +1,38 @@
+// One frame in one mode: the subsurface term from that mode, the surface terms, the
+// composition (paper Fig. 5), and the files and report it writes.
+#pragma once
+
+#include "host/frame.h"
+#include "host/image_io.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace sss {
+
+enum class Mode { Reference, Float };
+
+// "reference" or "float"; a mode this build does not have is an error that says so.
+Mode parse_mode(const std::string& name);
+std::string mode_name(Mode mode);
+
+struct Frame {
+  Mode mode = Mode::Float;
+  Image beauty, subsurface, surface;
+  SubsurfaceResult sss;
+  double shade_ms = 0.0, total_ms = 0.0;
+};
+
+Frame render_frame(const FrameInputs& inputs, Mode mode);
+
+// beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), surface.png.
+void write_frame_images(const Frame& frame, const std::string& dir, float exposure);
+
+// The report fields of README.md "report.json".
+nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame);
+
+// Writes text to `path` through a temporary file and a rename.
+void write_text_file(const std::string& path, const std::string& text);
+
+}  // namespace sss

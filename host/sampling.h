@@ -1,0 +1,42 @@
+// Building the Sampling Target List (paper 2.2, 3.3 and 4.1.1): which surface points pass 1
+// samples, and the area each stands for.
+#pragma once
+
+#include "host/mesh.h"
+#include "host/scene.h"
+
+#include <string>
+#include <vector>
+
+namespace sss {
+
+struct SampleSet {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;
+  std::vector<double> areas;  // scene units^2; they sum to the mesh's surface area
+  int virtual_points = 0;     // how many of them are not mesh vertices
+  std::string strategy;       // the strategy actually used (auto resolves to linear or grid)
+  int grid_cells = 0;         // cells per axis, for the grid strategies
+  int groups = 0;             // number of non-empty groups, for the grouped strategies
+};
+
+// The paper's strategies, up to params.stl_capacity points:
+// - all vertices when they fit (whatever the strategy), plus virtual points distributed over the
+//   surface by area up to the capacity when params.virtual_points is set;
+// - otherwise linear (the first vertices in file order), random (seeded), or one of the grouped
+//   strategies - grid (N cells per axis), normal (2 k^2 latitude-longitude bins), grid+normal -
+//   which pick round-robin from the groups (seeded random order inside each group);
+// - auto: grid with the largest N whose non-empty cells fit in the capacity (the paper's choice).
+// Areas: every element of the surface (vertex one-thirds, or for virtual points a dense
+// area-distributed set of surface points) goes to the nearest chosen point whose normal agrees,
+// so the areas sum to the surface area whatever the count.
+SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params);
+
+// Every vertex with its own one-third area (the reference's sampling); for meshes with fewer
+// vertices than `minimum_points`, virtual points fill up to it as in build_sample_set.
+SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed);
+
+// Latitude-longitude bin of a unit normal among 2 k^2 bins (k polar, 2k azimuthal).
+int normal_bin(glm::vec3 normal, int k);
+
+}  // namespace sss
