@@ -43,7 +43,10 @@ double pole(double z, double sigma_tr, double r_mm) {
 // The cumulative integral of one pole, see dipole_reflectance_within.
 double pole_within(double z, double sigma_tr, double radius_mm) {
   const double d = std::sqrt(radius_mm * radius_mm + z * z);
-  return std::exp(-sigma_tr * z) - z * std::exp(-sigma_tr * d) / d;
+  // At R = infinity the second term vanishes even for sigma_tr = 0 (albedo 1), where the
+  // expression would evaluate exp(-0 * inf) = NaN.
+  const double outside = std::isinf(d) ? 0.0 : z * std::exp(-sigma_tr * d) / d;
+  return std::exp(-sigma_tr * z) - outside;
 }
 
 // 8-point Gauss-Legendre nodes and weights on [-1, 1].

@@ -1,8 +1,8 @@
 // Mesh loading (PLY ascii / binary, OBJ) and per-vertex geometry.
 //
 // Files are read into memory in one go and parsed from the buffer with std::from_chars: the
-// loaders sit on the start-up path of every render, and per-token iostream extraction is an
-// order of magnitude slower on large scans.
+// loaders sit on the start-up path of every render, and per-token iostream extraction is many
+// times slower on large scans.
 //
 // OBJ normals: a `vn` normal is used only when every vertex is referenced with normals that
 // agree (same index or same value) at all of its face corners; files with per-face or
@@ -64,7 +64,7 @@ std::string index_out_of_range(const std::string& item, const std::string& index
 }
 
 // ---------------------------------------------------------------------------------------------
-// Reading text
+// Reading files and text
 
 std::string read_file(const std::string& path) {
   std::error_code error;
@@ -335,7 +335,7 @@ class PlyAsciiValues {
     } while (tokens_.at_end());
   }
 
-  double read(PlyType) {
+  double read(PlyType) {  // every ascii number parses as a double, whatever its declared type
     std::string_view token;
     if (!tokens_.next(token)) fail(instance() + " has fewer values than the header declares");
     const auto value = parse_double(token);
@@ -553,9 +553,9 @@ Mesh read_ply_data(const std::string& path, const PlyHeader& header, std::size_t
 
   Mesh mesh;
   for (const PlyElement& element : header.elements) {
+    if (element.properties.empty()) continue;  // holds no data in either encoding
     // Every instance takes at least one byte, so a lying header cannot make us reserve more.
     const std::size_t reserve = std::min(element.count, data_bytes);
-    if (element.properties.empty()) continue;  // holds no data in either encoding
     if (&element == vertices)
       read_vertices(values, element, layout, reserve, mesh);
     else if (&element == faces)
@@ -624,8 +624,9 @@ std::size_t resolve_obj_index(std::string_view token, std::size_t defined_so_far
   }
   const auto back = static_cast<std::size_t>(-(*raw + 1)) + 1;  // -raw without overflow at LLONG_MIN
   if (back > defined_so_far)
-    fail_at_line(path, line, "relative " + std::string(kind) + " index " + std::string(token) + " but only " +
-                                 std::to_string(defined_so_far) + " are defined so far");
+    fail_at_line(path, line, "relative " + std::string(kind) + " index " + std::string(token) +
+                                 " reaches before the first one (" + std::to_string(defined_so_far) +
+                                 " defined so far)");
   return defined_so_far - back;
 }
 

@@ -169,8 +169,8 @@ class PlyData {
 };
 
 // The unit cube with things a loader must step over: vertex properties around x, y and z, an
-// `edge` element (with a list) between vertices and faces, and a list and a scalar in the face
-// element besides vertex_indices.
+// `edge` element (with a list) between vertices and faces, and lists and a scalar in the face
+// element around vertex_indices.
 std::string cube_ply_with_extras(Encoding encoding) {
   std::string text = std::string("ply\nformat ") + format_name(encoding) +
                      " 1.0\n"
@@ -190,6 +190,7 @@ std::string cube_ply_with_extras(Encoding encoding) {
                      "property list uchar float texcoord\n"
                      "property list uchar int vertex_indices\n"
                      "property uchar flags\n"
+                     "property list uchar uint material_ids\n"
                      "end_header\n";
   PlyData data(encoding);
   for (std::size_t i = 0; i < kCubePositions.size(); ++i) {
@@ -215,6 +216,9 @@ std::string cube_ply_with_extras(Encoding encoding) {
     data.value("uchar", 4);
     for (int corner : quad) data.value("int", corner);
     data.value("uchar", 7);
+    data.value("uchar", 2);
+    data.value("uint", 1);
+    data.value("uint", 5);
     data.end_element();
   }
   return text + data.bytes();

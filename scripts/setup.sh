@@ -1,0 +1,42 @@
+#!/usr/bin/env bash
+# Sets up a Debian 12 machine (as root) for the project and builds it:
+#   1. Debian packages, installed with apt-get only when one is missing;
+#   2. the project virtualenv .venv with xls-python, numpy, matplotlib (PyPI);
+#   3. CMake configure (preset "release") and build into build/.
+# Idempotent, and quick when everything is already there.
+set -euo pipefail
+cd "$(dirname "$0")/.."
+
+packages=(
+  build-essential cmake ninja-build pkg-config python3 python3-venv
+  libembree-dev libopenimageio-dev openimageio-tools libglm-dev catch2 nlohmann-json3-dev
+  verilator yosys
+)
+missing=()
+for p in "${packages[@]}"; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+done
+if [ ${#missing[@]} -gt 0 ]; then
+  echo "setup: installing Debian packages: ${missing[*]}"
+  if [ "$(id -u)" -ne 0 ]; then echo "setup: installing packages needs root (apt-get)" >&2; exit 1; fi
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+fi
+
+# The venv uses Debian's Python so that it does not depend on a user's Python installation.
+python_packages=(xls-python numpy matplotlib)
+if [ ! -x .venv/bin/python ]; then
+  echo "setup: creating .venv"
+  /usr/bin/python3 -m venv .venv
+fi
+if ! .venv/bin/python -c "import xls, numpy, matplotlib" 2>/dev/null; then
+  echo "setup: installing ${python_packages[*]} into .venv"
+  .venv/bin/pip install --quiet --disable-pip-version-check "${python_packages[@]}"
+fi
+
+if [ ! -f build/build.ninja ]; then
+  cmake --preset release >/dev/null
+fi
+cmake --build build -j "$(nproc)"
+echo "setup: done (executable: build/bin/sss)"

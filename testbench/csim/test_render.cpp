@@ -1,0 +1,169 @@
+// Frame-level properties of the two passes that follow from physics, not from the code's output.
+#include "test_support.h"
+
+#include "hls/kernels/compactor.h"
+#include "hls/kernels/sampler.h"
+#include "host/metrics.h"
+#include "host/ray_scene.h"
+
+#include <catch2/catch.hpp>
+
+#include <cstdlib>
+
+using namespace sss;
+using namespace sss::test;
+
+namespace {
+
+void small_image(nlohmann::json& root, int size) {
+  root["camera"]["width"] = size;
+  root["camera"]["height"] = size;
+}
+
+}  // namespace
+
+TEST_CASE("render: the SSS term converges to reference as the STL grows, at constant energy", "[render]") {
+  // A finely tessellated bulb (about 7,800 vertices) so that the STL really subsamples it.
+  auto scene_with = [](int stl) {
+    return [stl](nlohmann::json& root) {
+      small_image(root, 64);
+      root["shape"]["resolution"] = 72;
+      root["algorithm"]["stl_capacity"] = stl;
+      root["algorithm"]["asl_capacity"] = stl;
+    };
+  };
+  const Frame reference = render_builtin("default", Mode::Reference, scene_with(2048));
+  const double reference_energy = image_sum(reference.subsurface);
+  double previous_error = INFINITY;
+  for (int stl : {64, 256, 1024, 4096}) {
+    const Frame frame = render_builtin("default", Mode::Float, scene_with(stl));
+    const double error = image_error(frame.subsurface, reference.subsurface).rel_rmse;
+    INFO("STL " << stl << ": rel. RMSE " << error);
+    CHECK(error < previous_error);
+    // The area weights sum to the surface area, so the total subsurface light does not follow
+    // the sample count: within 10 % already at 64 samples.
+    CHECK(image_sum(frame.subsurface) == Approx(reference_energy).epsilon(0.10));
+    previous_error = error;
+  }
+}
+
+TEST_CASE("render: scaling the scene by k and the coefficients by 1/k leaves the image unchanged", "[render]") {
+  // The dipole depends on sigma * r only (Rd scales as sigma^2, areas as k^2): scale invariance.
+  for (Mode mode : {Mode::Reference, Mode::Float}) {
+    const Frame base = render_builtin("default", mode, [](nlohmann::json& root) { small_image(root, 64); });
+    for (double k : {0.01, 100.0}) {
+      const Frame scaled = render_builtin("default", mode, [k](nlohmann::json& root) {
+        small_image(root, 64);
+        root["mm_per_unit"] = k;
+        const Material m = material_preset(root["material"].get<std::string>());
+        std::vector<double> s(m.sigma_s_prime.begin(), m.sigma_s_prime.end()), a(m.sigma_a.begin(), m.sigma_a.end());
+        for (double& v : s) v /= k;
+        for (double& v : a) v /= k;
+        root["material"] = {{"sigma_s_prime", s}, {"sigma_a", a}, {"eta", m.eta}};
+      });
+      INFO(mode_name(mode) << " k = " << k);
+      CHECK(image_error(scaled.subsurface, base.subsurface).rel_rmse < 1e-4);
+      CHECK(image_error(scaled.beauty, base.beauty).rel_rmse < 1e-4);
+    }
+  }
+}
+
+TEST_CASE("render: the table costs almost no accuracy at 1024 entries and clearly more below 100 (paper Fig. 4)",
+          "[render]") {
+  auto with_table = [](int size) {
+    return [size](nlohmann::json& root) {
+      small_image(root, 96);
+      root["algorithm"]["table_size"] = size;
+    };
+  };
+  const Frame reference = render_builtin("default", Mode::Reference, with_table(1024));
+  auto error = [&](int size) {
+    return image_error(render_builtin("default", Mode::Float, with_table(size)).subsurface, reference.subsurface).rel_rmse;
+  };
+  const double e1024 = error(1024), e64 = error(64), e16 = error(16);
+  INFO("rel. RMSE of the SSS term: 1024 -> " << e1024 << ", 64 -> " << e64 << ", 16 -> " << e16);
+  // Below half a grey level of an 8-bit image at mid-range (0.5 / 128 = 0.4 %).
+  CHECK(e1024 < 0.004);
+  CHECK(e64 > 3.0 * e1024);
+  CHECK(e16 > e64);
+}
+
+TEST_CASE("render: the same scene gives the same bits whatever the number of threads", "[render]") {
+  auto render_with_threads = [](const char* threads) {
+    setenv("SSS_THREADS", threads, 1);
+    Frame frame = render_builtin("default", Mode::Float, [](nlohmann::json& root) { small_image(root, 64); });
+    unsetenv("SSS_THREADS");
+    return frame;
+  };
+  const Frame one = render_with_threads("1"), two = render_with_threads("2"), three = render_with_threads("3");
+  CHECK(one.beauty.pixels == two.beauty.pixels);
+  CHECK(one.beauty.pixels == three.beauty.pixels);
+}
+
+TEST_CASE("render: a fully occluded light gives zero irradiance", "[render]") {
+  // Two parallel squares, z = 0 (receiver) and z = 1 (blocker), both facing +z; a light from +z.
+  Mesh mesh;
+  mesh.positions = {{0, 0, 0}, {1, 0, 0}, {1, 1, 0}, {0, 1, 0}, {-1, -1, 1}, {2, -1, 1}, {2, 2, 1}, {-1, 2, 1}};
+  mesh.triangles = {{0, 1, 2}, {0, 2, 3}, {4, 5, 6}, {4, 6, 7}};
+  mesh.normals.assign(8, glm::vec3(0, 0, 1));
+  const RayScene rays(mesh);
+  Light light;
+  light.direction = {0, 0, -1};
+  const std::vector<uint32_t> bits = rays.visibility(mesh.positions, mesh.normals, {light});
+  for (int v = 0; v < 4; ++v) CHECK(bits[v] == 0u);
+  for (int v = 4; v < 8; ++v) CHECK(bits[v] == 1u);
+
+  hls::Stream<hls::StlEntry<float>> stl("stl");
+  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  for (int v = 0; v < 8; ++v) {
+    stl.write({{mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z}, {0, 0, 1}, 1.0f});
+    visibility.write(bits[v]);
+  }
+  hls::SamplerConfig<float> config{{{false, {0, 0, 1}, {1, 1, 1}}}, 0.04f};
+  hls::Stream<hls::IrradianceSample<float>> out("irradiance");
+  hls::sampler(stl, visibility, out, 8, config);
+  for (int v = 0; v < 8; ++v) {
+    const hls::IrradianceSample<float> s = out.read();
+    if (v < 4) CHECK(hls::max_channel(s.irradiance) == 0.0f);
+    else CHECK(s.irradiance.g == Approx(1.0f - 0.04f));  // normal incidence: E = L * Ft(1) * 1
+  }
+}
+
+TEST_CASE("render: the compactor keeps irradiance above the threshold and counts ASL overflow", "[render]") {
+  hls::Stream<hls::IrradianceSample<float>> in("irradiance");
+  for (int i = 0; i < 10; ++i) in.write({{float(i), 0, 0}, {float(i), 0.0f, 0.0f}, 2.0f});
+  std::vector<hls::AslEntry<float>> asl;
+  const hls::CompactorCounts counts = hls::compactor(in, 10, 3.0f, asl, 4);
+  CHECK(counts.below_threshold == 4);  // E = 0, 1, 2, 3 are not above 3
+  CHECK(counts.kept == 4);
+  CHECK(counts.overflow == 2);
+  REQUIRE(asl.size() == 4);
+  CHECK(asl[0].position.x == 4.0f);      // stream order: the first survivors are kept
+  CHECK(asl[0].flux.r == 4.0f * 2.0f);   // E * area
+}
+
+TEST_CASE("render: light from behind a surface does not enter it", "[render]") {
+  hls::Stream<hls::StlEntry<float>> stl("stl");
+  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  stl.write({{0, 0, 0}, {0, 0, 1}, 1.0f});
+  visibility.write(1u);
+  hls::SamplerConfig<float> config{{{false, {0, 0, -1}, {1, 1, 1}}}, 0.04f};
+  hls::Stream<hls::IrradianceSample<float>> out("irradiance");
+  hls::sampler(stl, visibility, out, 1, config);
+  CHECK(hls::max_channel(out.read().irradiance) == 0.0f);
+}
+
+TEST_CASE("render: a point light's irradiance falls off as 1/d^2 in millimetres", "[render]") {
+  auto irradiance_at_distance = [](float d) {
+    hls::Stream<hls::StlEntry<float>> stl("stl");
+    hls::Stream<hls::VisibilityWord> visibility("visibility");
+    stl.write({{0, 0, 0}, {0, 0, 1}, 1.0f});
+    visibility.write(1u);
+    hls::SamplerConfig<float> config{{{true, {0, 0, d}, {1, 1, 1}}}, 0.0f};
+    hls::Stream<hls::IrradianceSample<float>> out("irradiance");
+    hls::sampler(stl, visibility, out, 1, config);
+    return out.read().irradiance.r;
+  };
+  CHECK(irradiance_at_distance(2.0f) == Approx(0.25f));
+  CHECK(irradiance_at_distance(4.0f) == Approx(irradiance_at_distance(2.0f) / 4.0f));
+}

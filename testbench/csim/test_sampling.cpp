@@ -1,0 +1,94 @@
+// The STL strategies: capacities, area weights that sum to the surface area, reproducibility.
+#include "host/procedural.h"
+#include "host/sampling.h"
+
+#include <catch2/catch.hpp>
+
+#include <numeric>
+
+using namespace sss;
+
+namespace {
+
+double total(const std::vector<double>& areas) { return std::accumulate(areas.begin(), areas.end(), 0.0); }
+
+Mesh fine_bulb() {
+  Shape shape;
+  shape.type = "bulb";
+  shape.size = 30.0;
+  shape.resolution = 72;  // 72 x 108 rings: about 7,700 vertices
+  return make_shape(shape);
+}
+
+}  // namespace
+
+TEST_CASE("sampling: every strategy fills the capacity and its areas sum to the surface area", "[sampling]") {
+  const Mesh mesh = fine_bulb();
+  const double area = surface_area(mesh);
+  for (const char* name : {"auto", "linear", "random", "grid", "normal", "grid+normal"}) {
+    for (int capacity : {100, 1000}) {
+      AlgorithmParams params;
+      params.strategy = parse_strategy(name);
+      params.stl_capacity = capacity;
+      const SampleSet set = build_sample_set(mesh, params);
+      INFO(name << " capacity " << capacity);
+      CHECK(static_cast<int>(set.positions.size()) <= capacity);
+      CHECK(set.positions.size() == set.areas.size());
+      CHECK(total(set.areas) == Approx(area).epsilon(1e-6));
+      if (std::string(name) != "normal") CHECK(static_cast<int>(set.positions.size()) == capacity);
+    }
+  }
+}
+
+TEST_CASE("sampling: the automatic grid is the largest whose occupied cells fit", "[sampling]") {
+  const Mesh mesh = fine_bulb();
+  AlgorithmParams params;
+  params.stl_capacity = 500;
+  const SampleSet set = build_sample_set(mesh, params);
+  CHECK(set.strategy == "grid");
+  CHECK(set.groups <= 500);
+  params.grid_cells = set.grid_cells + 1;
+  params.strategy = SamplingStrategy::Grid;
+  CHECK(build_sample_set(mesh, params).groups > 500);
+}
+
+TEST_CASE("sampling: a sparse mesh gets virtual points spread by area", "[sampling]") {
+  Shape shape;
+  shape.type = "slab";
+  shape.size = 2.0;
+  shape.thickness = 1.0;
+  shape.resolution = 3;
+  const Mesh mesh = make_shape(shape);  // a few dozen vertices
+  AlgorithmParams params;
+  params.stl_capacity = 2000;
+  const SampleSet set = build_sample_set(mesh, params);
+  CHECK(static_cast<int>(set.positions.size()) == 2000);
+  CHECK(set.virtual_points == 2000 - static_cast<int>(mesh.positions.size()));
+  CHECK(total(set.areas) == Approx(2.0 * 2.0 * 2 + 4 * 2.0 * 1.0).epsilon(1e-6));  // box area, closed form
+  // Spread by area: no sample stands for more than a few times its even share.
+  const double share = surface_area(mesh) / set.positions.size();
+  for (double a : set.areas) CHECK(a < 8.0 * share);
+  params.virtual_points = false;
+  CHECK(build_sample_set(mesh, params).positions.size() == mesh.positions.size());
+}
+
+TEST_CASE("sampling: seeded strategies are reproducible and the seed matters", "[sampling]") {
+  const Mesh mesh = fine_bulb();
+  AlgorithmParams params;
+  params.strategy = SamplingStrategy::Random;
+  params.stl_capacity = 300;
+  const SampleSet a = build_sample_set(mesh, params), b = build_sample_set(mesh, params);
+  CHECK(a.positions == b.positions);
+  params.seed = 2;
+  CHECK(build_sample_set(mesh, params).positions != a.positions);
+}
+
+TEST_CASE("sampling: normal bins must be 2 k^2", "[sampling]") {
+  const Mesh mesh = fine_bulb();
+  AlgorithmParams params;
+  params.strategy = SamplingStrategy::Normal;
+  params.stl_capacity = 100;
+  params.normal_bins = 10;
+  REQUIRE_THROWS_WITH(build_sample_set(mesh, params), Catch::Contains("2 k^2"));
+  CHECK(normal_bin({0, 0, 1}, 2) != normal_bin({0, 0, -1}, 2));
+}
