@@ -50,3 +50,7 @@ target_link_libraries(csim_tests PRIVATE host Catch2::Catch2)
 target_compile_definitions(csim_tests PRIVATE SSS_BUNNY_PATH="${CMAKE_SOURCE_DIR}/../shared/models/bunny.ply")
 include(Catch)
 catch_discover_tests(csim_tests)
+
+# The command line, end to end.
+add_test(NAME cli_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_render.sh $<TARGET_FILE:sss>)
+add_test(NAME cli_help COMMAND sss render --help)

@@ -64,6 +64,15 @@ TEST_CASE("render: scaling the scene by k and the coefficients by 1/k leaves the
       INFO(mode_name(mode) << " k = " << k);
       CHECK(image_error(scaled.subsurface, base.subsurface).rel_rmse < 1e-4);
       CHECK(image_error(scaled.beauty, base.beauty).rel_rmse < 1e-4);
+      // The same, with the geometry itself scaled (object and camera) instead of the unit.
+      const Frame resized = render_builtin("default", mode, [k](nlohmann::json& root) {
+        small_image(root, 64);
+        root["transform"] = {{"scale", k}};
+        for (const char* point : {"eye", "target"})
+          for (auto& coordinate : root["camera"][point]) coordinate = coordinate.get<double>() * k;
+        root["mm_per_unit"] = 1.0 / k;
+      });
+      CHECK(image_error(resized.subsurface, base.subsurface).rel_rmse < 1e-4);
     }
   }
 }
