@@ -32,28 +32,34 @@ std::optional<std::string> CommandLine::get(const std::string& name) const {
   return it->second;
 }
 
+namespace {
+
+// The whole of `text` as a number (std::stoi / std::stod), or an error naming the option.
+template <class T, class Parse>
+T parse_whole(const std::string& option, const std::string& text, Parse parse, const char* kind) {
+  try {
+    std::size_t used = 0;
+    const T value = parse(text, &used);
+    if (used == text.size()) return value;
+  } catch (const std::exception&) {
+  }
+  throw std::runtime_error("option '--" + option + "': '" + text + "' is not " + kind);
+}
+
+}  // namespace
+
 int CommandLine::get_int(const std::string& name, int fallback) const {
   const auto value = get(name);
   if (!value) return fallback;
-  try {
-    std::size_t used = 0;
-    const int v = std::stoi(*value, &used);
-    if (used == value->size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw std::runtime_error("option '--" + name + "': '" + *value + "' is not an integer");
+  return parse_whole<int>(name, *value, [](const std::string& t, std::size_t* used) { return std::stoi(t, used); },
+                          "an integer");
 }
 
 double CommandLine::get_double(const std::string& name, double fallback) const {
   const auto value = get(name);
   if (!value) return fallback;
-  try {
-    std::size_t used = 0;
-    const double v = std::stod(*value, &used);
-    if (used == value->size()) return v;
-  } catch (const std::exception&) {
-  }
-  throw std::runtime_error("option '--" + name + "': '" + *value + "' is not a number");
+  return parse_whole<double>(name, *value, [](const std::string& t, std::size_t* used) { return std::stod(t, used); },
+                             "a number");
 }
 
 std::string usage(const std::string& command, const std::string& summary, const std::vector<OptionSpec>& specs) {

@@ -34,12 +34,6 @@ std::array<DipoleChannel, 3> dipole_channels(const Material& material) {
 
 namespace {
 
-// One pole's term z (sigma_tr d + 1) e^(-sigma_tr d) / d^3 of eq. (4).
-double pole(double z, double sigma_tr, double r_mm) {
-  const double d = std::sqrt(r_mm * r_mm + z * z);
-  return z * (sigma_tr * d + 1.0) * std::exp(-sigma_tr * d) / (d * d * d);
-}
-
 // The cumulative integral of one pole, see dipole_reflectance_within.
 double pole_within(double z, double sigma_tr, double radius_mm) {
   const double d = std::sqrt(radius_mm * radius_mm + z * z);
@@ -74,11 +68,6 @@ double annulus_reflectance(const DipoleChannel& channel, double r0, double r1) {
 }
 
 }  // namespace
-
-double dipole_rd(const DipoleChannel& channel, double r_mm) {
-  return channel.alpha_prime / (4.0 * std::numbers::pi) *
-         (pole(channel.z_r, channel.sigma_tr, r_mm) + pole(channel.z_v, channel.sigma_tr, r_mm));
-}
 
 double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm) {
   return 0.5 * channel.alpha_prime *

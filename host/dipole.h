@@ -6,6 +6,8 @@
 #include "host/material.h"
 
 #include <array>
+#include <cmath>
+#include <numbers>
 #include <vector>
 
 namespace sss {
@@ -30,8 +32,18 @@ std::array<DipoleChannel, 3> dipole_channels(const Material& material);
 // Rd(r) in mm^-2 (Jensen 2001 eq. (4)):
 //   alpha'/(4 pi) [ z_r (sigma_tr d_r + 1) e^(-sigma_tr d_r) / d_r^3
 //                 + z_v (sigma_tr d_v + 1) e^(-sigma_tr d_v) / d_v^3 ],
-// d_r = sqrt(r^2 + z_r^2), d_v = sqrt(r^2 + z_v^2).
-double dipole_rd(const DipoleChannel& channel, double r_mm);
+// d_r = sqrt(r^2 + z_r^2), d_v = sqrt(r^2 + z_v^2). In double for the host; in float only to
+// measure what the table saves (the float-analytic mode, the paper's "without Rd table" row).
+template <class Real>
+Real dipole_rd(const DipoleChannel& channel, Real r_mm) {
+  const Real sigma_tr = static_cast<Real>(channel.sigma_tr);
+  auto pole = [&](Real z) {
+    const Real d = std::sqrt(r_mm * r_mm + z * z);
+    return z * (sigma_tr * d + Real(1)) * std::exp(-sigma_tr * d) / (d * d * d);
+  };
+  return static_cast<Real>(channel.alpha_prime / (4.0 * std::numbers::pi)) *
+         (pole(static_cast<Real>(channel.z_r)) + pole(static_cast<Real>(channel.z_v)));
+}
 
 // Integral of 2 pi r Rd(r) over [0, R]: since d/dd(-e^(-s d)/d) = (s d + 1) e^(-s d)/d^2, each
 // pole integrates in closed form to  alpha'/2 (e^(-sigma_tr z) - z e^(-sigma_tr D)/D),

@@ -45,8 +45,21 @@ hls::RdRom<Num> rd_rom(const RdTable& table, double mm_per_unit) {
   return rom;
 }
 
+// Rd evaluated directly instead of read from the table, with the same lookup(r) as the ROM.
 template <class Num>
-SubsurfaceResult kernel_subsurface(const FrameInputs& frame) {
+struct AnalyticRd {
+  std::array<DipoleChannel, 3> channels;
+  Num mm_per_unit;
+  hls::Rgb<Num> lookup(Num r) const {
+    const Num r_mm = r * mm_per_unit;
+    return {dipole_rd(channels[0], r_mm), dipole_rd(channels[1], r_mm), dipole_rd(channels[2], r_mm)};
+  }
+};
+
+enum class RdEvaluation { Table, Analytic };
+
+template <class Num>
+SubsurfaceResult kernel_subsurface(const FrameInputs& frame, RdEvaluation rd_evaluation = RdEvaluation::Table) {
   using clock = std::chrono::steady_clock;
   const Scene& scene = frame.scene;
   const AlgorithmParams& params = scene.algorithm;
@@ -74,6 +87,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame) {
   t0 = clock::now();
   const RdTable table = build_rd_table(scene.material, params.table_size, table_range_mm(scene, frame.mesh));
   const hls::RdRom<Num> rom = rd_rom<Num>(table, scene.mm_per_unit);
+  const AnalyticRd<Num> analytic{dipole_channels(scene.material), Num(static_cast<float>(scene.mm_per_unit))};
   const hls::AccumulatorConfig<Num> config{Num(static_cast<float>(hls::schlick_f0(scene.material.eta))),
                                            Num(static_cast<float>(1.0 / std::numbers::pi))};
   result.radiance.resize(frame.pixels.size());
@@ -85,7 +99,8 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame) {
       pixels.write({to_kernel<Num>(hit.position), Num(glm::dot(hit.normal, hit.view))});
     }
     hls::Stream<hls::Rgb<Num>> out("l_sss");
-    hls::accumulator(pixels, out, end - begin, asl, rom, config);
+    if (rd_evaluation == RdEvaluation::Table) hls::accumulator(pixels, out, end - begin, asl, rom, config);
+    else hls::accumulator(pixels, out, end - begin, asl, analytic, config);
     for (std::size_t p = begin; p < end; ++p) {
       const hls::Rgb<Num> l = out.read();
       result.radiance[p] = glm::vec3(static_cast<float>(l.r), static_cast<float>(l.g), static_cast<float>(l.b));
@@ -99,7 +114,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame) {
   result.virtual_points = surface.samples.virtual_points;
   result.sampling = surface.samples.strategy;
   result.grid_cells = surface.samples.grid_cells;
-  result.table_size = params.table_size;
+  result.table_size = rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
   result.table_range_mm = table.r_max_mm;
   return result;
 }

@@ -13,7 +13,7 @@ constexpr const char* kUsage =
     "usage: sss COMMAND [options]   (sss COMMAND --help for its options)\n\n"
     "commands:\n"
     "  render   render a scene (reference or float mode) and write images and report.json\n"
-    "  bench    time and compare the modes side by side on the default scene (and a mesh)\n";
+    "  bench    time and compare reference, float-analytic and float side by side\n";
 
 }  // namespace
 

@@ -14,20 +14,29 @@ namespace sss {
 Mode parse_mode(const std::string& name) {
   if (name == "reference") return Mode::Reference;
   if (name == "float") return Mode::Float;
+  if (name == "float-analytic") return Mode::FloatAnalytic;
   if (name == "fixed" || name == "rtl")
     throw std::runtime_error("mode '" + name + "' is not in this build yet: the bit-accurate kernels and the RTL flow "
-                             "are still to come; available modes: reference, float");
-  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float)");
+                             "are still to come; available modes: reference, float, float-analytic");
+  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic)");
 }
 
-std::string mode_name(Mode mode) { return mode == Mode::Reference ? "reference" : "float"; }
+std::string mode_name(Mode mode) {
+  switch (mode) {
+    case Mode::Reference: return "reference";
+    case Mode::Float: return "float";
+    case Mode::FloatAnalytic: return "float-analytic";
+  }
+  return "?";
+}
 
 Frame render_frame(const FrameInputs& inputs, Mode mode) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   Frame frame;
   frame.mode = mode;
-  frame.sss = mode == Mode::Reference ? reference_subsurface(inputs) : kernel_subsurface<float>(inputs);
+  frame.sss = mode == Mode::Reference ? reference_subsurface(inputs)
+              : kernel_subsurface<float>(inputs, mode == Mode::Float ? RdEvaluation::Table : RdEvaluation::Analytic);
 
   const auto shade_start = clock::now();
   const std::vector<glm::vec3> surface = surface_radiance(inputs.pixels, inputs.scene, *inputs.rays);
@@ -74,7 +83,7 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame) {
       {"sampling", {{"strategy", frame.sss.sampling}, {"grid_cells", frame.sss.grid_cells},
                     {"virtual_points", frame.sss.virtual_points}, {"stl_capacity", scene.algorithm.stl_capacity},
                     {"asl_capacity", scene.algorithm.asl_capacity}, {"threshold", scene.algorithm.threshold}}},
-      {"rd_table", frame.mode == Mode::Reference
+      {"rd_table", frame.mode != Mode::Float
                        ? nlohmann::json{{"analytic", true}}
                        : nlohmann::json{{"size", frame.sss.table_size}, {"range_mm", frame.sss.table_range_mm}}},
       {"visible_pixels", inputs.pixels.size()},

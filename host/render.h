@@ -11,9 +11,11 @@
 
 namespace sss {
 
-enum class Mode { Reference, Float };
+// FloatAnalytic: float mode with Rd evaluated directly, not read from the table (the paper's
+// Table 1 row "without Rd table"), to measure what the table buys.
+enum class Mode { Reference, Float, FloatAnalytic };
 
-// "reference" or "float"; a mode this build does not have is an error that says so.
+// "reference", "float" or "float-analytic"; a mode this build does not have is an error that says so.
 Mode parse_mode(const std::string& name);
 std::string mode_name(Mode mode);
 

@@ -4,6 +4,7 @@
 #include "host/render.h"
 #include "host/scene_options.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -14,7 +15,7 @@ namespace {
 
 const std::vector<OptionSpec>& render_options() {
   static const std::vector<OptionSpec> specs = with_scene_options({
-      {"mode", "MODE", "reference | float (default float)"},
+      {"mode", "MODE", "reference | float | float-analytic (default float)"},
       {"out", "DIR", "output folder (default out)"},
       {"compare", "MODE", "also render MODE (default reference), or reuse its cached result, and compare", true},
       {"help", "", "this text"},
@@ -106,16 +107,20 @@ int render_command(const std::vector<std::string>& args) {
   }
   write_text_file(out + "/report.json", report.dump(2) + "\n");
 
+  std::string overflow;
+  if (frame.sss.asl_overflow) overflow = " (" + std::to_string(frame.sss.asl_overflow) + " over capacity)";
   std::printf("%s: %d x %d, %zu visible pixels, STL %d, ASL %d%s, %.0f ms\n", mode_name(mode).c_str(),
               scene.camera.width, scene.camera.height, inputs.pixels.size(), frame.sss.stl_count, frame.sss.asl_count,
-              frame.sss.asl_overflow ? (" (" + std::to_string(frame.sss.asl_overflow) + " over capacity)").c_str() : "",
-              report["time_ms"]["total"].get<double>());
-  if (compare)
+              overflow.c_str(), report["time_ms"]["total"].get<double>());
+  if (compare) {
+    auto psnr = [&](const char* part) {
+      const nlohmann::json& value = report["compare"][part]["psnr_db"];
+      return value.is_null() ? INFINITY : value.get<double>();
+    };
     std::printf("against %s: beauty PSNR %.2f dB, rel. RMSE %.4f; SSS term PSNR %.2f dB, rel. RMSE %.4f\n",
-                mode_name(*compare).c_str(), report["compare"]["beauty"]["psnr_db"].is_null() ? INFINITY : report["compare"]["beauty"]["psnr_db"].get<double>(),
-                report["compare"]["beauty"]["rel_rmse"].get<double>(),
-                report["compare"]["sss"]["psnr_db"].is_null() ? INFINITY : report["compare"]["sss"]["psnr_db"].get<double>(),
-                report["compare"]["sss"]["rel_rmse"].get<double>());
+                mode_name(*compare).c_str(), psnr("beauty"), report["compare"]["beauty"]["rel_rmse"].get<double>(),
+                psnr("sss"), report["compare"]["sss"]["rel_rmse"].get<double>());
+  }
   std::printf("wrote %s/beauty.png, beauty.exr, sss.exr, surface.png%s and report.json\n", out.c_str(),
               compare ? ", diff_beauty.png, diff_sss.png" : "");
   return 0;
