@@ -90,24 +90,59 @@ double dipole_energy_radius(const Material& material, double fraction) {
 }
 
 std::array<double, 3> RdTable::lookup(double r_mm) const {
-  const double address = r_mm / spacing_mm();
-  if (!(address >= 0.0) || address >= static_cast<double>(entries.size())) return {0.0, 0.0, 0.0};
-  return entries[static_cast<std::size_t>(address)];
+  if (!(r_mm >= 0.0) || r_mm >= r_max_mm) return {0.0, 0.0, 0.0};
+  const auto upper = std::upper_bound(edges_mm.begin(), edges_mm.end(), r_mm);
+  const std::size_t bin = static_cast<std::size_t>(upper - edges_mm.begin()) - 1;
+  return entries[std::min(bin, entries.size() - 1)];
 }
 
-RdTable build_rd_table(const Material& material, int size, double r_max_mm) {
+namespace {
+
+std::vector<double> bin_edges(int size, double r_max_mm, hls::TableMapping mapping, int log_mantissa_bits) {
+  std::vector<double> edges(size + 1);
+  const int per_octave = 1 << log_mantissa_bits;
+  const int octaves = size / per_octave;
+  for (int i = 0; i <= size; ++i) {
+    double fraction = 0.0;  // of r (Radius) or of r^2 (the others)
+    switch (mapping) {
+      case hls::TableMapping::Radius: fraction = double(i) / size; break;
+      case hls::TableMapping::RadiusSquared: fraction = double(i) / size; break;
+      case hls::TableMapping::LogRadiusSquared:
+        fraction = i == 0 ? 0.0 : std::ldexp(1.0 + double(i % per_octave) / per_octave, i / per_octave - octaves);
+        break;
+    }
+    edges[i] = mapping == hls::TableMapping::Radius ? fraction * r_max_mm : std::sqrt(fraction) * r_max_mm;
+  }
+  edges[size] = r_max_mm;
+  return edges;
+}
+
+}  // namespace
+
+RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
+                       int log_mantissa_bits) {
   if (size < 1) throw std::runtime_error("Rd table size must be at least 1, got " + std::to_string(size));
   if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
     throw std::runtime_error("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
+  if (mapping == hls::TableMapping::LogRadiusSquared) {
+    if (log_mantissa_bits < 0 || log_mantissa_bits > 16 || size % (1 << log_mantissa_bits) != 0)
+      throw std::runtime_error("Rd table size " + std::to_string(size) + " is not a whole number of octaves of " +
+                               std::to_string(1 << log_mantissa_bits) + " bins (log mapping)");
+    if (interpolate) throw std::runtime_error("Rd table interpolation is not available with the log mapping");
+  }
   RdTable table;
   table.r_max_mm = r_max_mm;
+  table.mapping = mapping;
+  table.interpolate = interpolate;
+  table.log_mantissa_bits = log_mantissa_bits;
+  table.edges_mm = bin_edges(size, r_max_mm, mapping, log_mantissa_bits);
   table.entries.resize(size);
   const std::array<DipoleChannel, 3> channels = dipole_channels(material);
-  const double dr = r_max_mm / size;
   for (int i = 0; i < size; ++i) {
-    const double r0 = i * dr, r1 = (i + 1) * dr;
+    const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
     const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
-    for (int c = 0; c < 3; ++c) table.entries[i][c] = annulus_reflectance(channels[c], r0, r1) / annulus_area;
+    for (int c = 0; c < 3; ++c)
+      table.entries[i][c] = interpolate ? dipole_rd(channels[c], r0) : annulus_reflectance(channels[c], r0, r1) / annulus_area;
   }
   return table;
 }

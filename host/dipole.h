@@ -3,6 +3,7 @@
 // the Rd table the hardware reads (paper 3.2).
 #pragma once
 
+#include "hls/kernels/formats.h"
 #include "host/material.h"
 
 #include <array>
@@ -53,19 +54,27 @@ double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm)
 // Smallest radius (mm) that keeps `fraction` of the total diffuse reflectance in every channel.
 double dipole_energy_radius(const Material& material, double fraction);
 
-// The Rd table: entry i holds, per channel, the mean of Rd over the annulus
-// [i dr, (i+1) dr), dr = r_max / size, weighted by area (2 pi r dr), computed by Gauss-Legendre
-// quadrature of dipole_rd. So the table conserves the reflected energy inside r_max whatever its
-// size; r >= r_max reads as zero.
+// The Rd table: `size` bins in r, by the address mapping of the Rd ROM (hls/kernels/rd_rom.h):
+// equal steps of r (Radius), of r^2 (RadiusSquared), or 2^m bins per octave of r^2 / r_max^2
+// (LogRadiusSquared, size = octaves * 2^m, the first bin reaching down to r = 0). Each word is,
+// per channel, the mean of Rd over its annulus weighted by area (2 pi r dr), computed by
+// Gauss-Legendre quadrature of dipole_rd, so the table conserves the reflected energy inside
+// r_max whatever its size; with interpolation it is instead Rd at the bin's lower edge.
+// r >= r_max reads as zero.
 struct RdTable {
   double r_max_mm = 0.0;
+  hls::TableMapping mapping = hls::TableMapping::Radius;
+  bool interpolate = false;
+  int log_mantissa_bits = 6;
+  std::vector<double> edges_mm;  // size + 1 bin edges, from 0 to r_max
   std::vector<std::array<double, 3>> entries;
 
-  double spacing_mm() const { return r_max_mm / static_cast<double>(entries.size()); }
-  // The value the hardware reads for r (nearest-lower entry, zero beyond the table).
+  // The word of r's bin (zero beyond the table); without interpolation, what the hardware reads.
   std::array<double, 3> lookup(double r_mm) const;
 };
 
-RdTable build_rd_table(const Material& material, int size, double r_max_mm);
+RdTable build_rd_table(const Material& material, int size, double r_max_mm,
+                       hls::TableMapping mapping = hls::TableMapping::Radius, bool interpolate = false,
+                       int log_mantissa_bits = 6);
 
 }  // namespace sss

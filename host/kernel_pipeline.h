@@ -1,7 +1,9 @@
 // Drives the HLS kernels over a frame: the host side of the hardware pipeline.
 //   pass 1: STL entries + visibility -> sampler -> compactor -> ASL (a RAM)
-//   pass 2: pixel records -> accumulator (ASL, Rd ROM) -> L_sss
-// Templated over the kernels' number type; "float" mode instantiates it with float.
+//   pass 2: pixel records -> accumulator lanes (ASL, Rd ROM) -> L_sss
+// Templated over the kernels' number type: float ("float" mode) or hls::Fixed ("fixed" mode).
+// The host normalises what it sends (KernelScales) so that the kernels' ranges do not depend on
+// the scene's units, and scales the kernels' output back to radiance.
 #pragma once
 
 #include "hls/kernels/accumulator.h"
@@ -16,94 +18,164 @@
 
 namespace sss {
 
-template <class Num>
-hls::Vec3<Num> to_kernel(glm::vec3 v) {
-  return {Num(v.x), Num(v.y), Num(v.z)};
-}
+// The registers a host programs into the pipeline for one frame, in double.
+struct KernelScales {
+  glm::dvec3 center{0.0};
+  double half_extent = 1.0;       // scene units per normalised unit of position
+  double length_mm = 1.0;         // millimetres per normalised unit of position
+  double irradiance_scale = 1.0;  // the largest irradiance any sample can receive: E = scale * E'
+  double mean_area_mm2 = 1.0;     // area = mean * area'
+  std::array<double, 3> table_scale{1.0, 1.0, 1.0};  // Rd * mean area = table_scale * word
+  double radiance_scale = 1.0;    // L_sss = radiance_scale * L'
+  double reflectance_bound = 1.0; // the largest total diffuse reflectance of the three channels
+};
 
-template <class Num>
-hls::SamplerConfig<Num> sampler_config(const Scene& scene) {
-  hls::SamplerConfig<Num> config;
-  config.fresnel_f0 = Num(static_cast<float>(hls::schlick_f0(scene.material.eta)));
-  // Point-light falloff is 1 / distance^2 in mm; the kernel measures distance in scene units.
-  const float per_unit2 = static_cast<float>(1.0 / (scene.mm_per_unit * scene.mm_per_unit));
-  for (const Light& light : scene.lights) {
-    const bool point = light.type == Light::Type::Point;
-    const glm::vec3 intensity = point ? light.intensity * per_unit2 : light.intensity;
-    config.lights.push_back({point, to_kernel<Num>(point ? light.position : -light.direction),
-                             {Num(intensity.r), Num(intensity.g), Num(intensity.b)}});
-  }
-  return config;
-}
+KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
+                           const hls::Format& entry_format);
 
-template <class Num>
-hls::RdRom<Num> rd_rom(const RdTable& table, double mm_per_unit) {
-  hls::RdRom<Num> rom;
-  for (const auto& e : table.entries)
-    rom.entries.push_back({Num(static_cast<float>(e[0])), Num(static_cast<float>(e[1])), Num(static_cast<float>(e[2]))});
-  rom.address_scale = Num(static_cast<float>(mm_per_unit / table.spacing_mm()));
-  return rom;
-}
-
-// Rd evaluated directly instead of read from the table, with the same lookup(r) as the ROM.
-template <class Num>
+// Rd evaluated directly instead of read from the table (float only), with the same lookup(r^2)
+// and the same normalisation as the ROM's words.
 struct AnalyticRd {
   std::array<DipoleChannel, 3> channels;
-  Num mm_per_unit;
-  hls::Rgb<Num> lookup(Num r) const {
-    const Num r_mm = r * mm_per_unit;
-    return {dipole_rd(channels[0], r_mm), dipole_rd(channels[1], r_mm), dipole_rd(channels[2], r_mm)};
+  double length_mm;
+  std::array<double, 3> word_per_rd;  // mean area / table scale
+  hls::Rgb<float> lookup(float distance2) const {
+    const float r_mm = std::sqrt(distance2) * static_cast<float>(length_mm);
+    hls::Rgb<float> value;
+    for (int c = 0; c < 3; ++c) value[c] = dipole_rd(channels[c], r_mm) * static_cast<float>(word_per_rd[c]);
+    return value;
   }
 };
 
 enum class RdEvaluation { Table, Analytic };
 
+// What fixed mode needs beyond float: formats and lanes from a precision profile.
+struct KernelSetup {
+  hls::KernelFormats formats;
+  int lanes = 1;
+  RdEvaluation rd_evaluation = RdEvaluation::Table;
+};
+
 template <class Num>
-SubsurfaceResult kernel_subsurface(const FrameInputs& frame, RdEvaluation rd_evaluation = RdEvaluation::Table) {
+hls::Vec3<Num> to_kernel(glm::dvec3 v, const hls::Format& format) {
+  return {hls::constant<Num>(v.x, format), hls::constant<Num>(v.y, format), hls::constant<Num>(v.z, format)};
+}
+
+template <class Num>
+hls::SamplerConfig<Num> sampler_config(const Scene& scene, const KernelScales& k, const hls::SamplerFormats& f) {
+  hls::SamplerConfig<Num> config;
+  config.formats = f;
+  config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), f.fresnel);
+  config.rsqrt_seeds = hls::make_rsqrt_seed_rom<Num>(f.rsqrt);
+  for (const Light& light : scene.lights) {
+    hls::SamplerLight<Num> l;
+    l.is_point = light.type == Light::Type::Point;
+    double intensity_scale = 1.0 / k.irradiance_scale;
+    if (l.is_point) {
+      const glm::dvec3 position = (glm::dvec3(light.position) - k.center) / k.half_extent;
+      const double reference = std::max(glm::length(position), 1e-6);
+      l.direction_or_position = to_kernel<Num>(position, f.light_position);
+      l.reference_distance = hls::constant<Num>(reference, f.light_position);
+      // E = I / d_mm^2 = I / d_ref_mm^2 * (d_ref / d)^2: the kernel computes the ratio.
+      intensity_scale /= (reference * k.length_mm) * (reference * k.length_mm);
+    } else {
+      l.direction_or_position = to_kernel<Num>(-glm::dvec3(light.direction), f.normal);
+      l.reference_distance = hls::constant<Num>(1.0, f.light_position);
+    }
+    for (int c = 0; c < 3; ++c) l.intensity[c] = hls::constant<Num>(light.intensity[c] * intensity_scale, f.intensity);
+    config.lights.push_back(l);
+  }
+  return config;
+}
+
+template <class Num>
+hls::RdRom<Num> rd_rom(const RdTable& table, const KernelScales& k, const hls::RdRomFormats& f) {
+  hls::RdRom<Num> rom;
+  rom.mapping = table.mapping;
+  rom.interpolate = table.interpolate;
+  rom.log_mantissa_bits = table.log_mantissa_bits;
+  rom.formats = f;
+  const double size = static_cast<double>(table.entries.size());
+  const double r_max = table.r_max_mm / k.length_mm;  // normalised
+  const double scale = table.mapping == hls::TableMapping::Radius          ? size / r_max
+                       : table.mapping == hls::TableMapping::RadiusSquared ? size / (r_max * r_max)
+                                                                            : 1.0 / (r_max * r_max);
+  rom.address_scale = hls::constant<Num>(scale, f.address);
+  std::vector<hls::Rgb<Num>> words;
+  for (const auto& e : table.entries) {
+    hls::Rgb<Num> word;
+    for (int c = 0; c < 3; ++c) word[c] = hls::constant<Num>(e[c] * k.mean_area_mm2 / k.table_scale[c], f.entry);
+    words.push_back(word);
+  }
+  const Num zero = hls::constant<Num>(0.0, f.entry);
+  rom.table = hls::Rom<hls::Rgb<Num>>(std::move(words), {zero, zero, zero});
+  return rom;
+}
+
+template <class Num>
+SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& setup) {
   using clock = std::chrono::steady_clock;
   const Scene& scene = frame.scene;
   const AlgorithmParams& params = scene.algorithm;
+  const hls::KernelFormats& formats = setup.formats;
   SubsurfaceResult result;
 
   // Pass 1.
   auto t0 = clock::now();
   const SampledSurface surface = sample_surface(frame, build_sample_set(frame.mesh, params));
+  const RdTable table = build_rd_table(scene.material, params.table_size, table_range_mm(scene, frame.mesh),
+                                       params.table_mapping, params.table_interpolation, params.table_log_mantissa_bits);
+  const KernelScales k = kernel_scales(frame, surface.samples, table, formats.rd_rom.entry);
   const std::size_t n = surface.samples.positions.size();
   const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
   hls::Stream<hls::StlEntry<Num>> stl("stl");
   hls::Stream<hls::VisibilityWord> visibility("visibility");
   for (std::size_t i = 0; i < n; ++i)
-    stl.write({to_kernel<Num>(surface.samples.positions[i]), to_kernel<Num>(surface.samples.normals[i]),
-               Num(static_cast<float>(surface.samples.areas[i] * mm2))});
+    stl.write({to_kernel<Num>((glm::dvec3(surface.samples.positions[i]) - k.center) / k.half_extent, formats.sampler.position),
+               to_kernel<Num>(glm::dvec3(surface.samples.normals[i]), formats.sampler.normal),
+               hls::constant<Num>(surface.samples.areas[i] * mm2 / k.mean_area_mm2, formats.compactor.area)});
   for (uint32_t word : surface.visibility) visibility.write(word);
   hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
-  hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene));
+  hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, k, formats.sampler));
   std::vector<hls::AslEntry<Num>> asl;
-  const hls::CompactorCounts counts = hls::compactor(irradiance, n, Num(static_cast<float>(params.threshold)), asl,
-                                                     static_cast<std::size_t>(params.asl_capacity));
+  const Num threshold = hls::constant<Num>(params.threshold / k.irradiance_scale, formats.sampler.irradiance);
+  const hls::CompactorCounts counts = hls::compactor(irradiance, n, threshold, asl,
+                                                     static_cast<std::size_t>(params.asl_capacity), formats.compactor);
   result.pass1_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
 
   // Pass 2, the pixel stream cut into chunks, one accumulator per worker.
   t0 = clock::now();
-  const RdTable table = build_rd_table(scene.material, params.table_size, table_range_mm(scene, frame.mesh));
-  const hls::RdRom<Num> rom = rd_rom<Num>(table, scene.mm_per_unit);
-  const AnalyticRd<Num> analytic{dipole_channels(scene.material), Num(static_cast<float>(scene.mm_per_unit))};
-  const hls::AccumulatorConfig<Num> config{Num(static_cast<float>(hls::schlick_f0(scene.material.eta))),
-                                           Num(static_cast<float>(1.0 / std::numbers::pi))};
+  const hls::RdRom<Num> rom = rd_rom<Num>(table, k, formats.rd_rom);
+  const hls::AccumulatorFormats& af = formats.accumulator;
+  hls::AccumulatorConfig<Num> config;
+  config.formats = af;
+  config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), af.fresnel);
+  for (int c = 0; c < 3; ++c) config.channel_scale[c] = hls::constant<Num>(k.table_scale[c] / k.reflectance_bound, af.channel_scale);
   result.radiance.resize(frame.pixels.size());
   Progress progress("pass 2", frame.pixels.size());
   parallel_for(frame.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
     hls::Stream<hls::PixelRecord<Num>> pixels("pixels");
     for (std::size_t p = begin; p < end; ++p) {
       const PixelHit& hit = frame.pixels[p];
-      pixels.write({to_kernel<Num>(hit.position), Num(glm::dot(hit.normal, hit.view))});
+      pixels.write({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, af.position),
+                    hls::constant<Num>(glm::dot(hit.normal, hit.view), af.cos)});
     }
     hls::Stream<hls::Rgb<Num>> out("l_sss");
-    if (rd_evaluation == RdEvaluation::Table) hls::accumulator(pixels, out, end - begin, asl, rom, config);
-    else hls::accumulator(pixels, out, end - begin, asl, analytic, config);
+    if constexpr (std::is_same_v<Num, float>) {
+      if (setup.rd_evaluation == RdEvaluation::Analytic) {
+        std::array<double, 3> word_per_rd{};
+        for (int c = 0; c < 3; ++c) word_per_rd[c] = k.mean_area_mm2 / k.table_scale[c];
+        const AnalyticRd analytic{dipole_channels(scene.material), k.length_mm, word_per_rd};
+        hls::accumulator(pixels, out, end - begin, asl, analytic, config, setup.lanes);
+      } else {
+        hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
+      }
+    } else {
+      hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
+    }
     for (std::size_t p = begin; p < end; ++p) {
       const hls::Rgb<Num> l = out.read();
-      result.radiance[p] = glm::vec3(static_cast<float>(l.r), static_cast<float>(l.g), static_cast<float>(l.b));
+      for (int c = 0; c < 3; ++c) result.radiance[p][c] = static_cast<float>(static_cast<float>(l[c]) * k.radiance_scale);
     }
   }, &progress);
   result.pass2_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
@@ -114,7 +186,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, RdEvaluation rd_eva
   result.virtual_points = surface.samples.virtual_points;
   result.sampling = surface.samples.strategy;
   result.grid_cells = surface.samples.grid_cells;
-  result.table_size = rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
+  result.table_size = setup.rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
   result.table_range_mm = table.r_max_mm;
   return result;
 }

@@ -15,10 +15,11 @@ Mode parse_mode(const std::string& name) {
   if (name == "reference") return Mode::Reference;
   if (name == "float") return Mode::Float;
   if (name == "float-analytic") return Mode::FloatAnalytic;
-  if (name == "fixed" || name == "rtl")
-    throw std::runtime_error("mode '" + name + "' is not in this build yet: the bit-accurate kernels and the RTL flow "
-                             "are still to come; available modes: reference, float, float-analytic");
-  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic)");
+  if (name == "fixed") return Mode::Fixed;
+  if (name == "rtl")
+    throw std::runtime_error("mode 'rtl' is not in this build yet: the XLS flow and the Verilator co-simulation are still "
+                             "to come; available modes: reference, float, float-analytic, fixed");
+  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic, fixed)");
 }
 
 std::string mode_name(Mode mode) {
@@ -26,17 +27,46 @@ std::string mode_name(Mode mode) {
     case Mode::Reference: return "reference";
     case Mode::Float: return "float";
     case Mode::FloatAnalytic: return "float-analytic";
+    case Mode::Fixed: return "fixed";
   }
   return "?";
 }
 
-Frame render_frame(const FrameInputs& inputs, Mode mode) {
+void check_scene_fits(const Scene& scene, const Profile& profile) {
+  const AlgorithmParams& a = scene.algorithm;
+  auto refuse = [&](const std::string& what, long long asked, long long has) {
+    throw std::runtime_error("scene '" + scene.name + "' needs " + what + " of " + std::to_string(asked) +
+                             " but profile '" + profile.name + "' has " + std::to_string(has));
+  };
+  if (a.stl_capacity > profile.stl_depth) refuse("an STL", a.stl_capacity, profile.stl_depth);
+  if (a.asl_capacity > profile.asl_depth) refuse("an ASL", a.asl_capacity, profile.asl_depth);
+  if (a.table_size > profile.table_depth) refuse("an Rd table", a.table_size, profile.table_depth);
+  if (static_cast<int>(scene.lights.size()) > profile.max_lights)
+    refuse("a light count", static_cast<long long>(scene.lights.size()), profile.max_lights);
+}
+
+Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   Frame frame;
   frame.mode = mode;
-  frame.sss = mode == Mode::Reference ? reference_subsurface(inputs)
-              : kernel_subsurface<float>(inputs, mode == Mode::Float ? RdEvaluation::Table : RdEvaluation::Analytic);
+  KernelSetup setup;
+  switch (mode) {
+    case Mode::Reference: frame.sss = reference_subsurface(inputs); break;
+    case Mode::Float: frame.sss = kernel_subsurface<float>(inputs, setup); break;
+    case Mode::FloatAnalytic:
+      setup.rd_evaluation = RdEvaluation::Analytic;
+      frame.sss = kernel_subsurface<float>(inputs, setup);
+      break;
+    case Mode::Fixed:
+      if (!profile) throw std::logic_error("fixed mode needs a precision profile");
+      check_scene_fits(inputs.scene, *profile);
+      profile->reset_counters();
+      setup.formats = profile->formats;
+      setup.lanes = profile->lanes;
+      frame.sss = kernel_subsurface<hls::Fixed>(inputs, setup);
+      break;
+  }
 
   const auto shade_start = clock::now();
   const std::vector<glm::vec3> surface = surface_radiance(inputs.pixels, inputs.scene, *inputs.rays);
@@ -63,10 +93,10 @@ void write_frame_images(const Frame& frame, const std::string& dir, float exposu
   write_png(frame.surface, dir + "/surface.png", exposure);
 }
 
-nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame) {
+nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const Profile* profile) {
   const Scene& scene = inputs.scene;
   const double total = inputs.load_ms + inputs.bvh_ms + inputs.primary_ms + frame.total_ms;
-  return {
+  nlohmann::json report = {
       {"mode", mode_name(frame.mode)},
       {"scene", scene.name},
       {"width", scene.camera.width},
@@ -91,6 +121,15 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame) {
                    {"pass1", frame.sss.pass1_ms}, {"pass2", frame.sss.pass2_ms}, {"shade", frame.shade_ms},
                    {"total", total}}},
   };
+  if (frame.mode != Mode::Reference && frame.mode != Mode::FloatAnalytic)
+    report["rd_table"].update({{"mapping", table_mapping_name(scene.algorithm.table_mapping)},
+                               {"interpolation", scene.algorithm.table_interpolation}});
+  if (frame.mode == Mode::Fixed && profile) {
+    report["profile"] = {{"name", profile->name}, {"path", profile->path}, {"lanes", profile->lanes}};
+    report["saturation"] = profile->saturation_report();
+    report["saturation_total"] = profile->total_saturations();
+  }
+  return report;
 }
 
 void write_text_file(const std::string& path, const std::string& text) {

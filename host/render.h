@@ -4,6 +4,7 @@
 
 #include "host/frame.h"
 #include "host/image_io.h"
+#include "host/profile.h"
 
 #include <nlohmann/json.hpp>
 
@@ -12,8 +13,9 @@
 namespace sss {
 
 // FloatAnalytic: float mode with Rd evaluated directly, not read from the table (the paper's
-// Table 1 row "without Rd table"), to measure what the table buys.
-enum class Mode { Reference, Float, FloatAnalytic };
+// Table 1 row "without Rd table"), to measure what the table buys. Fixed: the bit-accurate
+// kernels (hls::Fixed) with the widths of a precision profile.
+enum class Mode { Reference, Float, FloatAnalytic, Fixed };
 
 // "reference", "float" or "float-analytic"; a mode this build does not have is an error that says so.
 Mode parse_mode(const std::string& name);
@@ -26,13 +28,17 @@ struct Frame {
   double shade_ms = 0.0, total_ms = 0.0;
 };
 
-Frame render_frame(const FrameInputs& inputs, Mode mode);
+// `profile` is needed by (and only used in) fixed mode; its saturation counters are reset first.
+Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = nullptr);
+
+// Refuses a scene that needs more than the profile's hardware has (capacities, lights).
+void check_scene_fits(const Scene& scene, const Profile& profile);
 
 // beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), surface.png.
 void write_frame_images(const Frame& frame, const std::string& dir, float exposure);
 
 // The report fields of README.md "report.json".
-nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame);
+nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const Profile* profile = nullptr);
 
 // Writes text to `path` through a temporary file and a rename.
 void write_text_file(const std::string& path, const std::string& text);

@@ -15,7 +15,8 @@ namespace {
 
 const std::vector<OptionSpec>& render_options() {
   static const std::vector<OptionSpec> specs = with_scene_options({
-      {"mode", "MODE", "reference | float | float-analytic (default float)"},
+      {"mode", "MODE", "reference | float | float-analytic | fixed (default float)"},
+      {"profile", "NAME|FILE", "precision profile of fixed mode: data/profiles/NAME.json or a file (default: default)"},
       {"out", "DIR", "output folder (default out)"},
       {"compare", "MODE", "also render MODE (default reference), or reuse its cached result, and compare", true},
       {"help", "", "this text"},
@@ -24,8 +25,8 @@ const std::vector<OptionSpec>& render_options() {
 }
 
 // Renders `mode` into `dir` unless `dir` already holds that mode's result for this very scene.
-Frame cached_frame(const FrameInputs& inputs, Mode mode, const std::string& dir, const std::string& key,
-                   bool& reused) {
+Frame cached_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const std::string& dir,
+                   const std::string& key, bool& reused) {
   const std::string report_path = dir + "/report.json";
   std::ifstream cached(report_path);
   if (cached) {
@@ -44,9 +45,9 @@ Frame cached_frame(const FrameInputs& inputs, Mode mode, const std::string& dir,
     }
   }
   reused = false;
-  Frame frame = render_frame(inputs, mode);
+  Frame frame = render_frame(inputs, mode, profile);
   write_frame_images(frame, dir, inputs.scene.exposure);
-  nlohmann::json report = frame_report(inputs, frame);
+  nlohmann::json report = frame_report(inputs, frame, profile);
   report["scene_key"] = key;
   write_text_file(report_path, report.dump(2) + "\n");
   return frame;
@@ -71,19 +72,24 @@ int render_command(const std::vector<std::string>& args) {
   }
   const Scene scene = scene_from_options(cli);
   const std::string out = cli.get("out").value_or("out");
+  std::unique_ptr<Profile> profile;
+  if (mode == Mode::Fixed || compare == Mode::Fixed) {
+    profile = load_profile(cli.get("profile").value_or("default"));
+    check_scene_fits(scene, *profile);
+  }
 
   std::fprintf(stderr, "rendering '%s' (%dx%d) in %s mode\n", scene.name.c_str(), scene.camera.width,
                scene.camera.height, mode_name(mode).c_str());
   const FrameInputs inputs = prepare_frame(scene);
-  const Frame frame = render_frame(inputs, mode);
-  nlohmann::json report = frame_report(inputs, frame);
-  report["scene_key"] = scene_key(scene, mode);
+  const Frame frame = render_frame(inputs, mode, profile.get());
+  nlohmann::json report = frame_report(inputs, frame, profile.get());
+  report["scene_key"] = scene_key(scene, mode, profile.get());
 
   std::optional<Frame> yardstick;
   if (compare) {
     const std::string dir = out + "/compare_" + mode_name(*compare);
     bool reused = false;
-    yardstick = cached_frame(inputs, *compare, dir, scene_key(scene, *compare), reused);
+    yardstick = cached_frame(inputs, *compare, profile.get(), dir, scene_key(scene, *compare, profile.get()), reused);
     std::fprintf(stderr, "%s %s result in %s\n", reused ? "reused the cached" : "rendered the", mode_name(*compare).c_str(),
                  dir.c_str());
     const ImageError beauty = image_error(frame.beauty, yardstick->beauty);

@@ -147,7 +147,8 @@ Camera parse_camera(const json& value, const std::string& where) {
 
 AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
   require_known_keys(value, {"stl_capacity", "sampling", "grid_cells", "normal_bins", "seed", "virtual_points",
-                             "asl_capacity", "threshold", "table_size", "table_range_mm"},
+                             "asl_capacity", "threshold", "table_size", "table_range_mm", "table_mapping",
+                             "table_interpolation", "table_log_mantissa_bits"},
                      where);
   AlgorithmParams a;
   if (value.contains("stl_capacity")) a.stl_capacity = integer(value["stl_capacity"], where + ".stl_capacity", 1, 1 << 24);
@@ -160,6 +161,10 @@ AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
   if (value.contains("threshold")) a.threshold = number(value["threshold"], where + ".threshold");
   if (value.contains("table_size")) a.table_size = integer(value["table_size"], where + ".table_size", 1, 1 << 20);
   if (value.contains("table_range_mm")) a.table_range_mm = number(value["table_range_mm"], where + ".table_range_mm");
+  if (value.contains("table_mapping")) a.table_mapping = parse_table_mapping(value["table_mapping"].get<std::string>());
+  if (value.contains("table_interpolation")) a.table_interpolation = value["table_interpolation"].get<bool>();
+  if (value.contains("table_log_mantissa_bits"))
+    a.table_log_mantissa_bits = integer(value["table_log_mantissa_bits"], where + ".table_log_mantissa_bits", 0, 16);
   if (!(a.table_range_mm >= 0.0)) throw std::runtime_error(where + ".table_range_mm: must be >= 0 (0 = automatic)");
   if (!(a.threshold >= 0.0)) throw std::runtime_error(where + ".threshold: must be >= 0");
   return a;
@@ -176,6 +181,22 @@ SamplingStrategy parse_strategy(const std::string& name) {
   if (it == names.end())
     throw std::runtime_error("unknown sampling strategy '" + name + "' (known: auto, linear, random, grid, normal, grid+normal)");
   return it->second;
+}
+
+hls::TableMapping parse_table_mapping(const std::string& name) {
+  if (name == "r") return hls::TableMapping::Radius;
+  if (name == "r2") return hls::TableMapping::RadiusSquared;
+  if (name == "log_r2") return hls::TableMapping::LogRadiusSquared;
+  throw std::runtime_error("unknown table mapping '" + name + "' (known: r, r2, log_r2)");
+}
+
+std::string table_mapping_name(hls::TableMapping mapping) {
+  switch (mapping) {
+    case hls::TableMapping::Radius: return "r";
+    case hls::TableMapping::RadiusSquared: return "r2";
+    case hls::TableMapping::LogRadiusSquared: return "log_r2";
+  }
+  return "?";
 }
 
 std::string strategy_name(SamplingStrategy strategy) {

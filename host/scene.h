@@ -2,6 +2,7 @@
 // Format reference: README.md, "Scene files".
 #pragma once
 
+#include "hls/kernels/formats.h"
 #include "host/material.h"
 
 #include <nlohmann/json.hpp>
@@ -41,6 +42,9 @@ struct AlgorithmParams {
   double threshold = 0.0;     // ASL keeps samples whose irradiance exceeds this (any channel)
   int table_size = 1024;
   double table_range_mm = 0.0;  // 0: automatic (99.9 % of Rd's energy, capped by the object's extent)
+  hls::TableMapping table_mapping = hls::TableMapping::Radius;  // "r", "r2", "log_r2"
+  bool table_interpolation = false;
+  int table_log_mantissa_bits = 6;  // log_r2: 2^m bins per octave
 };
 
 struct Shape {
@@ -90,6 +94,8 @@ std::vector<std::string> builtin_scene_names();
 // One light from the command line, "dir:dx,dy,dz[:r,g,b]" or "point:x,y,z[:r,g,b]", as scene JSON.
 nlohmann::json light_spec_json(const std::string& spec);
 SamplingStrategy parse_strategy(const std::string& name);
+hls::TableMapping parse_table_mapping(const std::string& name);
+std::string table_mapping_name(hls::TableMapping mapping);
 std::string strategy_name(SamplingStrategy strategy);
 
 }  // namespace sss

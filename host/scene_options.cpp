@@ -21,6 +21,8 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"grid-cells", "N", "cells per axis of the grid strategies (default: largest that fits)"},
       {"table-size", "N", "Rd table entries (default 1024)"},
       {"table-range", "MM", "Rd table range in mm (default: automatic)"},
+      {"table-mapping", "NAME", "Rd table address: r (paper) | r2 | log_r2"},
+      {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
   };
   specs.insert(specs.end() - 1, shared.begin(), shared.end());  // keep --help last
@@ -71,14 +73,17 @@ Scene scene_from_options(const CommandLine& cli) {
   if (cli.has("grid-cells")) root["algorithm"]["grid_cells"] = cli.get_int("grid-cells", 0);
   if (cli.has("table-size")) root["algorithm"]["table_size"] = cli.get_int("table-size", 0);
   if (cli.has("table-range")) root["algorithm"]["table_range_mm"] = cli.get_double("table-range", 0.0);
+  if (const auto mapping = cli.get("table-mapping")) root["algorithm"]["table_mapping"] = *mapping;
+  if (cli.has("interpolate")) root["algorithm"]["table_interpolation"] = true;
   if (cli.has("threshold")) root["algorithm"]["threshold"] = cli.get_double("threshold", 0.0);
   return parse_scene(source);
 }
 
-std::string scene_key(const Scene& scene, Mode mode) {
-  // FNV-1a over the effective scene JSON and the mode.
+std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
+  // FNV-1a over the effective scene JSON, the mode and the profile.
   uint64_t hash = 14695981039346656037ull;
-  for (char c : scene.source_text + "|" + mode_name(mode)) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  const std::string profile_text = mode == Mode::Fixed && profile ? profile->source_text : "";
+  for (char c : scene.source_text + "|" + mode_name(mode) + "|" + profile_text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
   char text[17];
   std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
   return text;

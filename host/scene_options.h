@@ -17,7 +17,8 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs);
 
 Scene scene_from_options(const CommandLine& cli);
 
-// Identifies a rendered result: the effective scene and the mode (for the --compare cache).
-std::string scene_key(const Scene& scene, Mode mode);
+// Identifies a rendered result: the effective scene, the mode and, for fixed mode, the
+// profile's text (for the --compare cache).
+std::string scene_key(const Scene& scene, Mode mode, const Profile* profile = nullptr);
 
 }  // namespace sss

@@ -1,15 +1,18 @@
 // Accumulator kernel (pass 2, eqs. (1) and (2)): for each pixel record, walk the whole ASL from
 // the first to the last entry, B += (E * area) * Rd(|x_out - x_in|), then
-//   L_sss = Ft(eta, cos phi) / pi * B.
-// `RdSource` is the Rd ROM (hls::RdRom) in hardware; anything with the same lookup(r) can stand
+//   L_sss = Ft(eta, cos phi) / pi * B   (per channel, times the Rd table's channel scale).
+// P lanes process P pixels against one ASL entry read per cycle (the entry is broadcast); each
+// pixel still sums the entries in ASL order, so the result does not depend on P.
+// `RdSource` is the Rd ROM (hls::RdRom) in hardware; anything with the same lookup(r^2) can stand
 // in for it, which is how the host measures what the table saves over evaluating Rd directly.
 #pragma once
 
+#include "hls/kernels/formats.h"
 #include "hls/kernels/fresnel.h"
-#include "hls/kernels/rd_rom.h"
 #include "hls/kernels/records.h"
 #include "hls/stream.h"
 
+#include <algorithm>
 #include <cstddef>
 #include <vector>
 
@@ -17,28 +20,49 @@ namespace hls {
 
 template <class Num>
 struct AccumulatorConfig {
-  Num fresnel_f0;
-  Num inv_pi;
+  Num one_minus_f0;       // in formats.fresnel
+  Rgb<Num> channel_scale; // the Rd table's per-channel scale / pi, in formats.channel_scale
+  AccumulatorFormats formats;
 };
 
+// B += flux * Rd(x_out, x_in) for one ASL entry: one cycle of one lane.
 template <class Num, class RdSource>
-Rgb<Num> subsurface_radiance(const PixelRecord<Num>& pixel, const std::vector<AslEntry<Num>>& asl,
-                             const RdSource& rom, const AccumulatorConfig<Num>& config) {
-  const Num zero(0.0f);
-  Rgb<Num> b{zero, zero, zero};
-  for (const AslEntry<Num>& entry : asl) {
-    const Vec3<Num> d = pixel.position - entry.position;
-    b = b + entry.flux * rom.lookup(sqrt(dot(d, d)));
-  }
-  return scale(b, schlick_transmittance(pixel.cos_phi, config.fresnel_f0) * config.inv_pi);
+void accumulate(Rgb<Num>& b, const Vec3<Num>& x_out, const AslEntry<Num>& entry, const RdSource& rd,
+                const AccumulatorFormats& f) {
+  const Vec3<Num> d = x_out - entry.position;
+  const Rgb<Num> reflectance = rd.lookup(quantize(dot(d, d), f.distance2));
+  for (int c = 0; c < 3; ++c) b[c] = quantize(b[c] + entry.flux[c] * reflectance[c], f.sum);
 }
 
-// Streams `count` pixel records to their subsurface radiance.
+// L_sss from the finished sum: Ft(cos phi) / pi * scale * B.
+template <class Num>
+Rgb<Num> subsurface_output(const Rgb<Num>& b, const Num& cos_phi, const AccumulatorConfig<Num>& config) {
+  const AccumulatorFormats& f = config.formats;
+  const Num ft = schlick_transmittance(cos_phi, config.one_minus_f0, f.fresnel);
+  Rgb<Num> radiance;
+  for (int c = 0; c < 3; ++c)
+    radiance[c] = quantize(quantize(quantize(b[c], f.sum_out) * config.channel_scale[c], f.radiance) * ft, f.radiance);
+  return radiance;
+}
+
+// Streams `count` pixel records to their subsurface radiance, `lanes` pixels at a time.
 template <class Num, class RdSource>
 void accumulator(Stream<PixelRecord<Num>>& pixels, Stream<Rgb<Num>>& out, std::size_t count,
-                 const std::vector<AslEntry<Num>>& asl, const RdSource& rom,
-                 const AccumulatorConfig<Num>& config) {
-  for (std::size_t i = 0; i < count; ++i) out.write(subsurface_radiance(pixels.read(), asl, rom, config));
+                 const std::vector<AslEntry<Num>>& asl, const RdSource& rd, const AccumulatorConfig<Num>& config,
+                 int lanes = 1) {
+  const Num zero = constant<Num>(0.0, config.formats.sum);
+  std::vector<PixelRecord<Num>> group(static_cast<std::size_t>(std::max(lanes, 1)));
+  std::vector<Rgb<Num>> sums(group.size());
+  for (std::size_t first = 0; first < count; first += group.size()) {
+    const std::size_t active = std::min(group.size(), count - first);
+    for (std::size_t lane = 0; lane < active; ++lane) {
+      group[lane] = pixels.read();
+      sums[lane] = {zero, zero, zero};
+    }
+    for (const AslEntry<Num>& entry : asl)
+      for (std::size_t lane = 0; lane < active; ++lane) accumulate(sums[lane], group[lane].position, entry, rd, config.formats);
+    for (std::size_t lane = 0; lane < active; ++lane) out.write(subsurface_output(sums[lane], group[lane].cos_phi, config));
+  }
 }
 
 }  // namespace hls

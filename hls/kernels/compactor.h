@@ -4,6 +4,7 @@
 // overflow is always reported, never silent.
 #pragma once
 
+#include "hls/kernels/formats.h"
 #include "hls/kernels/records.h"
 #include "hls/stream.h"
 
@@ -19,18 +20,20 @@ struct CompactorCounts {
 };
 
 template <class Num>
-CompactorCounts compactor(Stream<IrradianceSample<Num>>& in, std::size_t count, Num threshold,
-                          std::vector<AslEntry<Num>>& asl, std::size_t capacity) {
+CompactorCounts compactor(Stream<IrradianceSample<Num>>& in, std::size_t count, const Num& threshold,
+                          std::vector<AslEntry<Num>>& asl, std::size_t capacity, const CompactorFormats& formats) {
   CompactorCounts counts;
   asl.clear();
   for (std::size_t i = 0; i < count; ++i) {
     const IrradianceSample<Num> sample = in.read();
-    if (!(max_channel(sample.irradiance) > threshold)) {
-      ++counts.below_threshold;
-    } else if (counts.kept >= capacity) {
-      ++counts.overflow;
-    } else {
-      asl.push_back({sample.position, scale(sample.irradiance, sample.area_mm2)});
+    const bool above = max_channel(sample.irradiance) > threshold;
+    const bool room = counts.kept < capacity;
+    counts.below_threshold += !above;
+    counts.overflow += above && !room;
+    if (above && room) {  // the RAM's write enable
+      Rgb<Num> flux;
+      for (int c = 0; c < 3; ++c) flux[c] = quantize(sample.irradiance[c] * sample.area, formats.flux);
+      asl.push_back({sample.position, flux});
       ++counts.kept;
     }
   }

@@ -12,16 +12,17 @@ inline double schlick_f0(double eta) {
   return q * q;
 }
 
-// Ft = 1 - [F0 + (1 - F0) (1 - cos)^5], with cos clamped to [0, 1] so that back-facing and
-// grazing directions give Ft = 1 - 1 = 0 transmittance at cos = 0 and never a negative power.
+// Ft = 1 - [F0 + (1 - F0) (1 - cos)^5] = (1 - F0) (1 - (1 - cos)^5), with cos clamped to [0, 1]
+// so that back-facing and grazing directions transmit nothing and never a negative power.
+// `one_minus_f0` is a constant in `format`; every intermediate is quantised to `format`.
 template <class Num>
-Num schlick_transmittance(Num cos_theta, Num f0) {
-  const Num one(1.0f);
-  const Num c = min(max(cos_theta, Num(0.0f)), one);
-  const Num m = one - c;
-  const Num m2 = m * m;
-  const Num m5 = m2 * m2 * m;
-  return (one - f0) * (one - m5);
+Num schlick_transmittance(const Num& cos_theta, const Num& one_minus_f0, const Format& format) {
+  const Num one = constant<Num>(1.0, format), zero = constant<Num>(0.0, format);
+  const Num c = min(max(cos_theta, zero), one);
+  const Num m = quantize(one - c, format);
+  const Num m2 = quantize(m * m, format);
+  const Num m5 = quantize(quantize(m2 * m2, format) * m, format);
+  return quantize(one_minus_f0 * quantize(one - m5, format), format);
 }
 
 }  // namespace hls

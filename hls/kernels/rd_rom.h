@@ -1,25 +1,50 @@
-// Rd ROM kernel (paper 3.2): the dipole diffuse reflectance Rd(r) as a table of `entries.size()`
-// RGB words over [0, r_max). Address = floor(r * address_scale) with address_scale =
-// size / r_max (in scene units); r at or beyond r_max contributes zero. The contents are computed
-// on the host in double precision (host/dipole.h) and converted to Num.
+// Rd ROM kernel (paper 3.2): the dipole diffuse reflectance Rd(r) as a table of RGB words.
+// The input is the squared distance r^2 (normalised units); the address mapping is a property of
+// the design (TableMapping):
+//   Radius:           a = sqrt(r^2) * size / r_max          (the paper's; a square root per read)
+//   RadiusSquared:    a = r^2 * size / r_max^2              (no root; coarse bins near r = 0)
+//   LogRadiusSquared: 2^m bins per octave of r^2 / r_max^2  (no root; fine bins near r = 0)
+// Addresses at or beyond the table read zero. With interpolation (Radius and RadiusSquared),
+// the words are Rd at the bins' lower edges and the fraction of a weighs two adjacent words;
+// without, each word is Rd's area-weighted mean over its bin. The contents are computed on the
+// host in double (host/dipole.h) as fractions of a per-channel scale, applied after the sum.
 #pragma once
 
+#include "hls/kernels/formats.h"
 #include "hls/numeric.h"
+#include "hls/rom.h"
 
-#include <vector>
+#include <cstdint>
 
 namespace hls {
 
 template <class Num>
 struct RdRom {
-  std::vector<Rgb<Num>> entries;
-  Num address_scale;  // table entries per scene unit of distance
+  TableMapping mapping = TableMapping::Radius;
+  bool interpolate = false;
+  int log_mantissa_bits = 6;  // LogRadiusSquared: 2^m bins per octave
+  Num address_scale;          // size / r_max, size / r_max^2 or 1 / r_max^2 by the mapping
+  Rom<Rgb<Num>> table;
+  RdRomFormats formats;
 
-  Rgb<Num> lookup(Num r) const {
-    const uint32_t limit = static_cast<uint32_t>(entries.size());
-    const uint32_t address = table_address(r * address_scale, limit);
-    const Num zero(0.0f);
-    return address < limit ? entries[address] : Rgb<Num>{zero, zero, zero};
+  Rgb<Num> lookup(const Num& distance2) const {
+    const uint32_t size = table.size();
+    if (mapping == TableMapping::LogRadiusSquared) {
+      const int octaves = static_cast<int>(size >> log_mantissa_bits);
+      const Num q = quantize(distance2 * address_scale, formats.log_argument);
+      return table.read(log2_address(q, log_mantissa_bits, -octaves, octaves));
+    }
+    const Num a = mapping == TableMapping::Radius
+                      ? quantize(sqrt(distance2, formats.radius) * address_scale, formats.address)
+                      : quantize(distance2 * address_scale, formats.address);
+    const uint32_t address = linear_address(a, size);
+    const Rgb<Num> lower = table.read(address);
+    if (!interpolate) return lower;
+    const Rgb<Num> upper = table.read(address + 1);
+    const Num t = fractional_part(a, formats.fraction);
+    Rgb<Num> value;
+    for (int c = 0; c < 3; ++c) value[c] = quantize(lower[c] + t * (upper[c] - lower[c]), formats.entry);
+    return value;
   }
 };
 

@@ -8,12 +8,13 @@
 namespace hls {
 
 // Sampling Target List entry (paper 2.2): a sampling point x_in, its normal N_in and the
-// surface area it stands for (mm^2), so that B does not depend on how many samples are taken.
+// surface area it stands for (relative to the mean sample area), so that B does not depend on
+// how many samples are taken.
 template <class Num>
 struct StlEntry {
   Vec3<Num> position;
   Vec3<Num> normal;
-  Num area_mm2;
+  Num area;
 };
 
 // Sampler output: x_in with its irradiance E(x_in) per channel, eq. (3).
@@ -21,7 +22,7 @@ template <class Num>
 struct IrradianceSample {
   Vec3<Num> position;
   Rgb<Num> irradiance;
-  Num area_mm2;
+  Num area;
 };
 
 // Adaptive Sampling List entry: x_in and the power E * area it sends into the material.

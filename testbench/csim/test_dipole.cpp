@@ -25,9 +25,10 @@ double jensen_total_reflectance(double sigma_s_prime, double sigma_a, double eta
 
 double table_reflectance(const RdTable& table, int channel) {
   double sum = 0.0;
-  const double dr = table.spacing_mm();
-  for (std::size_t i = 0; i < table.entries.size(); ++i)
-    sum += table.entries[i][channel] * std::numbers::pi * (dr * dr) * (2.0 * i + 1.0);  // annulus area
+  for (std::size_t i = 0; i < table.entries.size(); ++i) {
+    const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
+    sum += table.entries[i][channel] * std::numbers::pi * (r1 * r1 - r0 * r0);  // word times annulus area
+  }
   return sum;
 }
 
@@ -42,6 +43,22 @@ TEST_CASE("dipole: integral of 2 pi r Rd over the table matches Jensen's total d
       INFO(name << " channel " << c);
       const double expected = jensen_total_reflectance(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
       CHECK(table_reflectance(table, c) == Approx(expected).epsilon(0.01));
+    }
+  }
+}
+
+TEST_CASE("dipole: every address mapping's table keeps the energy (r, r^2, log r^2)", "[dipole]") {
+  for (const char* name : {"skin1", "marble", "ketchup"}) {
+    const Material m = material_preset(name);
+    const double r_max = dipole_energy_radius(m, 0.999);
+    for (hls::TableMapping mapping : {hls::TableMapping::RadiusSquared, hls::TableMapping::LogRadiusSquared}) {
+      const RdTable table = build_rd_table(m, 1024, r_max, mapping, false, 6);
+      REQUIRE(table.edges_mm.size() == 1025);
+      for (int c = 0; c < 3; ++c) {
+        INFO(name << " mapping " << int(mapping) << " channel " << c);
+        CHECK(table_reflectance(table, c) ==
+              Approx(jensen_total_reflectance(m.sigma_s_prime[c], m.sigma_a[c], m.eta)).epsilon(0.01));
+      }
     }
   }
 }

@@ -15,6 +15,15 @@ using namespace sss::test;
 
 namespace {
 
+// A float sampler configuration with the given lights and F0.
+hls::SamplerConfig<float> sampler_with(std::vector<hls::SamplerLight<float>> lights, float f0) {
+  hls::SamplerConfig<float> config;
+  config.lights = std::move(lights);
+  config.one_minus_f0 = 1.0f - f0;
+  config.rsqrt_seeds = hls::make_rsqrt_seed_rom<float>(config.formats.rsqrt);
+  return config;
+}
+
 void small_image(nlohmann::json& root, int size) {
   root["camera"]["width"] = size;
   root["camera"]["height"] = size;
@@ -128,7 +137,7 @@ TEST_CASE("render: a fully occluded light gives zero irradiance", "[render]") {
     stl.write({{mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z}, {0, 0, 1}, 1.0f});
     visibility.write(bits[v]);
   }
-  hls::SamplerConfig<float> config{{{false, {0, 0, 1}, {1, 1, 1}}}, 0.04f};
+  const hls::SamplerConfig<float> config = sampler_with({{false, {0, 0, 1}, 1.0f, {1, 1, 1}}}, 0.04f);
   hls::Stream<hls::IrradianceSample<float>> out("irradiance");
   hls::sampler(stl, visibility, out, 8, config);
   for (int v = 0; v < 8; ++v) {
@@ -142,7 +151,7 @@ TEST_CASE("render: the compactor keeps irradiance above the threshold and counts
   hls::Stream<hls::IrradianceSample<float>> in("irradiance");
   for (int i = 0; i < 10; ++i) in.write({{float(i), 0, 0}, {float(i), 0.0f, 0.0f}, 2.0f});
   std::vector<hls::AslEntry<float>> asl;
-  const hls::CompactorCounts counts = hls::compactor(in, 10, 3.0f, asl, 4);
+  const hls::CompactorCounts counts = hls::compactor(in, 10, 3.0f, asl, 4, hls::CompactorFormats{});
   CHECK(counts.below_threshold == 4);  // E = 0, 1, 2, 3 are not above 3
   CHECK(counts.kept == 4);
   CHECK(counts.overflow == 2);
@@ -156,19 +165,20 @@ TEST_CASE("render: light from behind a surface does not enter it", "[render]") {
   hls::Stream<hls::VisibilityWord> visibility("visibility");
   stl.write({{0, 0, 0}, {0, 0, 1}, 1.0f});
   visibility.write(1u);
-  hls::SamplerConfig<float> config{{{false, {0, 0, -1}, {1, 1, 1}}}, 0.04f};
+  const hls::SamplerConfig<float> config = sampler_with({{false, {0, 0, -1}, 1.0f, {1, 1, 1}}}, 0.04f);
   hls::Stream<hls::IrradianceSample<float>> out("irradiance");
   hls::sampler(stl, visibility, out, 1, config);
   CHECK(hls::max_channel(out.read().irradiance) == 0.0f);
 }
 
-TEST_CASE("render: a point light's irradiance falls off as 1/d^2 in millimetres", "[render]") {
+TEST_CASE("render: a point light's irradiance falls off as 1/d^2", "[render]") {
   auto irradiance_at_distance = [](float d) {
     hls::Stream<hls::StlEntry<float>> stl("stl");
     hls::Stream<hls::VisibilityWord> visibility("visibility");
     stl.write({{0, 0, 0}, {0, 0, 1}, 1.0f});
     visibility.write(1u);
-    hls::SamplerConfig<float> config{{{true, {0, 0, d}, {1, 1, 1}}}, 0.0f};
+    // Reference distance 1: the intensity is the irradiance at unit distance.
+    const hls::SamplerConfig<float> config = sampler_with({{true, {0, 0, d}, 1.0f, {1, 1, 1}}}, 0.0f);
     hls::Stream<hls::IrradianceSample<float>> out("irradiance");
     hls::sampler(stl, visibility, out, 1, config);
     return out.read().irradiance.r;

@@ -1,0 +1,248 @@
+// Fixed-point numbers for the bit-accurate C-simulation, with formats chosen at run time (from a
+// precision profile) so that a sweep over widths needs no recompilation.
+//
+// Bit-exact semantics (the one place they are written down; hls/numeric.h gives the float
+// counterparts of the same operations):
+//
+// * A Format is (width W, fraction bits F, signed S, quantisation, overflow). A value in it is an
+//   integer raw in [-2^(W-1), 2^(W-1) - 1] (signed) or [0, 2^W - 1] (unsigned), meaning
+//   raw * 2^-F. F may exceed W or be negative. W <= 62.
+// * Arithmetic never rounds and never overflows: the result format is wide enough for any
+//   operands of the operand formats (as in hardware, where the adder or multiplier is as wide as
+//   its result).
+//     a + b:  F = max(Fa, Fb), integer bits I = max(Ia', Ib') + 1, signed if either is;
+//     a - b:  the same, always signed;   -a: signed, I = Ia' + 1;
+//     a * b:  F = Fa + Fb, W = Wa + Wb (+1 when exactly one is signed), signed if either is;
+//   where Ix' = Ix + 1 for an unsigned operand of a signed result (its zero extension). A result
+//   wider than 62 bits is a design error: std::logic_error naming the widths.
+// * Comparisons are exact. select(c, a, b) and max/min return the union format of a and b.
+// * quantize(x, format) is the only operation that loses information, and the only one that can
+//   overflow. Quantisation: Truncate drops the low bits (rounds towards minus infinity, the cheap
+//   hardware choice); RoundHalfUp adds half an LSB of the target first (ties towards plus
+//   infinity). Overflow, after quantisation: Saturate clamps to the nearest representable
+//   value; Wrap keeps the low W bits (two's complement). Either way the event is counted in the
+//   format's SaturationCounter, so it is reported, never silent.
+// * sqrt(x, format): floor of the exact square root of x (x <= 0 gives 0), then the overflow rule.
+// * Conversion from double (host constants and inputs): the quantisation rule on v * 2^F, then
+//   the overflow rule; NaN converts to 0 and counts as an overflow event.
+// * fractional_part(x, format): x - floor(x), then the quantisation rule.
+// * linear_address(x, limit): floor(x) for 0 <= x < limit, otherwise limit ("beyond the table").
+// * log2_address(x, ...): see hls/numeric.h; computed from the position of the leading one bit.
+#pragma once
+
+#include <algorithm>
+#include <atomic>
+#include <cmath>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+
+namespace hls {
+
+enum class Quantization : uint8_t { Truncate, RoundHalfUp };
+enum class Overflow : uint8_t { Saturate, Wrap };
+
+// Overflow events of one quantisation point (one named signal of a kernel).
+struct SaturationCounter {
+  std::atomic<uint64_t> events{0};
+};
+
+constexpr int kMaxFixedWidth = 62;
+
+struct Format {
+  int width = 32;
+  int frac = 16;
+  bool is_signed = true;
+  Quantization quantization = Quantization::RoundHalfUp;
+  Overflow overflow = Overflow::Saturate;
+  SaturationCounter* counter = nullptr;  // may be null (events then go uncounted: tests only)
+
+  int int_bits() const { return width - frac; }
+  int64_t max_raw() const { return is_signed ? (int64_t{1} << (width - 1)) - 1 : (int64_t{1} << width) - 1; }
+  int64_t min_raw() const { return is_signed ? -(int64_t{1} << (width - 1)) : 0; }
+  double lsb() const { return std::ldexp(1.0, -frac); }
+  double max_value() const { return std::ldexp(static_cast<double>(max_raw()), -frac); }
+  double min_value() const { return std::ldexp(static_cast<double>(min_raw()), -frac); }
+};
+
+class Fixed {
+ public:
+  Fixed() = default;  // zero
+  Fixed(int64_t raw, int width, int frac, bool is_signed)
+      : raw_(raw), width_(static_cast<int8_t>(width)), frac_(static_cast<int16_t>(frac)), signed_(is_signed) {}
+
+  int64_t raw() const { return raw_; }
+  int width() const { return width_; }
+  int frac() const { return frac_; }
+  bool is_signed() const { return signed_; }
+  int int_bits() const { return width_ - frac_; }
+  double to_double() const { return std::ldexp(static_cast<double>(raw_), -frac_); }
+  explicit operator float() const { return static_cast<float>(to_double()); }
+
+ private:
+  int64_t raw_ = 0;
+  int8_t width_ = 1;
+  int16_t frac_ = 0;
+  bool signed_ = false;
+};
+
+namespace fixed_detail {
+
+inline int checked_width(int width, const char* op) {
+  if (width > kMaxFixedWidth)
+    throw std::logic_error(std::string("fixed-point ") + op + " needs " + std::to_string(width) + " bits, more than " +
+                           std::to_string(kMaxFixedWidth) + ": quantize an operand first");
+  return std::max(width, 1);
+}
+
+// Integer bits of x inside a result that is signed when `result_signed`.
+inline int extended_int_bits(const Fixed& x, bool result_signed) { return x.int_bits() + (result_signed && !x.is_signed()); }
+
+inline int64_t aligned(const Fixed& x, int frac) { return x.raw() << (frac - x.frac()); }
+
+// The union format of a and b (for select, max, min and comparisons), as (width, frac, signed).
+struct Union {
+  int width, frac;
+  bool is_signed;
+};
+inline Union union_of(const Fixed& a, const Fixed& b) {
+  const bool s = a.is_signed() || b.is_signed();
+  const int frac = std::max(a.frac(), b.frac());
+  const int int_bits = std::max(extended_int_bits(a, s), extended_int_bits(b, s));
+  return {checked_width(int_bits + frac, "union"), frac, s};
+}
+
+inline int64_t clamp_or_wrap(__int128 value, const Format& format) {
+  const int64_t hi = format.max_raw(), lo = format.min_raw();
+  if (value >= lo && value <= hi) return static_cast<int64_t>(value);
+  if (format.counter) format.counter->events.fetch_add(1, std::memory_order_relaxed);
+  if (format.overflow == Overflow::Saturate) return value > hi ? hi : lo;
+  const unsigned __int128 mask = (static_cast<unsigned __int128>(1) << format.width) - 1;
+  unsigned __int128 bits = static_cast<unsigned __int128>(value) & mask;
+  if (format.is_signed && (bits >> (format.width - 1)) & 1) bits |= ~mask;  // sign-extend
+  return static_cast<int64_t>(static_cast<__int128>(bits));
+}
+
+// raw * 2^-shift with the format's quantisation (shift > 0 drops bits).
+inline __int128 requantized(__int128 raw, int shift, Quantization quantization) {
+  if (shift <= 0) return raw << std::min(-shift, 64);
+  if (shift >= 126) return quantization == Quantization::RoundHalfUp ? 0 : (raw < 0 ? -1 : 0);
+  if (quantization == Quantization::RoundHalfUp) raw += static_cast<__int128>(1) << (shift - 1);
+  return raw >> shift;  // arithmetic: floor
+}
+
+}  // namespace fixed_detail
+
+inline Fixed operator+(const Fixed& a, const Fixed& b) {
+  using namespace fixed_detail;
+  const bool s = a.is_signed() || b.is_signed();
+  const int frac = std::max(a.frac(), b.frac());
+  const int width = checked_width(std::max(extended_int_bits(a, s), extended_int_bits(b, s)) + 1 + frac, "sum");
+  return {aligned(a, frac) + aligned(b, frac), width, frac, s};
+}
+
+inline Fixed operator-(const Fixed& a, const Fixed& b) {
+  using namespace fixed_detail;
+  const int frac = std::max(a.frac(), b.frac());
+  const int width = checked_width(std::max(extended_int_bits(a, true), extended_int_bits(b, true)) + 1 + frac, "difference");
+  return {aligned(a, frac) - aligned(b, frac), width, frac, true};
+}
+
+inline Fixed operator-(const Fixed& a) {
+  return {-a.raw(), fixed_detail::checked_width(a.width() + 1, "negation"), a.frac(), true};
+}
+
+inline Fixed operator*(const Fixed& a, const Fixed& b) {
+  const bool mixed = a.is_signed() != b.is_signed();
+  const int width = fixed_detail::checked_width(a.width() + b.width() + (mixed ? 1 : 0), "product");
+  return {a.raw() * b.raw(), width, a.frac() + b.frac(), a.is_signed() || b.is_signed()};
+}
+
+inline bool operator<(const Fixed& a, const Fixed& b) {
+  const int frac = std::max(a.frac(), b.frac());
+  return fixed_detail::aligned(a, frac) < fixed_detail::aligned(b, frac);
+}
+inline bool operator>(const Fixed& a, const Fixed& b) { return b < a; }
+inline bool operator<=(const Fixed& a, const Fixed& b) { return !(b < a); }
+inline bool operator>=(const Fixed& a, const Fixed& b) { return !(a < b); }
+inline bool operator==(const Fixed& a, const Fixed& b) { return !(a < b) && !(b < a); }
+
+inline Fixed select(bool condition, const Fixed& if_true, const Fixed& if_false) {
+  const fixed_detail::Union u = fixed_detail::union_of(if_true, if_false);
+  return {fixed_detail::aligned(condition ? if_true : if_false, u.frac), u.width, u.frac, u.is_signed};
+}
+inline Fixed max(const Fixed& a, const Fixed& b) { return select(a < b, b, a); }
+inline Fixed min(const Fixed& a, const Fixed& b) { return select(a < b, a, b); }
+
+inline Fixed quantize(const Fixed& x, const Format& format) {
+  const __int128 value = fixed_detail::requantized(x.raw(), x.frac() - format.frac, format.quantization);
+  return {fixed_detail::clamp_or_wrap(value, format), format.width, format.frac, format.is_signed};
+}
+
+inline Fixed fixed_from_double(double value, const Format& format) {
+  if (std::isnan(value)) {
+    if (format.counter) format.counter->events.fetch_add(1, std::memory_order_relaxed);
+    return {0, format.width, format.frac, format.is_signed};
+  }
+  const double scaled = std::ldexp(value, format.frac);
+  const double rounded = format.quantization == Quantization::Truncate ? std::floor(scaled) : std::floor(scaled + 0.5);
+  const double limit = std::ldexp(1.0, 100);  // beyond any format: saturates or wraps below
+  const __int128 raw = static_cast<__int128>(std::clamp(rounded, -limit, limit));
+  return {fixed_detail::clamp_or_wrap(raw, format), format.width, format.frac, format.is_signed};
+}
+
+// floor(sqrt(x)) in `format`; x <= 0 gives 0.
+inline Fixed sqrt(const Fixed& x, const Format& format) {
+  if (x.raw() <= 0) return {0, format.width, format.frac, format.is_signed};
+  // result raw = floor(sqrt(raw * 2^(2 F_out - F_in))): make the exponent even and non-negative
+  // by scaling the radicand, which is exact while it fits 126 bits.
+  int shift = 2 * format.frac - x.frac();
+  unsigned __int128 radicand = static_cast<unsigned __int128>(x.raw());
+  if (shift >= 0) {
+    const int now = shift <= 60 ? shift : 60 - (shift & 1);  // leaves an even remainder
+    radicand <<= now;
+    shift -= now;
+  } else {
+    radicand >>= std::min(-shift, 127);
+    shift = 0;
+  }
+  // Integer square root by the digit-by-digit method: exact floor.
+  unsigned __int128 root = 0, bit = static_cast<unsigned __int128>(1) << 124;
+  while (bit > radicand) bit >>= 2;
+  while (bit != 0) {
+    if (radicand >= root + bit) {
+      radicand -= root + bit;
+      root = (root >> 1) + bit;
+    } else {
+      root >>= 1;
+    }
+    bit >>= 2;
+  }
+  const __int128 value = static_cast<__int128>(root) << (shift / 2);
+  return {fixed_detail::clamp_or_wrap(value, format), format.width, format.frac, format.is_signed};
+}
+
+inline uint32_t linear_address(const Fixed& x, uint32_t limit) {
+  if (x.raw() < 0) return limit;
+  const int64_t integer = x.frac() >= 0 ? (x.frac() >= 63 ? 0 : x.raw() >> x.frac()) : x.raw() << -x.frac();
+  return integer >= static_cast<int64_t>(limit) ? limit : static_cast<uint32_t>(integer);
+}
+
+// x - floor(x) in `format` (the fraction bits of x, then the quantisation rule).
+inline Fixed fractional_part(const Fixed& x, const Format& format) {
+  if (x.frac() <= 0) return {0, format.width, format.frac, format.is_signed};
+  const int64_t bits = x.frac() >= 63 ? x.raw() : x.raw() & ((int64_t{1} << x.frac()) - 1);
+  return quantize(Fixed(bits, x.frac() + 1, x.frac(), false), format);
+}
+
+// Position of the leading one of x's value as a power of two, floor(log2 x), and the next
+// `mantissa_bits` bits below it; x must be > 0.
+inline void leading_one(const Fixed& x, int mantissa_bits, int& exponent, uint32_t& mantissa) {
+  const uint64_t raw = static_cast<uint64_t>(x.raw());
+  const int msb = 63 - __builtin_clzll(raw);
+  exponent = msb - x.frac();
+  const uint64_t below = raw & ((uint64_t{1} << msb) - 1);
+  mantissa = static_cast<uint32_t>(msb >= mantissa_bits ? below >> (msb - mantissa_bits) : below << (mantissa_bits - msb));
+}
+
+}  // namespace hls
