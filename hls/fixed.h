@@ -37,6 +37,9 @@
 #include <stdexcept>
 #include <string>
 
+// Forces inlining of the small hot operations: the C-simulation's speed depends on it.
+#define HLS_INLINE __attribute__((always_inline)) inline
+
 namespace hls {
 
 enum class Quantization : uint8_t { Truncate, RoundHalfUp };
@@ -88,24 +91,28 @@ class Fixed {
 
 namespace fixed_detail {
 
-inline int checked_width(int width, const char* op) {
-  if (width > kMaxFixedWidth)
-    throw std::logic_error(std::string("fixed-point ") + op + " needs " + std::to_string(width) + " bits, more than " +
-                           std::to_string(kMaxFixedWidth) + ": quantize an operand first");
+[[noreturn, gnu::cold, gnu::noinline]] inline void throw_too_wide(int width, const char* op) {
+  throw std::logic_error(std::string("fixed-point ") + op + " needs " + std::to_string(width) + " bits, more than " +
+                         std::to_string(kMaxFixedWidth) + ": quantize an operand first");
+}
+
+HLS_INLINE int checked_width(int width, const char* op) {
+  if (width > kMaxFixedWidth) [[unlikely]]
+    throw_too_wide(width, op);
   return std::max(width, 1);
 }
 
 // Integer bits of x inside a result that is signed when `result_signed`.
-inline int extended_int_bits(const Fixed& x, bool result_signed) { return x.int_bits() + (result_signed && !x.is_signed()); }
+HLS_INLINE int extended_int_bits(const Fixed& x, bool result_signed) { return x.int_bits() + (result_signed && !x.is_signed()); }
 
-inline int64_t aligned(const Fixed& x, int frac) { return x.raw() << (frac - x.frac()); }
+HLS_INLINE int64_t aligned(const Fixed& x, int frac) { return x.raw() << (frac - x.frac()); }
 
 // The union format of a and b (for select, max, min and comparisons), as (width, frac, signed).
 struct Union {
   int width, frac;
   bool is_signed;
 };
-inline Union union_of(const Fixed& a, const Fixed& b) {
+HLS_INLINE Union union_of(const Fixed& a, const Fixed& b) {
   const bool s = a.is_signed() || b.is_signed();
   const int frac = std::max(a.frac(), b.frac());
   const int int_bits = std::max(extended_int_bits(a, s), extended_int_bits(b, s));
@@ -133,7 +140,7 @@ inline __int128 requantized(__int128 raw, int shift, Quantization quantization) 
 
 }  // namespace fixed_detail
 
-inline Fixed operator+(const Fixed& a, const Fixed& b) {
+HLS_INLINE Fixed operator+(const Fixed& a, const Fixed& b) {
   using namespace fixed_detail;
   const bool s = a.is_signed() || b.is_signed();
   const int frac = std::max(a.frac(), b.frac());
@@ -141,24 +148,24 @@ inline Fixed operator+(const Fixed& a, const Fixed& b) {
   return {aligned(a, frac) + aligned(b, frac), width, frac, s};
 }
 
-inline Fixed operator-(const Fixed& a, const Fixed& b) {
+HLS_INLINE Fixed operator-(const Fixed& a, const Fixed& b) {
   using namespace fixed_detail;
   const int frac = std::max(a.frac(), b.frac());
   const int width = checked_width(std::max(extended_int_bits(a, true), extended_int_bits(b, true)) + 1 + frac, "difference");
   return {aligned(a, frac) - aligned(b, frac), width, frac, true};
 }
 
-inline Fixed operator-(const Fixed& a) {
+HLS_INLINE Fixed operator-(const Fixed& a) {
   return {-a.raw(), fixed_detail::checked_width(a.width() + 1, "negation"), a.frac(), true};
 }
 
-inline Fixed operator*(const Fixed& a, const Fixed& b) {
+HLS_INLINE Fixed operator*(const Fixed& a, const Fixed& b) {
   const bool mixed = a.is_signed() != b.is_signed();
   const int width = fixed_detail::checked_width(a.width() + b.width() + (mixed ? 1 : 0), "product");
   return {a.raw() * b.raw(), width, a.frac() + b.frac(), a.is_signed() || b.is_signed()};
 }
 
-inline bool operator<(const Fixed& a, const Fixed& b) {
+HLS_INLINE bool operator<(const Fixed& a, const Fixed& b) {
   const int frac = std::max(a.frac(), b.frac());
   return fixed_detail::aligned(a, frac) < fixed_detail::aligned(b, frac);
 }
@@ -167,15 +174,22 @@ inline bool operator<=(const Fixed& a, const Fixed& b) { return !(b < a); }
 inline bool operator>=(const Fixed& a, const Fixed& b) { return !(a < b); }
 inline bool operator==(const Fixed& a, const Fixed& b) { return !(a < b) && !(b < a); }
 
-inline Fixed select(bool condition, const Fixed& if_true, const Fixed& if_false) {
+HLS_INLINE Fixed select(bool condition, const Fixed& if_true, const Fixed& if_false) {
   const fixed_detail::Union u = fixed_detail::union_of(if_true, if_false);
   return {fixed_detail::aligned(condition ? if_true : if_false, u.frac), u.width, u.frac, u.is_signed};
 }
 inline Fixed max(const Fixed& a, const Fixed& b) { return select(a < b, b, a); }
 inline Fixed min(const Fixed& a, const Fixed& b) { return select(a < b, a, b); }
 
-inline Fixed quantize(const Fixed& x, const Format& format) {
-  const __int128 value = fixed_detail::requantized(x.raw(), x.frac() - format.frac, format.quantization);
+HLS_INLINE Fixed quantize(const Fixed& x, const Format& format) {
+  const int shift = x.frac() - format.frac;
+  if (shift > 0 && shift < 63) {
+    // The common case, dropping fraction bits, fits 64 bits: |raw| < 2^62 and half an LSB < 2^61.
+    const int64_t half = format.quantization == Quantization::RoundHalfUp ? int64_t{1} << (shift - 1) : 0;
+    const int64_t value = (x.raw() + half) >> shift;
+    if (value >= format.min_raw() && value <= format.max_raw()) return {value, format.width, format.frac, format.is_signed};
+  }
+  const __int128 value = fixed_detail::requantized(x.raw(), shift, format.quantization);
   return {fixed_detail::clamp_or_wrap(value, format), format.width, format.frac, format.is_signed};
 }
 
@@ -192,7 +206,7 @@ inline Fixed fixed_from_double(double value, const Format& format) {
 }
 
 // floor(sqrt(x)) in `format`; x <= 0 gives 0.
-inline Fixed sqrt(const Fixed& x, const Format& format) {
+HLS_INLINE Fixed sqrt(const Fixed& x, const Format& format) {
   if (x.raw() <= 0) return {0, format.width, format.frac, format.is_signed};
   // result raw = floor(sqrt(raw * 2^(2 F_out - F_in))): make the exponent even and non-negative
   // by scaling the radicand, which is exact while it fits 126 bits.
@@ -206,30 +220,33 @@ inline Fixed sqrt(const Fixed& x, const Format& format) {
     radicand >>= std::min(-shift, 127);
     shift = 0;
   }
-  // Integer square root by the digit-by-digit method: exact floor.
-  unsigned __int128 root = 0, bit = static_cast<unsigned __int128>(1) << 124;
-  while (bit > radicand) bit >>= 2;
-  while (bit != 0) {
-    if (radicand >= root + bit) {
-      radicand -= root + bit;
-      root = (root >> 1) + bit;
-    } else {
-      root >>= 1;
-    }
-    bit >>= 2;
+  // Exact integer floor of the square root: a long-double estimate (64-bit mantissa), then
+  // corrected until root^2 <= radicand < (root + 1)^2.
+  unsigned __int128 root;
+  if (radicand < (static_cast<unsigned __int128>(1) << 63)) {
+    // The usual case in 64 bits: a double estimate, corrected (root < 2^31.5, so root^2 fits).
+    const uint64_t r64 = static_cast<uint64_t>(radicand);
+    uint64_t r = static_cast<uint64_t>(std::sqrt(static_cast<double>(r64)));
+    while (r * r > r64) --r;
+    while ((r + 1) * (r + 1) <= r64) ++r;
+    root = r;
+  } else {
+    root = static_cast<unsigned __int128>(std::sqrt(static_cast<long double>(radicand)));
+    while (root * root > radicand) --root;
+    while ((root + 1) * (root + 1) <= radicand) ++root;
   }
   const __int128 value = static_cast<__int128>(root) << (shift / 2);
   return {fixed_detail::clamp_or_wrap(value, format), format.width, format.frac, format.is_signed};
 }
 
-inline uint32_t linear_address(const Fixed& x, uint32_t limit) {
+HLS_INLINE uint32_t linear_address(const Fixed& x, uint32_t limit) {
   if (x.raw() < 0) return limit;
   const int64_t integer = x.frac() >= 0 ? (x.frac() >= 63 ? 0 : x.raw() >> x.frac()) : x.raw() << -x.frac();
   return integer >= static_cast<int64_t>(limit) ? limit : static_cast<uint32_t>(integer);
 }
 
 // x - floor(x) in `format` (the fraction bits of x, then the quantisation rule).
-inline Fixed fractional_part(const Fixed& x, const Format& format) {
+HLS_INLINE Fixed fractional_part(const Fixed& x, const Format& format) {
   if (x.frac() <= 0) return {0, format.width, format.frac, format.is_signed};
   const int64_t bits = x.frac() >= 63 ? x.raw() : x.raw() & ((int64_t{1} << x.frac()) - 1);
   return quantize(Fixed(bits, x.frac() + 1, x.frac(), false), format);

@@ -74,11 +74,11 @@ struct Vec3 {
 };
 
 template <class Num>
-inline Vec3<Num> operator-(const Vec3<Num>& a, const Vec3<Num>& b) {
+HLS_INLINE Vec3<Num> operator-(const Vec3<Num>& a, const Vec3<Num>& b) {
   return {a.x - b.x, a.y - b.y, a.z - b.z};
 }
 template <class Num>
-inline Num dot(const Vec3<Num>& a, const Vec3<Num>& b) {
+HLS_INLINE Num dot(const Vec3<Num>& a, const Vec3<Num>& b) {
   return a.x * b.x + a.y * b.y + a.z * b.z;
 }
 

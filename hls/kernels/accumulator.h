@@ -27,7 +27,7 @@ struct AccumulatorConfig {
 
 // B += flux * Rd(x_out, x_in) for one ASL entry: one cycle of one lane.
 template <class Num, class RdSource>
-void accumulate(Rgb<Num>& b, const Vec3<Num>& x_out, const AslEntry<Num>& entry, const RdSource& rd,
+HLS_INLINE void accumulate(Rgb<Num>& b, const Vec3<Num>& x_out, const AslEntry<Num>& entry, const RdSource& rd,
                 const AccumulatorFormats& f) {
   const Vec3<Num> d = x_out - entry.position;
   const Rgb<Num> reflectance = rd.lookup(quantize(dot(d, d), f.distance2));

@@ -27,7 +27,7 @@ struct RdRom {
   Rom<Rgb<Num>> table;
   RdRomFormats formats;
 
-  Rgb<Num> lookup(const Num& distance2) const {
+  HLS_INLINE Rgb<Num> lookup(const Num& distance2) const {
     const uint32_t size = table.size();
     if (mapping == TableMapping::LogRadiusSquared) {
       const int octaves = static_cast<int>(size >> log_mantissa_bits);
