@@ -1,5 +1,7 @@
 #include "host/kernel_pipeline.h"
 
+#include "host/golden_vectors.h"
+
 #include <algorithm>
 #include <limits>
 
@@ -51,6 +53,36 @@ KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, c
   // L' = B' * (table_scale / reflectance_bound) * Ft, so L' <= about 1 on any surface.
   k.radiance_scale = k.irradiance_scale * k.reflectance_bound / std::numbers::pi;
   return k;
+}
+
+void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& s, const nlohmann::json& notes) {
+  GoldenVectors dump(dir);
+  auto rows = [](const auto& records) {
+    std::vector<std::vector<hls::Fixed>> out;
+    for (const auto& r : records) out.push_back(fields_of(r));
+    return out;
+  };
+  const std::vector<std::string> stl_fields = {"x", "y", "z", "nx", "ny", "nz", "area"};
+  dump.write_stream("sampler_in", stl_fields, rows(s.stl));
+  dump.write_words("sampler_visibility", std::vector<uint64_t>(s.visibility.begin(), s.visibility.end()), 32);
+  dump.write_stream("sampler_out", {"x", "y", "z", "e_r", "e_g", "e_b", "area"}, rows(s.irradiance));
+  dump.write_stream("compactor_out", {"x", "y", "z", "flux_r", "flux_g", "flux_b"}, rows(s.asl));
+  dump.write_stream("rd_rom_table", {"rd_r", "rd_g", "rd_b"}, rows(s.rom.table.words()));
+  // Rd ROM lookups: the distances of the first pixels to every ASL entry, and the words read.
+  std::vector<std::vector<hls::Fixed>> rd_in, rd_out;
+  for (std::size_t p = 0; p < std::min<std::size_t>(s.pixels.size(), 16); ++p)
+    for (const auto& entry : s.asl) {
+      const hls::Vec3<hls::Fixed> d = s.pixels[p].position - entry.position;
+      const hls::Fixed distance2 = hls::quantize(hls::dot(d, d), s.accumulator_formats.distance2);
+      rd_in.push_back({distance2});
+      rd_out.push_back(fields_of(s.rom.lookup(distance2)));
+    }
+  dump.write_stream("rd_rom_in", {"distance2"}, rd_in);
+  dump.write_stream("rd_rom_out", {"rd_r", "rd_g", "rd_b"}, rd_out);
+  dump.write_stream("accumulator_in", {"x", "y", "z", "cos_phi"}, rows(s.pixels));
+  dump.write_stream("accumulator_out", {"l_r", "l_g", "l_b"}, rows(s.radiance));
+  for (auto it = notes.begin(); it != notes.end(); ++it) dump.note(it.key(), it.value());
+  dump.finish();
 }
 
 }  // namespace sss

@@ -14,6 +14,7 @@
 #include "host/parallel.h"
 
 #include <chrono>
+#include <string>
 #include <numbers>
 
 namespace sss {
@@ -54,7 +55,22 @@ struct KernelSetup {
   hls::KernelFormats formats;
   int lanes = 1;
   RdEvaluation rd_evaluation = RdEvaluation::Table;
+  std::string golden_vectors_dir;  // fixed mode: dump every kernel's streams here (host/golden_vectors.h)
 };
+
+// The streams of one frame, for the golden-vector dump (defined for hls::Fixed only).
+template <class Num>
+struct FrameStreams {
+  const std::vector<hls::StlEntry<Num>>& stl;
+  const std::vector<uint32_t>& visibility;
+  const std::vector<hls::IrradianceSample<Num>>& irradiance;
+  const std::vector<hls::AslEntry<Num>>& asl;
+  const hls::RdRom<Num>& rom;
+  const std::vector<hls::PixelRecord<Num>>& pixels;
+  const std::vector<hls::Rgb<Num>>& radiance;
+  const hls::AccumulatorFormats& accumulator_formats;
+};
+void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& streams, const nlohmann::json& notes);
 
 template <class Num>
 hls::Vec3<Num> to_kernel(glm::dvec3 v, const hls::Format& format) {
@@ -128,15 +144,21 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   const KernelScales k = kernel_scales(frame, surface.samples, table, formats.rd_rom.entry);
   const std::size_t n = surface.samples.positions.size();
   const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
+  std::vector<hls::StlEntry<Num>> stl_entries;
+  for (std::size_t i = 0; i < n; ++i)
+    stl_entries.push_back(
+        {to_kernel<Num>((glm::dvec3(surface.samples.positions[i]) - k.center) / k.half_extent, formats.sampler.position),
+         to_kernel<Num>(glm::dvec3(surface.samples.normals[i]), formats.sampler.normal),
+         hls::constant<Num>(surface.samples.areas[i] * mm2 / k.mean_area_mm2, formats.compactor.area)});
   hls::Stream<hls::StlEntry<Num>> stl("stl");
   hls::Stream<hls::VisibilityWord> visibility("visibility");
-  for (std::size_t i = 0; i < n; ++i)
-    stl.write({to_kernel<Num>((glm::dvec3(surface.samples.positions[i]) - k.center) / k.half_extent, formats.sampler.position),
-               to_kernel<Num>(glm::dvec3(surface.samples.normals[i]), formats.sampler.normal),
-               hls::constant<Num>(surface.samples.areas[i] * mm2 / k.mean_area_mm2, formats.compactor.area)});
+  for (const auto& entry : stl_entries) stl.write(entry);
   for (uint32_t word : surface.visibility) visibility.write(word);
   hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
   hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, k, formats.sampler));
+  std::vector<hls::IrradianceSample<Num>> samples_out;  // kept for the golden vectors
+  while (!irradiance.empty()) samples_out.push_back(irradiance.read());
+  for (const auto& sample : samples_out) irradiance.write(sample);
   std::vector<hls::AslEntry<Num>> asl;
   const Num threshold = hls::constant<Num>(params.threshold / k.irradiance_scale, formats.sampler.irradiance);
   const hls::CompactorCounts counts = hls::compactor(irradiance, n, threshold, asl,
@@ -151,15 +173,15 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   config.formats = af;
   config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), af.fresnel);
   for (int c = 0; c < 3; ++c) config.channel_scale[c] = hls::constant<Num>(k.table_scale[c] / k.reflectance_bound, af.channel_scale);
-  result.radiance.resize(frame.pixels.size());
+  std::vector<hls::PixelRecord<Num>> records;
+  for (const PixelHit& hit : frame.pixels)
+    records.push_back({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, af.position),
+                       hls::constant<Num>(glm::dot(hit.normal, hit.view), af.cos)});
+  std::vector<hls::Rgb<Num>> kernel_out(records.size());
   Progress progress("pass 2", frame.pixels.size());
   parallel_for(frame.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
     hls::Stream<hls::PixelRecord<Num>> pixels("pixels");
-    for (std::size_t p = begin; p < end; ++p) {
-      const PixelHit& hit = frame.pixels[p];
-      pixels.write({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, af.position),
-                    hls::constant<Num>(glm::dot(hit.normal, hit.view), af.cos)});
-    }
+    for (std::size_t p = begin; p < end; ++p) pixels.write(records[p]);
     hls::Stream<hls::Rgb<Num>> out("l_sss");
     if constexpr (std::is_same_v<Num, float>) {
       if (setup.rd_evaluation == RdEvaluation::Analytic) {
@@ -173,12 +195,19 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
     } else {
       hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
     }
-    for (std::size_t p = begin; p < end; ++p) {
-      const hls::Rgb<Num> l = out.read();
-      for (int c = 0; c < 3; ++c) result.radiance[p][c] = static_cast<float>(static_cast<float>(l[c]) * k.radiance_scale);
-    }
+    for (std::size_t p = begin; p < end; ++p) kernel_out[p] = out.read();
   }, &progress);
+  result.radiance.resize(frame.pixels.size());
+  for (std::size_t p = 0; p < kernel_out.size(); ++p)
+    for (int c = 0; c < 3; ++c) result.radiance[p][c] = static_cast<float>(static_cast<float>(kernel_out[p][c]) * k.radiance_scale);
   result.pass2_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  if constexpr (std::is_same_v<Num, hls::Fixed>) {
+    if (!setup.golden_vectors_dir.empty())
+      dump_golden_vectors(setup.golden_vectors_dir,
+                          {stl_entries, surface.visibility, samples_out, asl, rom, records, kernel_out, af},
+                          {{"radiance_scale", k.radiance_scale}, {"asl_count", counts.kept},
+                           {"asl_overflow", counts.overflow}, {"lanes", setup.lanes}});
+  }
 
   result.stl_count = static_cast<int>(n);
   result.asl_count = static_cast<int>(counts.kept);

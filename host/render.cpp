@@ -45,7 +45,7 @@ void check_scene_fits(const Scene& scene, const Profile& profile) {
     refuse("a light count", static_cast<long long>(scene.lights.size()), profile.max_lights);
 }
 
-Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile) {
+Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const std::string& golden_vectors_dir) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
   Frame frame;
@@ -64,6 +64,7 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile) {
       profile->reset_counters();
       setup.formats = profile->formats;
       setup.lanes = profile->lanes;
+      setup.golden_vectors_dir = golden_vectors_dir;
       frame.sss = kernel_subsurface<hls::Fixed>(inputs, setup);
       break;
   }

@@ -29,7 +29,9 @@ struct Frame {
 };
 
 // `profile` is needed by (and only used in) fixed mode; its saturation counters are reset first.
-Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = nullptr);
+// `golden_vectors_dir`, in fixed mode: where to dump every kernel's streams (empty: no dump).
+Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = nullptr,
+                   const std::string& golden_vectors_dir = "");
 
 // Refuses a scene that needs more than the profile's hardware has (capacities, lights).
 void check_scene_fits(const Scene& scene, const Profile& profile);

@@ -18,6 +18,7 @@ const std::vector<OptionSpec>& render_options() {
       {"mode", "MODE", "reference | float | float-analytic | fixed (default float)"},
       {"profile", "NAME|FILE", "precision profile of fixed mode: data/profiles/NAME.json or a file (default: default)"},
       {"out", "DIR", "output folder (default out)"},
+      {"dump-vectors", "DIR", "fixed mode: write every kernel's input and output streams to DIR (for co-simulation)"},
       {"compare", "MODE", "also render MODE (default reference), or reuse its cached result, and compare", true},
       {"help", "", "this text"},
   });
@@ -81,7 +82,9 @@ int render_command(const std::vector<std::string>& args) {
   std::fprintf(stderr, "rendering '%s' (%dx%d) in %s mode\n", scene.name.c_str(), scene.camera.width,
                scene.camera.height, mode_name(mode).c_str());
   const FrameInputs inputs = prepare_frame(scene);
-  const Frame frame = render_frame(inputs, mode, profile.get());
+  const std::string dump_dir = cli.get("dump-vectors").value_or("");
+  if (!dump_dir.empty() && mode != Mode::Fixed) throw std::runtime_error("--dump-vectors needs --mode fixed");
+  const Frame frame = render_frame(inputs, mode, profile.get(), dump_dir);
   nlohmann::json report = frame_report(inputs, frame, profile.get());
   report["scene_key"] = scene_key(scene, mode, profile.get());
 

@@ -24,6 +24,38 @@ for part in ["beauty", "sss"]:
         assert k in c[part], (part, k)
 assert r["width"] == 48 and r["mode"] == "float"
 PY
+# Fixed mode reports its profile and the saturation counts of every kernel.
+"$sss" render --mode fixed --width 32 --height 32 --out "$out/f" >/dev/null 2>&1
+/usr/bin/python3 - "$out/f/report.json" <<'PY'
+import json, sys
+r = json.load(open(sys.argv[1]))
+assert r["mode"] == "fixed" and r["profile"]["name"] == "default", r.get("profile")
+for kernel in ["sampler", "compactor", "rd_rom", "accumulator"]:
+    assert "total" in r["saturation"][kernel], kernel
+PY
+# Golden vectors: every stream named in the manifest, with the frame's record counts, one record
+# a line, each field within its width.
+"$sss" render --mode fixed --width 24 --height 24 --out "$out/g" --dump-vectors "$out/g/vectors" >/dev/null 2>&1
+/usr/bin/python3 - "$out/g" <<'PY'
+import json, os, sys
+d = sys.argv[1]
+r = json.load(open(os.path.join(d, "report.json")))
+m = json.load(open(os.path.join(d, "vectors", "manifest.json")))
+s = m["streams"]
+assert s["sampler_in"]["records"] == r["stl_count"] == s["sampler_out"]["records"]
+assert s["compactor_out"]["records"] == r["asl_count"]
+assert s["accumulator_in"]["records"] == r["visible_pixels"] == s["accumulator_out"]["records"]
+for name, stream in s.items():
+    lines = open(os.path.join(d, "vectors", stream["file"])).read().split("\n")[:-1]
+    assert len(lines) == stream["records"], name
+    widths = [f["width"] for f in stream["fields"]]
+    for line in lines:
+        words = line.split()
+        assert len(words) == len(widths), (name, line)
+        assert all(int(w, 16) < (1 << width) for w, width in zip(words, widths)), (name, line)
+PY
+expect_failure "needs --mode fixed" render --dump-vectors "$out/x"
+
 # The second run reuses the cached reference.
 "$sss" render --width 48 --height 48 --out "$out/a" --compare >/dev/null 2>&1
 /usr/bin/python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['compare']['cached'] is True" "$out/a/report.json"
@@ -38,7 +70,9 @@ expect_failure() {
 expect_failure "unknown option '--bogus'" render --bogus
 expect_failure "nonexistent.json" render --scene /nonexistent.json
 expect_failure "no_such.ply" render --mesh "$out/no_such.ply" --width 8 --height 8
-expect_failure "mode 'fixed' is not in this build" render --mode fixed
+expect_failure "mode 'rtl' is not in this build" render --mode rtl
+expect_failure "no such precision profile" render --mode fixed --profile nonexistent_profile
+expect_failure "needs an ASL of 4096" render --mode fixed --asl-size 4096
 expect_failure "table_size" render --table-size 0
 expect_failure "needs a value" render --width
 expect_failure "unknown command" frobnicate
