@@ -54,8 +54,6 @@ for name, stream in s.items():
         assert len(words) == len(widths), (name, line)
         assert all(int(w, 16) < (1 << width) for w, width in zip(words, widths)), (name, line)
 PY
-expect_failure "needs --mode fixed" render --dump-vectors "$out/x"
-
 # The second run reuses the cached reference.
 "$sss" render --width 48 --height 48 --out "$out/a" --compare >/dev/null 2>&1
 /usr/bin/python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['compare']['cached'] is True" "$out/a/report.json"
@@ -76,4 +74,5 @@ expect_failure "needs an ASL of 4096" render --mode fixed --asl-size 4096
 expect_failure "table_size" render --table-size 0
 expect_failure "needs a value" render --width
 expect_failure "unknown command" frobnicate
+expect_failure "needs --mode fixed" render --dump-vectors "$out/x"
 echo "check_render: all checks passed"
