@@ -1,9 +1,11 @@
 #include "host/cli.h"
 #include "host/commands.h"
 #include "host/metrics.h"
+#include "host/profile.h"
 #include "host/render.h"
 #include "host/scene_options.h"
 
+#include <cmath>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -16,34 +18,26 @@ const std::vector<OptionSpec>& bench_options() {
       {"mesh", "FILE", "also run data/scenes/bunny.json with this mesh (e.g. the Stanford bunny)"},
       {"width", "N", "image width (default 512)"},
       {"height", "N", "image height (default 512)"},
+      {"profiles", "A,B,..", "precision profiles for fixed mode (default: default,wide)"},
       {"out", "DIR", "where bench.json and bench.md go (default out/bench)"},
       {"help", "", "this text"},
   };
   return specs;
 }
 
-struct BenchRow {
-  std::string scene;
-  nlohmann::json reference, floating, analytic;
-  ImageError beauty, sss, table_sss;
-};
+std::vector<std::string> split(const std::string& text, char separator) {
+  std::vector<std::string> parts;
+  std::size_t start = 0;
+  for (std::size_t end; (end = text.find(separator, start)) != std::string::npos; start = end + 1)
+    parts.push_back(text.substr(start, end - start));
+  parts.push_back(text.substr(start));
+  return parts;
+}
 
-BenchRow bench_scene(const std::vector<std::string>& scene_args) {
-  const std::vector<OptionSpec> specs = with_scene_options({{"help", "", ""}});
-  const Scene scene = scene_from_options(CommandLine(scene_args, specs));
-  std::fprintf(stderr, "bench: %s at %dx%d\n", scene.name.c_str(), scene.camera.width, scene.camera.height);
-  const FrameInputs inputs = prepare_frame(scene);
-  // The modes on the same inputs, one after the other, so the ratios see the same machine load.
-  const Frame reference = render_frame(inputs, Mode::Reference);
-  const Frame floating = render_frame(inputs, Mode::Float);
-  const Frame analytic = render_frame(inputs, Mode::FloatAnalytic);
-  return {scene.name,
-          frame_report(inputs, reference),
-          frame_report(inputs, floating),
-          frame_report(inputs, analytic),
-          image_error(floating.beauty, reference.beauty),
-          image_error(floating.subsurface, reference.subsurface),
-          image_error(floating.subsurface, analytic.subsurface)};
+std::string psnr_text(const ImageError& e) {
+  char text[32];
+  std::snprintf(text, sizeof text, std::isfinite(e.psnr_db) ? "%.2f" : "inf", e.psnr_db);
+  return text;
 }
 
 }  // namespace
@@ -51,53 +45,93 @@ BenchRow bench_scene(const std::vector<std::string>& scene_args) {
 int bench_command(const std::vector<std::string>& args) {
   const CommandLine cli(args, bench_options());
   if (cli.has("help")) {
-    std::cout << usage("bench", "Renders each benchmark scene in reference, float-analytic and float mode on the same\n"
-                                "inputs and prints the pass times, the table speed-up and the errors.",
+    std::cout << usage("bench",
+                       "Renders each benchmark scene in every mode (reference, float-analytic, float, and fixed\n"
+                       "with each profile) on the same inputs, one after the other in one run, and prints the\n"
+                       "pass-2 times, their ratios and the errors.",
                        bench_options());
     return 0;
   }
   const std::string width = std::to_string(cli.get_int("width", 512)), height = std::to_string(cli.get_int("height", 512));
+  std::vector<std::unique_ptr<Profile>> profiles;
+  for (const std::string& name : split(cli.get("profiles").value_or("default,wide"), ','))
+    profiles.push_back(load_profile(name));
   std::vector<std::vector<std::string>> runs = {{"--scene", "default", "--width", width, "--height", height}};
   if (const auto mesh = cli.get("mesh")) {
     if (!std::filesystem::exists(*mesh)) throw std::runtime_error(*mesh + ": no such mesh file");
     runs.push_back({"--scene", default_data_dir() + "/scenes/bunny.json", "--mesh", *mesh, "--width", width,
                     "--height", height});
   }
+
   nlohmann::json results = nlohmann::json::array();
-  std::string table =
-      "| scene | vertices | visible px | STL | ASL | pass 2 ms: reference | float-analytic | float | table speed-up | "
-      "float total ms | SSS rel. RMSE vs reference | SSS PSNR dB | beauty PSNR dB | table alone: SSS PSNR dB |\n"
-      "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|\n";
+  std::string speed =
+      "| scene | vertices | visible px | STL | ASL | reference | float-analytic | float | table speed-up | "
+      "float total |";
+  std::string accuracy = "| scene | mode | SSS PSNR dB vs float | SSS rel. RMSE vs reference | SSS PSNR dB vs reference | "
+                         "beauty PSNR dB vs reference | saturations |\n|---|---|---|---|---|---|---|\n";
+  for (const auto& profile : profiles) speed += " fixed (" + profile->name + ") | fixed/float |";
+  speed += "\n|---|---|---|---|---|---|---|---|---|---|";
+  for (std::size_t i = 0; i < profiles.size(); ++i) speed += "---|---|";
+  speed += "\n";
+
   for (const auto& run : runs) {
-    const BenchRow row = bench_scene(run);
-    const double ref_ms = row.reference["time_ms"]["pass2"], float_ms = row.floating["time_ms"]["pass2"];
-    const double analytic_ms = row.analytic["time_ms"]["pass2"];
-    const double speedup = analytic_ms / std::max(float_ms, 1e-9);
+    const Scene scene = scene_from_options(CommandLine(run, with_scene_options({{"help", "", ""}})));
+    std::fprintf(stderr, "bench: %s at %dx%d\n", scene.name.c_str(), scene.camera.width, scene.camera.height);
+    const FrameInputs inputs = prepare_frame(scene);
+    // The modes on the same inputs, one after the other, so the ratios see the same machine load.
+    const Frame reference = render_frame(inputs, Mode::Reference);
+    const Frame analytic = render_frame(inputs, Mode::FloatAnalytic);
+    const Frame floating = render_frame(inputs, Mode::Float);
+    const double float_ms = floating.sss.pass2_ms;
     char line[512];
-    std::snprintf(line, sizeof line, "| %s | %d | %d | %d | %d | %.1f | %.1f | %.1f | %.1fx | %.1f | %.4f | %.2f | %.2f | %.2f |\n",
-                  row.scene.c_str(), row.floating["vertices"].get<int>(), row.floating["visible_pixels"].get<int>(),
-                  row.floating["stl_count"].get<int>(), row.floating["asl_count"].get<int>(), ref_ms, analytic_ms,
-                  float_ms, speedup, row.floating["time_ms"]["total"].get<double>(), row.sss.rel_rmse, row.sss.psnr_db,
-                  row.beauty.psnr_db, row.table_sss.psnr_db);
-    table += line;
-    results.push_back({{"scene", row.scene},
-                       {"reference", row.reference},
-                       {"float", row.floating},
-                       {"float_analytic", row.analytic},
-                       {"float_vs_reference", {{"beauty", to_json(row.beauty)}, {"sss", to_json(row.sss)}}},
-                       {"float_vs_float_analytic", {{"sss", to_json(row.table_sss)}}},
-                       {"table_speedup_pass2", speedup}});
+    std::snprintf(line, sizeof line, "| %s | %zu | %zu | %d | %d | %.0f ms | %.0f ms | %.0f ms | %.1fx | %.0f ms |",
+                  scene.name.c_str(), inputs.mesh.positions.size(), inputs.pixels.size(), floating.sss.stl_count,
+                  floating.sss.asl_count, reference.sss.pass2_ms, analytic.sss.pass2_ms, float_ms,
+                  analytic.sss.pass2_ms / std::max(float_ms, 1e-9), frame_report(inputs, floating)["time_ms"]["total"].get<double>());
+    std::string row = line;
+    nlohmann::json result = {{"scene", scene.name},
+                             {"reference", frame_report(inputs, reference)},
+                             {"float_analytic", frame_report(inputs, analytic)},
+                             {"float", frame_report(inputs, floating)},
+                             {"table_speedup_pass2", analytic.sss.pass2_ms / std::max(float_ms, 1e-9)},
+                             {"fixed", nlohmann::json::array()}};
+    auto accuracy_row = [&](const std::string& mode, const Frame& frame, const std::string& saturations) {
+      const ImageError vs_float = image_error(frame.subsurface, floating.subsurface);
+      const ImageError sss = image_error(frame.subsurface, reference.subsurface);
+      const ImageError beauty = image_error(frame.beauty, reference.beauty);
+      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | %s | %s | %s |\n", scene.name.c_str(), mode.c_str(),
+                    mode == "float" ? "-" : psnr_text(vs_float).c_str(), sss.rel_rmse, psnr_text(sss).c_str(),
+                    psnr_text(beauty).c_str(), saturations.c_str());
+      accuracy += line;
+      return nlohmann::json{{"vs_float", {{"sss", to_json(vs_float)}}},
+                            {"vs_reference", {{"sss", to_json(sss)}, {"beauty", to_json(beauty)}}}};
+    };
+    result["float"]["accuracy"] = accuracy_row("float", floating, "-");
+    result["float_analytic"]["accuracy"] = accuracy_row("float-analytic", analytic, "-");
+    for (const auto& profile : profiles) {
+      const Frame fixed = render_frame(inputs, Mode::Fixed, profile.get());
+      std::snprintf(line, sizeof line, " %.0f ms | %.1fx |", fixed.sss.pass2_ms, fixed.sss.pass2_ms / std::max(float_ms, 1e-9));
+      row += line;
+      nlohmann::json report = frame_report(inputs, fixed, profile.get());
+      report["accuracy"] = accuracy_row("fixed (" + profile->name + ")", fixed, std::to_string(profile->total_saturations()));
+      report["pass2_ratio_to_float"] = fixed.sss.pass2_ms / std::max(float_ms, 1e-9);
+      result["fixed"].push_back(report);
+    }
+    speed += row + "\n";
+    results.push_back(result);
   }
+
   const std::string out = cli.get("out").value_or("out/bench");
   std::filesystem::create_directories(out);
   write_text_file(out + "/bench.json", results.dump(2) + "\n");
   const std::string markdown =
-      "# sss bench\n\nSame inputs, same run: reference (double, analytic Rd, every vertex), float-analytic (the "
-      "paper's algorithm in float with Rd evaluated directly) and float (the same with the Rd table). The table "
-      "speed-up is float-analytic / float pass 2 time (the paper's Table 1: about 12x); 'table alone' is float "
-      "against float-analytic, the error the table adds.\n\n" + table;
+      "# sss bench\n\nAll modes on the same inputs, one after the other in one run. Pass-2 times (the accumulator); "
+      "reference = double, analytic Rd, every vertex; float-analytic = the paper's algorithm in float with Rd "
+      "evaluated directly; float = the same with the Rd table (table speed-up = float-analytic / float, the paper's "
+      "Table 1 reports about 12x); fixed = the bit-accurate kernels with a precision profile.\n\n## Time (pass 2)\n\n" +
+      speed + "\n## Accuracy\n\n" + accuracy;
   write_text_file(out + "/bench.md", markdown);
-  std::fputs(table.c_str(), stdout);
+  std::fputs(("## Time (pass 2)\n\n" + speed + "\n## Accuracy\n\n" + accuracy).c_str(), stdout);
   std::printf("wrote %s/bench.json and %s/bench.md\n", out.c_str(), out.c_str());
   return 0;
 }
