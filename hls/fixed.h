@@ -68,25 +68,13 @@ struct Format {
   double min_value() const { return std::ldexp(static_cast<double>(min_raw()), -frac); }
 };
 
-class Fixed {
- public:
-  Fixed() = default;  // zero
-  Fixed(int64_t raw, int width, int frac, bool is_signed)
-      : raw_(raw), width_(static_cast<int8_t>(width)), frac_(static_cast<int16_t>(frac)), signed_(is_signed) {}
-
-  int64_t raw() const { return raw_; }
-  int width() const { return width_; }
-  int frac() const { return frac_; }
-  bool is_signed() const { return signed_; }
-  int int_bits() const { return width_ - frac_; }
-  double to_double() const { return std::ldexp(static_cast<double>(raw_), -frac_); }
-  explicit operator float() const { return static_cast<float>(to_double()); }
-
- private:
-  int64_t raw_ = 0;
-  int8_t width_ = 1;
-  int16_t frac_ = 0;
-  bool signed_ = false;
+// The format of an exact intermediate: what the arithmetic rules below compute. Shared by
+// hls::Fixed (which computes values) and hls::Traced (which records the computation).
+struct Shape {
+  int width = 1;
+  int frac = 0;
+  bool is_signed = false;
+  int int_bits() const { return width - frac; }
 };
 
 namespace fixed_detail {
@@ -103,21 +91,63 @@ HLS_INLINE int checked_width(int width, const char* op) {
 }
 
 // Integer bits of x inside a result that is signed when `result_signed`.
-HLS_INLINE int extended_int_bits(const Fixed& x, bool result_signed) { return x.int_bits() + (result_signed && !x.is_signed()); }
+HLS_INLINE int extended_int_bits(const Shape& x, bool result_signed) { return x.int_bits() + (result_signed && !x.is_signed); }
+
+}  // namespace fixed_detail
+
+HLS_INLINE Shape sum_shape(const Shape& a, const Shape& b) {
+  const bool s = a.is_signed || b.is_signed;
+  const int frac = std::max(a.frac, b.frac);
+  const int int_bits = std::max(fixed_detail::extended_int_bits(a, s), fixed_detail::extended_int_bits(b, s)) + 1;
+  return {fixed_detail::checked_width(int_bits + frac, "sum"), frac, s};
+}
+HLS_INLINE Shape difference_shape(const Shape& a, const Shape& b) {
+  const int frac = std::max(a.frac, b.frac);
+  const int int_bits = std::max(fixed_detail::extended_int_bits(a, true), fixed_detail::extended_int_bits(b, true)) + 1;
+  return {fixed_detail::checked_width(int_bits + frac, "difference"), frac, true};
+}
+HLS_INLINE Shape negation_shape(const Shape& a) { return {fixed_detail::checked_width(a.width + 1, "negation"), a.frac, true}; }
+HLS_INLINE Shape product_shape(const Shape& a, const Shape& b) {
+  const bool mixed = a.is_signed != b.is_signed;
+  return {fixed_detail::checked_width(a.width + b.width + (mixed ? 1 : 0), "product"), a.frac + b.frac,
+          a.is_signed || b.is_signed};
+}
+// The smallest format holding both a and b exactly (select, max, min, comparisons).
+HLS_INLINE Shape union_shape(const Shape& a, const Shape& b) {
+  const bool s = a.is_signed || b.is_signed;
+  const int frac = std::max(a.frac, b.frac);
+  const int int_bits = std::max(fixed_detail::extended_int_bits(a, s), fixed_detail::extended_int_bits(b, s));
+  return {fixed_detail::checked_width(int_bits + frac, "union"), frac, s};
+}
+inline Shape shape_of(const Format& f) { return {f.width, f.frac, f.is_signed}; }
+
+class Fixed {
+ public:
+  Fixed() = default;  // zero
+  Fixed(int64_t raw, int width, int frac, bool is_signed)
+      : raw_(raw), width_(static_cast<int8_t>(width)), frac_(static_cast<int16_t>(frac)), signed_(is_signed) {}
+  Fixed(int64_t raw, const Shape& shape) : Fixed(raw, shape.width, shape.frac, shape.is_signed) {}
+
+  int64_t raw() const { return raw_; }
+  int width() const { return width_; }
+  int frac() const { return frac_; }
+  bool is_signed() const { return signed_; }
+  int int_bits() const { return width_ - frac_; }
+  Shape shape() const { return {width_, frac_, signed_}; }
+  double to_double() const { return std::ldexp(static_cast<double>(raw_), -frac_); }
+  explicit operator float() const { return static_cast<float>(to_double()); }
+
+ private:
+  int64_t raw_ = 0;
+  int8_t width_ = 1;
+  int16_t frac_ = 0;
+  bool signed_ = false;
+};
+
+namespace fixed_detail {
 
 HLS_INLINE int64_t aligned(const Fixed& x, int frac) { return x.raw() << (frac - x.frac()); }
 
-// The union format of a and b (for select, max, min and comparisons), as (width, frac, signed).
-struct Union {
-  int width, frac;
-  bool is_signed;
-};
-HLS_INLINE Union union_of(const Fixed& a, const Fixed& b) {
-  const bool s = a.is_signed() || b.is_signed();
-  const int frac = std::max(a.frac(), b.frac());
-  const int int_bits = std::max(extended_int_bits(a, s), extended_int_bits(b, s));
-  return {checked_width(int_bits + frac, "union"), frac, s};
-}
 
 inline int64_t clamp_or_wrap(__int128 value, const Format& format) {
   const int64_t hi = format.max_raw(), lo = format.min_raw();
@@ -141,29 +171,18 @@ inline __int128 requantized(__int128 raw, int shift, Quantization quantization) 
 }  // namespace fixed_detail
 
 HLS_INLINE Fixed operator+(const Fixed& a, const Fixed& b) {
-  using namespace fixed_detail;
-  const bool s = a.is_signed() || b.is_signed();
-  const int frac = std::max(a.frac(), b.frac());
-  const int width = checked_width(std::max(extended_int_bits(a, s), extended_int_bits(b, s)) + 1 + frac, "sum");
-  return {aligned(a, frac) + aligned(b, frac), width, frac, s};
+  const Shape shape = sum_shape(a.shape(), b.shape());
+  return {fixed_detail::aligned(a, shape.frac) + fixed_detail::aligned(b, shape.frac), shape};
 }
 
 HLS_INLINE Fixed operator-(const Fixed& a, const Fixed& b) {
-  using namespace fixed_detail;
-  const int frac = std::max(a.frac(), b.frac());
-  const int width = checked_width(std::max(extended_int_bits(a, true), extended_int_bits(b, true)) + 1 + frac, "difference");
-  return {aligned(a, frac) - aligned(b, frac), width, frac, true};
+  const Shape shape = difference_shape(a.shape(), b.shape());
+  return {fixed_detail::aligned(a, shape.frac) - fixed_detail::aligned(b, shape.frac), shape};
 }
 
-HLS_INLINE Fixed operator-(const Fixed& a) {
-  return {-a.raw(), fixed_detail::checked_width(a.width() + 1, "negation"), a.frac(), true};
-}
+HLS_INLINE Fixed operator-(const Fixed& a) { return {-a.raw(), negation_shape(a.shape())}; }
 
-HLS_INLINE Fixed operator*(const Fixed& a, const Fixed& b) {
-  const bool mixed = a.is_signed() != b.is_signed();
-  const int width = fixed_detail::checked_width(a.width() + b.width() + (mixed ? 1 : 0), "product");
-  return {a.raw() * b.raw(), width, a.frac() + b.frac(), a.is_signed() || b.is_signed()};
-}
+HLS_INLINE Fixed operator*(const Fixed& a, const Fixed& b) { return {a.raw() * b.raw(), product_shape(a.shape(), b.shape())}; }
 
 HLS_INLINE bool operator<(const Fixed& a, const Fixed& b) {
   const int frac = std::max(a.frac(), b.frac());
@@ -175,8 +194,8 @@ inline bool operator>=(const Fixed& a, const Fixed& b) { return !(a < b); }
 inline bool operator==(const Fixed& a, const Fixed& b) { return !(a < b) && !(b < a); }
 
 HLS_INLINE Fixed select(bool condition, const Fixed& if_true, const Fixed& if_false) {
-  const fixed_detail::Union u = fixed_detail::union_of(if_true, if_false);
-  return {fixed_detail::aligned(condition ? if_true : if_false, u.frac), u.width, u.frac, u.is_signed};
+  const Shape shape = union_shape(if_true.shape(), if_false.shape());
+  return {fixed_detail::aligned(condition ? if_true : if_false, shape.frac), shape};
 }
 inline Fixed max(const Fixed& a, const Fixed& b) { return select(a < b, b, a); }
 inline Fixed min(const Fixed& a, const Fixed& b) { return select(a < b, a, b); }
