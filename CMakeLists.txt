@@ -54,3 +54,6 @@ catch_discover_tests(csim_tests)
 # The command line, end to end.
 add_test(NAME cli_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_render.sh $<TARGET_FILE:sss>)
 add_test(NAME cli_help COMMAND sss render --help)
+# The tracing front end refuses data-dependent control at compile time.
+add_test(NAME trace_rejects_data_dependent_branch
+         COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/trace_errors/check.sh ${CMAKE_CXX_COMPILER} ${CMAKE_SOURCE_DIR})

@@ -30,7 +30,7 @@ Rom<Num> make_rsqrt_seed_rom(const RsqrtConfig& config) {
 // 1/sqrt(x) for x > 0: ROM seed, then Newton steps y <- y (3/2 - (x y) y / 2), each quantised.
 template <class Num>
 Num rsqrt(const Num& x, const RsqrtConfig& config, const Rom<Num>& seeds) {
-  const uint32_t address = log2_address(x, config.seed_mantissa_bits, config.first_exponent, config.octaves);
+  const auto address = log2_address(x, config.seed_mantissa_bits, config.first_exponent, config.octaves);
   Num y = seeds.read(address);
   const Num three_halves = constant<Num>(1.5, config.unity);
   const Num half = constant<Num>(0.5, config.unity);

@@ -37,7 +37,7 @@ struct RdRom {
     const Num a = mapping == TableMapping::Radius
                       ? quantize(sqrt(distance2, formats.radius) * address_scale, formats.address)
                       : quantize(distance2 * address_scale, formats.address);
-    const uint32_t address = linear_address(a, size);
+    const auto address = linear_address(a, size);
     const Rgb<Num> lower = table.read(address);
     if (!interpolate) return lower;
     const Rgb<Num> upper = table.read(address + 1);

@@ -44,6 +44,9 @@ struct PixelRecord {
 using VisibilityWord = uint32_t;
 constexpr int kLightsPerVisibilityWord = 32;
 
+// Bit `index` of a word of input bits.
+inline bool bit(VisibilityWord word, int index) { return (word >> index) & 1u; }
+
 inline int visibility_words(int light_count) {
   return (light_count + kLightsPerVisibilityWord - 1) / kLightsPerVisibilityWord;
 }

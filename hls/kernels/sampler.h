@@ -33,14 +33,15 @@ struct SamplerConfig {
   Rom<Num> rsqrt_seeds;
 };
 
-template <class Num>
-Rgb<Num> irradiance_at(const StlEntry<Num>& entry, const VisibilityWord* visibility, const SamplerConfig<Num>& config) {
+// `Bits` is the type of the visibility words: VisibilityWord, or a traced word (hls/trace.h).
+template <class Num, class Bits>
+Rgb<Num> irradiance_at(const StlEntry<Num>& entry, const Bits* visibility, const SamplerConfig<Num>& config) {
   const SamplerFormats& f = config.formats;
   const Num zero = constant<Num>(0.0, f.irradiance);
   Rgb<Num> irradiance{zero, zero, zero};
   for (std::size_t l = 0; l < config.lights.size(); ++l) {
     const SamplerLight<Num>& light = config.lights[l];
-    const bool visible = (visibility[l / kLightsPerVisibilityWord] >> (l % kLightsPerVisibilityWord)) & 1u;
+    const auto visible = bit(visibility[l / kLightsPerVisibilityWord], static_cast<int>(l % kLightsPerVisibilityWord));
     Vec3<Num> towards = light.direction_or_position;
     Num falloff = constant<Num>(1.0, f.falloff);
     if (light.is_point) {

@@ -1,0 +1,174 @@
+// The kernels instantiated with hls::Traced record their datapath; replaying the record with
+// hls::Fixed must give the kernels' own Fixed results bit for bit on random inputs.
+#include "hls/kernels/accumulator.h"
+#include "hls/kernels/rd_rom.h"
+#include "hls/kernels/sampler.h"
+#include "hls/trace.h"
+#include "host/profile.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <random>
+
+using namespace hls;
+using sss::load_profile;
+
+namespace {
+
+template <class Num>
+RdRom<Num> decaying_rom(const RdRomFormats& f, TableMapping mapping, bool interpolate) {
+  RdRom<Num> rom;
+  rom.formats = f;
+  rom.mapping = mapping;
+  rom.interpolate = interpolate;
+  rom.log_mantissa_bits = 3;
+  const int size = 64;
+  const double r_max = 2.0;
+  rom.address_scale = constant<Num>(mapping == TableMapping::Radius          ? size / r_max
+                                    : mapping == TableMapping::RadiusSquared ? size / (r_max * r_max)
+                                                                             : 1.0 / (r_max * r_max),
+                                    f.address);
+  std::vector<Rgb<Num>> words;
+  for (int i = 0; i < size; ++i) {
+    const double v = std::exp(-0.1 * i) * f.entry.max_value();
+    words.push_back({constant<Num>(v, f.entry), constant<Num>(0.5 * v, f.entry), constant<Num>(0.25 * v, f.entry)});
+  }
+  const Num zero = constant<Num>(0.0, f.entry);
+  rom.table = Rom<Rgb<Num>>(words, {zero, zero, zero});
+  return rom;
+}
+
+Fixed random_in(std::mt19937_64& rng, const Format& f, double lo, double hi) {
+  return fixed_from_double(std::uniform_real_distribution<double>(lo, hi)(rng), f);
+}
+
+}  // namespace
+
+TEST_CASE("trace: the recorded accumulator step replays bit for bit (every Rd mapping)", "[trace]") {
+  const auto profile = load_profile("default");
+  const AccumulatorFormats& f = profile->formats.accumulator;
+  const Format& position = f.position;
+  const Format& flux = profile->formats.compactor.flux;
+  for (auto [mapping, interpolate] : {std::pair{TableMapping::Radius, false}, std::pair{TableMapping::Radius, true},
+                                      std::pair{TableMapping::RadiusSquared, true},
+                                      std::pair{TableMapping::LogRadiusSquared, false}}) {
+    TraceGraph graph;
+    {
+      TraceScope scope(graph);
+      const RdRom<Traced> rom = decaying_rom<Traced>(profile->formats.rd_rom, mapping, interpolate);
+      Rgb<Traced> b{Traced::input("b_r", f.sum), Traced::input("b_g", f.sum), Traced::input("b_b", f.sum)};
+      const Vec3<Traced> x{Traced::input("x", position), Traced::input("y", position), Traced::input("z", position)};
+      const AslEntry<Traced> entry{{Traced::input("ex", position), Traced::input("ey", position), Traced::input("ez", position)},
+                                   {Traced::input("fr", flux), Traced::input("fg", flux), Traced::input("fb", flux)}};
+      accumulate(b, x, entry, rom, f);
+      b.r.output("b_r"), b.g.output("b_g"), b.b.output("b_b");
+    }
+    const RdRom<Fixed> rom = decaying_rom<Fixed>(profile->formats.rd_rom, mapping, interpolate);
+    std::mt19937_64 rng(17);
+    for (int trial = 0; trial < 3000; ++trial) {
+      std::map<std::string, Fixed> in;
+      for (const char* name : {"x", "y", "z", "ex", "ey", "ez"}) in[name] = random_in(rng, position, -1.0, 1.0);
+      for (const char* name : {"fr", "fg", "fb"}) in[name] = random_in(rng, flux, 0.0, 50.0);
+      for (const char* name : {"b_r", "b_g", "b_b"}) in[name] = random_in(rng, f.sum, 0.0, 1000.0);
+      Rgb<Fixed> b{in["b_r"], in["b_g"], in["b_b"]};
+      accumulate(b, {in["x"], in["y"], in["z"]}, {{in["ex"], in["ey"], in["ez"]}, {in["fr"], in["fg"], in["fb"]}}, rom, f);
+      const std::vector<Fixed> replay = evaluate_trace(graph, in);
+      INFO("mapping " << int(mapping) << " trial " << trial);
+      REQUIRE(replay[0].raw() == b.r.raw());
+      REQUIRE(replay[1].raw() == b.g.raw());
+      REQUIRE(replay[2].raw() == b.b.raw());
+    }
+    CHECK(graph.op_counts()[TraceOp::RomRead] == (interpolate ? 6 : 3));
+  }
+}
+
+TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) replays bit for bit", "[trace]") {
+  const auto profile = load_profile("default");
+  const SamplerFormats& f = profile->formats.sampler;
+  auto configure = [&](auto zero) {
+    using Num = decltype(zero);
+    SamplerConfig<Num> config;
+    config.formats = f;
+    config.one_minus_f0 = constant<Num>(1.0 - schlick_f0(1.3), f.fresnel);
+    config.rsqrt_seeds = make_rsqrt_seed_rom<Num>(f.rsqrt);
+    SamplerLight<Num> sun, lamp;
+    sun.direction_or_position = {constant<Num>(0.6, f.normal), constant<Num>(0.0, f.normal), constant<Num>(0.8, f.normal)};
+    sun.reference_distance = constant<Num>(1.0, f.light_position);
+    lamp.is_point = true;
+    lamp.direction_or_position = {constant<Num>(-2.0, f.light_position), constant<Num>(1.5, f.light_position),
+                                  constant<Num>(0.5, f.light_position)};
+    lamp.reference_distance = constant<Num>(2.55, f.light_position);
+    for (int c = 0; c < 3; ++c) {
+      sun.intensity[c] = constant<Num>(0.3 + 0.1 * c, f.intensity);
+      lamp.intensity[c] = constant<Num>(0.2, f.intensity);
+    }
+    config.lights = {sun, lamp};
+    return config;
+  };
+  TraceGraph graph;
+  {
+    TraceScope scope(graph);
+    const SamplerConfig<Traced> config = configure(Traced());
+    const StlEntry<Traced> entry{{Traced::input("x", f.position), Traced::input("y", f.position), Traced::input("z", f.position)},
+                                 {Traced::input("nx", f.normal), Traced::input("ny", f.normal), Traced::input("nz", f.normal)},
+                                 Traced()};
+    const TracedWord visibility = TracedWord::input("visibility", 32);
+    const Rgb<Traced> e = irradiance_at(entry, &visibility, config);
+    e.r.output("e_r"), e.g.output("e_g"), e.b.output("e_b");
+  }
+  const SamplerConfig<Fixed> config = configure(Fixed());
+  std::mt19937_64 rng(23);
+  std::normal_distribution<double> gauss(0.0, 1.0);
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::map<std::string, Fixed> in;
+    for (const char* name : {"x", "y", "z"}) in[name] = random_in(rng, f.position, -1.0, 1.0);
+    double n[3] = {gauss(rng), gauss(rng), gauss(rng)};
+    const double length = std::sqrt(n[0] * n[0] + n[1] * n[1] + n[2] * n[2]);
+    in["nx"] = fixed_from_double(n[0] / length, f.normal);
+    in["ny"] = fixed_from_double(n[1] / length, f.normal);
+    in["nz"] = fixed_from_double(n[2] / length, f.normal);
+    const VisibilityWord visible = static_cast<VisibilityWord>(rng() & 3u);
+    in["visibility"] = Fixed(visible, 32, 0, false);
+    const Rgb<Fixed> e = irradiance_at<Fixed>({{in["x"], in["y"], in["z"]}, {in["nx"], in["ny"], in["nz"]}, Fixed()},
+                                              &visible, config);
+    const std::vector<Fixed> replay = evaluate_trace(graph, in);
+    INFO("trial " << trial);
+    REQUIRE(replay[0].raw() == e.r.raw());
+    REQUIRE(replay[2].raw() == e.b.raw());
+  }
+  CHECK(graph.op_counts()[TraceOp::LogAddress] == 1);  // the rsqrt seed of the point light
+}
+
+TEST_CASE("trace: the recorded output stage replays bit for bit", "[trace]") {
+  const auto profile = load_profile("default");
+  const AccumulatorFormats& f = profile->formats.accumulator;
+  auto configure = [&](auto zero) {
+    using Num = decltype(zero);
+    AccumulatorConfig<Num> config;
+    config.formats = f;
+    config.one_minus_f0 = constant<Num>(0.98, f.fresnel);
+    config.channel_scale = {constant<Num>(0.7, f.channel_scale), constant<Num>(0.02, f.channel_scale),
+                            constant<Num>(3.5, f.channel_scale)};
+    return config;
+  };
+  TraceGraph graph;
+  {
+    TraceScope scope(graph);
+    const Rgb<Traced> b{Traced::input("b_r", f.sum), Traced::input("b_g", f.sum), Traced::input("b_b", f.sum)};
+    const Rgb<Traced> l = subsurface_output(b, Traced::input("cos", f.cos), configure(Traced()));
+    l.r.output("l_r"), l.g.output("l_g"), l.b.output("l_b");
+  }
+  const AccumulatorConfig<Fixed> config = configure(Fixed());
+  std::mt19937_64 rng(29);
+  for (int trial = 0; trial < 3000; ++trial) {
+    std::map<std::string, Fixed> in;
+    for (const char* name : {"b_r", "b_g", "b_b"}) in[name] = random_in(rng, f.sum, 0.0, 2.0);
+    in["cos"] = random_in(rng, f.cos, -0.2, 1.0);
+    const Rgb<Fixed> l = subsurface_output(Rgb<Fixed>{in["b_r"], in["b_g"], in["b_b"]}, in["cos"], config);
+    const std::vector<Fixed> replay = evaluate_trace(graph, in);
+    REQUIRE(replay[0].raw() == l.r.raw());
+    REQUIRE(replay[1].raw() == l.g.raw());
+    REQUIRE(replay[2].raw() == l.b.raw());
+  }
+}
