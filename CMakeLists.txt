@@ -25,7 +25,7 @@ find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
 # The project's data folder, so the executable finds data/materials.json from any working directory.
-add_compile_definitions(SSS_DATA_DIR="${CMAKE_SOURCE_DIR}/data")
+add_compile_definitions(SSS_DATA_DIR="${CMAKE_SOURCE_DIR}/data" SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
 
 # HLS kernels and their support library: header-only templates (one source for every backend).
 add_library(hls INTERFACE)

@@ -113,6 +113,7 @@ class TracedBool {
  public:
   explicit TracedBool(int node) : node_(node) {}
   int node() const { return node_; }
+  void output(const std::string& name) const { trace_detail::graph().outputs.push_back({name, node_}); }
   explicit operator bool() const = delete;  // data-dependent control cannot be recorded: use select
 
  private:

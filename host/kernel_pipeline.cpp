@@ -55,6 +55,16 @@ KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, c
   return k;
 }
 
+KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats) {
+  const AlgorithmParams& params = frame.scene.algorithm;
+  KernelFrame prepared{sample_surface(frame, build_sample_set(frame.mesh, params)),
+                       build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
+                                      params.table_mapping, params.table_interpolation, params.table_log_mantissa_bits),
+                       {}};
+  prepared.scales = kernel_scales(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
+  return prepared;
+}
+
 void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& s, const nlohmann::json& notes) {
   GoldenVectors dump(dir);
   auto rows = [](const auto& records) {

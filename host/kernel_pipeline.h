@@ -34,6 +34,14 @@ struct KernelScales {
 KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
                            const hls::Format& entry_format);
 
+// Everything the host prepares for pass 1 and pass 2 of a frame.
+struct KernelFrame {
+  SampledSurface surface;
+  RdTable table;
+  KernelScales scales;
+};
+KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats);
+
 // Rd evaluated directly instead of read from the table (float only), with the same lookup(r^2)
 // and the same normalisation as the ROM's words.
 struct AnalyticRd {
@@ -129,6 +137,39 @@ hls::RdRom<Num> rd_rom(const RdTable& table, const KernelScales& k, const hls::R
 }
 
 template <class Num>
+hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const KernelScales& k, const hls::AccumulatorFormats& f) {
+  hls::AccumulatorConfig<Num> config;
+  config.formats = f;
+  config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), f.fresnel);
+  for (int c = 0; c < 3; ++c) config.channel_scale[c] = hls::constant<Num>(k.table_scale[c] / k.reflectance_bound, f.channel_scale);
+  return config;
+}
+
+// The STL entries of a frame in the kernels' normalised units.
+template <class Num>
+std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const KernelFrame& prepared, const hls::KernelFormats& formats) {
+  const SampleSet& samples = prepared.surface.samples;
+  const KernelScales& k = prepared.scales;
+  const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
+  std::vector<hls::StlEntry<Num>> entries;
+  for (std::size_t i = 0; i < samples.positions.size(); ++i)
+    entries.push_back({to_kernel<Num>((glm::dvec3(samples.positions[i]) - k.center) / k.half_extent, formats.sampler.position),
+                       to_kernel<Num>(glm::dvec3(samples.normals[i]), formats.sampler.normal),
+                       hls::constant<Num>(samples.areas[i] * mm2 / k.mean_area_mm2, formats.compactor.area)});
+  return entries;
+}
+
+// The pixel records of a frame in the kernels' normalised units.
+template <class Num>
+std::vector<hls::PixelRecord<Num>> pixel_records(const FrameInputs& frame, const KernelScales& k, const hls::AccumulatorFormats& f) {
+  std::vector<hls::PixelRecord<Num>> records;
+  for (const PixelHit& hit : frame.pixels)
+    records.push_back({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, f.position),
+                       hls::constant<Num>(glm::dot(hit.normal, hit.view), f.cos)});
+  return records;
+}
+
+template <class Num>
 SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& setup) {
   using clock = std::chrono::steady_clock;
   const Scene& scene = frame.scene;
@@ -138,21 +179,15 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
 
   // Pass 1.
   auto t0 = clock::now();
-  const SampledSurface surface = sample_surface(frame, build_sample_set(frame.mesh, params));
-  const RdTable table = build_rd_table(scene.material, params.table_size, table_range_mm(scene, frame.mesh),
-                                       params.table_mapping, params.table_interpolation, params.table_log_mantissa_bits);
-  const KernelScales k = kernel_scales(frame, surface.samples, table, formats.rd_rom.entry);
+  const KernelFrame prepared = kernel_frame(frame, formats);
+  const SampledSurface& surface = prepared.surface;
+  const RdTable& table = prepared.table;
+  const KernelScales& k = prepared.scales;
   const std::size_t n = surface.samples.positions.size();
-  const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
-  std::vector<hls::StlEntry<Num>> stl_entries;
-  for (std::size_t i = 0; i < n; ++i)
-    stl_entries.push_back(
-        {to_kernel<Num>((glm::dvec3(surface.samples.positions[i]) - k.center) / k.half_extent, formats.sampler.position),
-         to_kernel<Num>(glm::dvec3(surface.samples.normals[i]), formats.sampler.normal),
-         hls::constant<Num>(surface.samples.areas[i] * mm2 / k.mean_area_mm2, formats.compactor.area)});
+  const std::vector<hls::StlEntry<Num>> entries = stl_entries<Num>(scene, prepared, formats);
   hls::Stream<hls::StlEntry<Num>> stl("stl");
   hls::Stream<hls::VisibilityWord> visibility("visibility");
-  for (const auto& entry : stl_entries) stl.write(entry);
+  for (const auto& entry : entries) stl.write(entry);
   for (uint32_t word : surface.visibility) visibility.write(word);
   hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
   hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, k, formats.sampler));
@@ -169,14 +204,8 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   t0 = clock::now();
   const hls::RdRom<Num> rom = rd_rom<Num>(table, k, formats.rd_rom);
   const hls::AccumulatorFormats& af = formats.accumulator;
-  hls::AccumulatorConfig<Num> config;
-  config.formats = af;
-  config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), af.fresnel);
-  for (int c = 0; c < 3; ++c) config.channel_scale[c] = hls::constant<Num>(k.table_scale[c] / k.reflectance_bound, af.channel_scale);
-  std::vector<hls::PixelRecord<Num>> records;
-  for (const PixelHit& hit : frame.pixels)
-    records.push_back({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, af.position),
-                       hls::constant<Num>(glm::dot(hit.normal, hit.view), af.cos)});
+  const hls::AccumulatorConfig<Num> config = accumulator_config<Num>(scene, k, af);
+  const std::vector<hls::PixelRecord<Num>> records = pixel_records<Num>(frame, k, af);
   std::vector<hls::Rgb<Num>> kernel_out(records.size());
   Progress progress("pass 2", frame.pixels.size());
   parallel_for(frame.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
@@ -204,7 +233,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   if constexpr (std::is_same_v<Num, hls::Fixed>) {
     if (!setup.golden_vectors_dir.empty())
       dump_golden_vectors(setup.golden_vectors_dir,
-                          {stl_entries, surface.visibility, samples_out, asl, rom, records, kernel_out, af},
+                          {entries, surface.visibility, samples_out, asl, rom, records, kernel_out, af},
                           {{"radiance_scale", k.radiance_scale}, {"asl_count", counts.kept},
                            {"asl_overflow", counts.overflow}, {"lanes", setup.lanes}});
   }

@@ -13,7 +13,8 @@ constexpr const char* kUsage =
     "usage: sss COMMAND [options]   (sss COMMAND --help for its options)\n\n"
     "commands:\n"
     "  render   render a scene (reference or float mode) and write images and report.json\n"
-    "  bench    time and compare reference, float-analytic and float side by side\n";
+    "  bench    time and compare every mode side by side on the same inputs\n"
+    "  hls      the kernels' C++ source to XLS IR, pipelined Verilog, lint and Yosys reports\n";
 
 }  // namespace
 
@@ -27,6 +28,7 @@ int main(int argc, char** argv) {
   try {
     if (args[0] == "render") return sss::render_command(rest);
     if (args[0] == "bench") return sss::bench_command(rest);
+    if (args[0] == "hls") return sss::hls_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {

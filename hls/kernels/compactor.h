@@ -19,6 +19,18 @@ struct CompactorCounts {
   std::size_t overflow = 0;         // samples above threshold dropped for lack of capacity
 };
 
+// The per-sample datapath: is the sample kept (before the capacity check), and its ASL word.
+template <class Num>
+auto above_threshold(const IrradianceSample<Num>& sample, const Num& threshold) {
+  return max_channel(sample.irradiance) > threshold;
+}
+template <class Num>
+AslEntry<Num> asl_entry(const IrradianceSample<Num>& sample, const CompactorFormats& formats) {
+  Rgb<Num> flux;
+  for (int c = 0; c < 3; ++c) flux[c] = quantize(sample.irradiance[c] * sample.area, formats.flux);
+  return {sample.position, flux};
+}
+
 template <class Num>
 CompactorCounts compactor(Stream<IrradianceSample<Num>>& in, std::size_t count, const Num& threshold,
                           std::vector<AslEntry<Num>>& asl, std::size_t capacity, const CompactorFormats& formats) {
@@ -26,14 +38,12 @@ CompactorCounts compactor(Stream<IrradianceSample<Num>>& in, std::size_t count, 
   asl.clear();
   for (std::size_t i = 0; i < count; ++i) {
     const IrradianceSample<Num> sample = in.read();
-    const bool above = max_channel(sample.irradiance) > threshold;
+    const bool above = above_threshold(sample, threshold);
     const bool room = counts.kept < capacity;
     counts.below_threshold += !above;
     counts.overflow += above && !room;
     if (above && room) {  // the RAM's write enable
-      Rgb<Num> flux;
-      for (int c = 0; c < 3; ++c) flux[c] = quantize(sample.irradiance[c] * sample.area, formats.flux);
-      asl.push_back({sample.position, flux});
+      asl.push_back(asl_entry(sample, formats));
       ++counts.kept;
     }
   }

@@ -1,0 +1,75 @@
+#include "host/cli.h"
+#include "host/commands.h"
+#include "host/kernel_designs.h"
+#include "host/render.h"
+#include "host/scene_options.h"
+
+#include "hls/xls_ir.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <filesystem>
+#include <iostream>
+
+namespace sss {
+namespace {
+
+const std::vector<OptionSpec>& hls_options() {
+  static const std::vector<OptionSpec> specs = with_scene_options({
+      {"profile", "NAME|FILE", "precision profile (default: default)"},
+      {"clock-ps", "N", "clock target in picoseconds for XLS scheduling (default 4000)"},
+      {"delay-model", "NAME", "XLS delay model: asap7 (default), sky130, unit"},
+      {"vectors", "N", "random test vectors per kernel, besides the frame's own (default 2000)"},
+      {"out", "DIR", "output folder (default out/hls)"},
+      {"help", "", "this text"},
+  });
+  return specs;
+}
+
+}  // namespace
+
+int hls_command(const std::vector<std::string>& args) {
+  const CommandLine cli(args, hls_options());
+  if (cli.has("help")) {
+    std::cout << usage("hls",
+                       "Records every kernel's datapath from its C++ source (hls::Traced), lowers it to XLS IR,\n"
+                       "checks the IR against the C-simulation on test vectors, then schedules, generates\n"
+                       "pipelined Verilog, lints it with Verilator and synthesises it with Yosys. Writes\n"
+                       "DIR/ir, DIR/vectors, DIR/verilog, DIR/hls_report.json and DIR/hls_report.md.",
+                       hls_options());
+    return 0;
+  }
+  const std::string out = cli.get("out").value_or("out/hls");
+  const int clock_ps = cli.get_int("clock-ps", 4000);
+  if (clock_ps < 100 || clock_ps > 1000000) throw std::runtime_error("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
+  const int vectors = cli.get_int("vectors", 2000);
+  if (vectors < 0) throw std::runtime_error("--vectors must be >= 0");
+  const std::string delay_model = cli.get("delay-model").value_or("asap7");
+  const Scene scene = scene_from_options(cli);
+  const auto profile = load_profile(cli.get("profile").value_or("default"));
+  check_scene_fits(scene, *profile);
+
+  std::fprintf(stderr, "hls: recording the kernels for scene '%s' with profile '%s'\n", scene.name.c_str(), profile->name.c_str());
+  const FrameInputs inputs = prepare_frame(scene);
+  const std::vector<KernelDesign> designs = trace_kernels(inputs, *profile, vectors, 1);
+  std::filesystem::create_directories(out + "/ir");
+  std::filesystem::create_directories(out + "/vectors");
+  nlohmann::json manifest = {{"scene", scene.name}, {"profile", profile->name}, {"clock_ps", clock_ps},
+                             {"delay_model", delay_model}, {"lanes", profile->lanes}, {"kernels", nlohmann::json::array()}};
+  for (const KernelDesign& design : designs) {
+    write_text_file(out + "/ir/" + design.name + ".ir", hls::emit_xls_function(design.graph, design.name, design.name));
+    write_text_file(out + "/vectors/" + design.name + ".json", design.vectors_json().dump() + "\n");
+    manifest["kernels"].push_back({{"name", design.name}, {"description", design.description},
+                                   {"trace_nodes", design.graph.nodes.size()}, {"vectors", design.vectors.size()}});
+  }
+  write_text_file(out + "/flow.json", manifest.dump(2) + "\n");
+
+  const std::string source = SSS_SOURCE_DIR;
+  const std::string command = "\"" + source + "/.venv/bin/python\" \"" + source + "/scripts/xls_flow.py\" \"" + out + "\"";
+  std::fprintf(stderr, "hls: %s\n", command.c_str());
+  const int status = std::system(command.c_str());
+  if (status != 0) throw std::runtime_error("the XLS flow failed (scripts/xls_flow.py, exit status " + std::to_string(status) + ")");
+  return 0;
+}
+
+}  // namespace sss

@@ -1,0 +1,34 @@
+// The kernels as the RTL flow sees them: each kernel's per-element datapath recorded with
+// hls::Traced (the very kernel source the C-simulation runs), with the constants of one frame
+// (lights, Rd table, scales), and test vectors whose expected outputs come from the same
+// kernel functions run with hls::Fixed.
+#pragma once
+
+#include "hls/trace.h"
+#include "host/frame.h"
+#include "host/profile.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+#include <vector>
+
+namespace sss {
+
+struct KernelDesign {
+  std::string name;         // sampler, compactor, rd_rom, accumulator, accumulator_output
+  std::string description;  // what one call computes
+  hls::TraceGraph graph;
+  std::vector<std::string> inputs, outputs;     // names, in port order
+  std::vector<std::vector<hls::Fixed>> vectors; // each: the inputs then the expected outputs
+
+  // {"inputs": [{name, width, frac, signed}], "outputs": [...], "vectors": [[unsigned words]]}
+  nlohmann::json vectors_json() const;
+};
+
+// Records every kernel for `frame` with the profile's formats and makes `random_vectors` random
+// test vectors per kernel, besides vectors taken from the frame itself.
+std::vector<KernelDesign> trace_kernels(const FrameInputs& frame, const Profile& profile, int random_vectors,
+                                        uint64_t seed);
+
+}  // namespace sss
