@@ -57,7 +57,7 @@ int hls_command(const std::vector<std::string>& args) {
   nlohmann::json manifest = {{"scene", scene.name}, {"profile", profile->name}, {"clock_ps", clock_ps},
                              {"delay_model", delay_model}, {"lanes", profile->lanes}, {"kernels", nlohmann::json::array()}};
   for (const KernelDesign& design : designs) {
-    write_text_file(out + "/ir/" + design.name + ".ir", hls::emit_xls_function(design.graph, design.name, design.name));
+    write_text_file(out + "/ir/" + design.name + ".ir", hls::emit_xls_stream(design.graph, design.name, design.name));
     write_text_file(out + "/vectors/" + design.name + ".json", design.vectors_json().dump() + "\n");
     manifest["kernels"].push_back({{"name", design.name}, {"description", design.description},
                                    {"trace_nodes", design.graph.nodes.size()}, {"vectors", design.vectors.size()}});
