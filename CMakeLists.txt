@@ -57,3 +57,6 @@ add_test(NAME cli_help COMMAND sss render --help)
 # The tracing front end refuses data-dependent control at compile time.
 add_test(NAME trace_rejects_data_dependent_branch
          COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/trace_errors/check.sh ${CMAKE_CXX_COMPILER} ${CMAKE_SOURCE_DIR})
+# The HLS flow: XLS IR, Verilog, lint, Yosys and Verilator co-simulation of every kernel.
+add_test(NAME hls_flow COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_hls.sh $<TARGET_FILE:sss>)
+set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)

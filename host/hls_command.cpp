@@ -33,9 +33,11 @@ int hls_command(const std::vector<std::string>& args) {
   if (cli.has("help")) {
     std::cout << usage("hls",
                        "Records every kernel's datapath from its C++ source (hls::Traced), lowers it to XLS IR,\n"
-                       "checks the IR against the C-simulation on test vectors, then schedules, generates\n"
-                       "pipelined Verilog, lints it with Verilator and synthesises it with Yosys. Writes\n"
-                       "DIR/ir, DIR/vectors, DIR/verilog, DIR/hls_report.json and DIR/hls_report.md.",
+                       "checks the IR against the C-simulation on test vectors, then schedules and generates\n"
+                       "pipelined Verilog with ready/valid streams, lints it with Verilator, synthesises it with\n"
+                       "Yosys and co-simulates it with Verilator against the C-simulation (the same flow runs\n"
+                       "as 'sss cosim'). Writes DIR/ir, DIR/vectors, DIR/verilog, DIR/cosim, DIR/yosys,\n"
+                       "DIR/hls_report.json, DIR/hls_report.md and DIR/cosim_report.json.",
                        hls_options());
     return 0;
   }

@@ -14,7 +14,9 @@ constexpr const char* kUsage =
     "commands:\n"
     "  render   render a scene (reference or float mode) and write images and report.json\n"
     "  bench    time and compare every mode side by side on the same inputs\n"
-    "  hls      the kernels' C++ source to XLS IR, pipelined Verilog, lint and Yosys reports\n";
+    "  hls      the kernels' C++ source to XLS IR, pipelined Verilog, lint, Yosys reports and\n"
+    "           Verilator co-simulation against the C-simulation\n"
+    "  cosim    the same flow (its co-simulation report is DIR/cosim_report.json)\n";
 
 }  // namespace
 
@@ -28,7 +30,7 @@ int main(int argc, char** argv) {
   try {
     if (args[0] == "render") return sss::render_command(rest);
     if (args[0] == "bench") return sss::bench_command(rest);
-    if (args[0] == "hls") return sss::hls_command(rest);
+    if (args[0] == "hls" || args[0] == "cosim") return sss::hls_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {
