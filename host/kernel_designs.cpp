@@ -99,6 +99,24 @@ nlohmann::json KernelDesign::vectors_json() const {
   return {{"kernel", name}, {"description", description}, {"inputs", in}, {"outputs", out}, {"vectors", rows}};
 }
 
+FrameWork fixed_point_frame_work(const FrameInputs& frame, const Profile& profile) {
+  const KernelFrame prepared = kernel_frame(frame, profile.formats);
+  const auto entries = stl_entries<Fixed>(frame.scene, prepared, profile.formats);
+  hls::Stream<hls::StlEntry<Fixed>> stl("stl");
+  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  for (const auto& e : entries) stl.write(e);
+  for (uint32_t w : prepared.surface.visibility) visibility.write(w);
+  hls::Stream<hls::IrradianceSample<Fixed>> irradiance("irradiance");
+  hls::sampler(stl, visibility, irradiance, entries.size(), sampler_config<Fixed>(frame.scene, prepared.scales, profile.formats.sampler));
+  std::vector<hls::AslEntry<Fixed>> asl;
+  const Fixed threshold = hls::constant<Fixed>(frame.scene.algorithm.threshold / prepared.scales.irradiance_scale,
+                                               profile.formats.sampler.irradiance);
+  const hls::CompactorCounts counts = hls::compactor(irradiance, entries.size(), threshold, asl,
+                                                     static_cast<std::size_t>(frame.scene.algorithm.asl_capacity),
+                                                     profile.formats.compactor);
+  return {static_cast<int>(entries.size()), static_cast<int>(counts.kept), static_cast<int>(frame.pixels.size())};
+}
+
 std::vector<KernelDesign> trace_kernels(const FrameInputs& frame, const Profile& profile, int random_vectors, uint64_t seed) {
   const Scene& scene = frame.scene;
   const hls::KernelFormats& f = profile.formats;

@@ -26,6 +26,15 @@ struct KernelDesign {
   nlohmann::json vectors_json() const;
 };
 
+// What pass 1 of the fixed-point pipeline leaves for pass 2: the frame's work, for the
+// frame-time model.
+struct FrameWork {
+  int stl_count = 0;
+  int asl_count = 0;
+  int visible_pixels = 0;
+};
+FrameWork fixed_point_frame_work(const FrameInputs& frame, const Profile& profile);
+
 // Records every kernel for `frame` with the profile's formats and makes `random_vectors` random
 // test vectors per kernel, besides vectors taken from the frame itself.
 std::vector<KernelDesign> trace_kernels(const FrameInputs& frame, const Profile& profile, int random_vectors,
