@@ -17,8 +17,9 @@ Mode parse_mode(const std::string& name) {
   if (name == "float-analytic") return Mode::FloatAnalytic;
   if (name == "fixed") return Mode::Fixed;
   if (name == "rtl")
-    throw std::runtime_error("mode 'rtl' is not in this build yet: the XLS flow and the Verilator co-simulation are still "
-                             "to come; available modes: reference, float, float-analytic, fixed");
+    throw std::runtime_error("mode 'rtl' is not in this build yet: it needs the whole-pipeline top level, which is still "
+                             "to come (each kernel's RTL is co-simulated by 'sss hls'); available modes: reference, "
+                             "float, float-analytic, fixed");
   throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic, fixed)");
 }
 
