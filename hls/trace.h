@@ -126,6 +126,7 @@ class TracedIndex {
   TracedIndex(int node, int width) : node_(node), width_(width) {}
   int node() const { return node_; }
   int width() const { return width_; }
+  void output(const std::string& name) const { trace_detail::graph().outputs.push_back({name, node_}); }
 
  private:
   int node_;
@@ -154,12 +155,14 @@ namespace trace_detail {
 inline Traced record(TraceOp op, std::vector<int> operands, Shape shape, const Format& format = {}) {
   return {graph().add({op, std::move(operands), shape, format}), shape};
 }
-inline int index_width(uint32_t limit) {
+}  // namespace trace_detail
+
+// Bits of a table address that can also say "beyond": enough for 0 .. limit.
+inline int address_width(uint32_t limit) {
   int width = 1;
   while ((uint64_t{1} << width) <= limit) ++width;
   return width;
 }
-}  // namespace trace_detail
 
 inline Traced operator+(const Traced& a, const Traced& b) {
   return trace_detail::record(TraceOp::Add, {a.node(), b.node()}, sum_shape(a.shape(), b.shape()));
@@ -213,13 +216,13 @@ inline Traced constant<Traced>(double value, const Format& format) {
 }
 
 inline TracedIndex linear_address(const Traced& x, uint32_t limit) {
-  const int width = trace_detail::index_width(limit);
+  const int width = address_width(limit);
   TraceNode n{TraceOp::LinearAddress, {x.node()}, {width, 0, false}};
   n.limit = limit;
   return {trace_detail::graph().add(n), width};
 }
 inline TracedIndex log2_address(const Traced& x, int mantissa_bits, int first_exponent, int octaves) {
-  const int width = trace_detail::index_width(static_cast<uint32_t>(octaves) << mantissa_bits);
+  const int width = address_width(static_cast<uint32_t>(octaves) << mantissa_bits);
   TraceNode n{TraceOp::LogAddress, {x.node()}, {width, 0, false}};
   n.aux = {mantissa_bits, first_exponent, octaves};
   return {trace_detail::graph().add(n), width};

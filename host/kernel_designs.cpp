@@ -181,61 +181,104 @@ std::vector<KernelDesign> trace_kernels(const FrameInputs& frame, const Profile&
                                   {"keep", "flux_r", "flux_g", "flux_b"}, call, frame_inputs, random_vectors, rng));
   }
 
-  // Rd ROM: a squared distance to Rd per channel.
+  // The accumulator lane, unit by unit: |x_out - x_in|^2, the Rd ROM's address unit, its table
+  // (a unit of its own so that its address arrives from a register: a block RAM), and B += E Rd.
   const auto fixed_rom = rd_rom<Fixed>(prepared.table, k, f.rd_rom);
   const auto fixed_entries = stl_entries<Fixed>(scene, prepared, f);
   const auto fixed_records = pixel_records<Fixed>(frame, k, f.accumulator);
+  const hls::AccumulatorFormats& af = f.accumulator;
+  // From the frame: the distances of two pixels to every STL entry.
+  std::vector<Fixed> frame_distances;
+  for (std::size_t p = 0; p < std::min<std::size_t>(fixed_records.size(), 2); ++p)
+    for (const auto& entry : fixed_entries)
+      frame_distances.push_back(hls::distance_squared(fixed_records[p * fixed_records.size() / 2].position, entry.position, af));
   {
-    auto body = [&](const auto& in, const auto& rom) {
+    const hls::Format& ep = f.sampler.position;
+    const std::vector<Port> inputs = {{"x", af.position}, {"y", af.position}, {"z", af.position},
+                                      {"ex", ep}, {"ey", ep}, {"ez", ep}};
+    auto body = [&](const auto& in) {
       using Num = std::decay_t<decltype(in[0])>;
-      const hls::Rgb<Num> rd = rom.lookup(in[0]);
-      return std::vector<Num>{rd.r, rd.g, rd.b};
+      return std::vector<Num>{hls::distance_squared(hls::Vec3<Num>{in[0], in[1], in[2]}, hls::Vec3<Num>{in[3], in[4], in[5]}, af)};
     };
-    KernelCall call{[&](const std::vector<Fixed>& in) { return body(in, fixed_rom); },
-                    [&](const std::vector<Traced>& in) { return body(in, rd_rom<Traced>(prepared.table, k, f.rd_rom)); }};
+    KernelCall call{[&](const std::vector<Fixed>& in) { return body(in); }, [&](const std::vector<Traced>& in) { return body(in); }};
     std::vector<std::vector<Fixed>> frame_inputs;
     for (std::size_t p = 0; p < std::min<std::size_t>(fixed_records.size(), 2); ++p)
       for (const auto& entry : fixed_entries) {
-        const hls::Vec3<Fixed> d = fixed_records[p * fixed_records.size() / 2].position - entry.position;
-        frame_inputs.push_back({hls::quantize(hls::dot(d, d), f.accumulator.distance2)});
+        const auto& x = fixed_records[p * fixed_records.size() / 2].position;
+        frame_inputs.push_back({x.x, x.y, x.z, entry.position.x, entry.position.y, entry.position.z});
       }
-    designs.push_back(make_design("rd_rom", "Rd per channel of one squared distance (address mapping and table)",
-                                  {{"distance2", f.accumulator.distance2}}, {"rd_r", "rd_g", "rd_b"}, call, frame_inputs,
+    designs.push_back(make_design("accumulator_distance", "the squared distance |x_out - x_in|^2 of one lane", inputs,
+                                  {"distance2"}, call, frame_inputs, random_vectors, rng));
+  }
+  const int address_bits = hls::address_width(prepared.table.entries.size());
+  const hls::Format lower_format = word_format(address_bits), upper_format = word_format(address_bits + 1);
+  auto index_value = [](uint32_t index, const hls::Format& format) { return Fixed(index, format.width, 0, false); };
+  {
+    auto traced = [&](const std::vector<Traced>& in) {
+      const auto rom = rd_rom<Traced>(prepared.table, k, f.rd_rom);
+      const auto a = rom.address_of(in[0]);
+      // Ports are Traced values; an index becomes one of the same node.
+      return std::vector<Traced>{Traced(a.lower.node(), {a.lower.width(), 0, false}),
+                                 Traced(a.upper.node(), {a.upper.width(), 0, false}), a.weight};
+    };
+    auto fixed = [&](const std::vector<Fixed>& in) {
+      const auto a = fixed_rom.address_of(in[0]);
+      return std::vector<Fixed>{index_value(a.lower, lower_format), index_value(a.upper, upper_format), a.weight};
+    };
+    std::vector<std::vector<Fixed>> frame_inputs;
+    for (const Fixed& d2 : frame_distances) frame_inputs.push_back({d2});
+    designs.push_back(make_design("rd_rom_address", "the Rd ROM's address unit: r^2 to the word address by the mapping",
+                                  {{"distance2", af.distance2}}, {"lower", "upper", "weight"}, {fixed, traced}, frame_inputs,
                                   random_vectors, rng));
   }
-
-  // Accumulator: one step B += flux * Rd(|x_out - x_in|) of one lane.
-  const hls::AccumulatorFormats& af = f.accumulator;
+  {
+    const std::vector<Port> inputs = {{"lower", lower_format}, {"upper", upper_format}, {"weight", f.rd_rom.fraction}};
+    auto traced = [&](const std::vector<Traced>& in) {
+      const auto rom = rd_rom<Traced>(prepared.table, k, f.rd_rom);
+      const hls::RdAddress<Traced, hls::TracedIndex> a{hls::TracedIndex(in[0].node(), in[0].shape().width),
+                                                       hls::TracedIndex(in[1].node(), in[1].shape().width), in[2]};
+      const hls::Rgb<Traced> rd = rom.read(a);
+      return std::vector<Traced>{rd.r, rd.g, rd.b};
+    };
+    auto fixed = [&](const std::vector<Fixed>& in) {
+      const hls::Rgb<Fixed> rd = fixed_rom.read(hls::RdAddress<Fixed, uint32_t>{static_cast<uint32_t>(in[0].raw()),
+                                                                                 static_cast<uint32_t>(in[1].raw()), in[2]});
+      return std::vector<Fixed>{rd.r, rd.g, rd.b};
+    };
+    std::vector<std::vector<Fixed>> frame_inputs;
+    for (const Fixed& d2 : frame_distances) {
+      const auto a = fixed_rom.address_of(d2);
+      frame_inputs.push_back({index_value(a.lower, lower_format), index_value(a.upper, upper_format), a.weight});
+    }
+    designs.push_back(make_design("rd_rom_table", "the Rd ROM's table: the word(s) at an address, per channel", inputs,
+                                  {"rd_r", "rd_g", "rd_b"}, {fixed, traced}, frame_inputs, random_vectors, rng));
+  }
   {
     const hls::Format& flux = f.compactor.flux;
-    const std::vector<Port> inputs = {{"b_r", af.sum}, {"b_g", af.sum}, {"b_b", af.sum},
-                                      {"x", af.position}, {"y", af.position}, {"z", af.position},
-                                      {"ex", f.sampler.position}, {"ey", f.sampler.position}, {"ez", f.sampler.position},
-                                      {"flux_r", flux}, {"flux_g", flux}, {"flux_b", flux}};
-    auto body = [&](const auto& in, const auto& rom) {
+    const hls::Format& entry = f.rd_rom.entry;
+    const std::vector<Port> inputs = {{"b_r", af.sum}, {"b_g", af.sum}, {"b_b", af.sum}, {"flux_r", flux}, {"flux_g", flux},
+                                      {"flux_b", flux}, {"rd_r", entry}, {"rd_g", entry}, {"rd_b", entry}};
+    auto body = [&](const auto& in) {
       using Num = std::decay_t<decltype(in[0])>;
       hls::Rgb<Num> b{in[0], in[1], in[2]};
-      hls::accumulate(b, hls::Vec3<Num>{in[3], in[4], in[5]}, hls::AslEntry<Num>{{in[6], in[7], in[8]}, {in[9], in[10], in[11]}},
-                      rom, af);
+      hls::multiply_accumulate(b, hls::Rgb<Num>{in[3], in[4], in[5]}, hls::Rgb<Num>{in[6], in[7], in[8]}, af);
       return std::vector<Num>{b.r, b.g, b.b};
     };
-    KernelCall call{[&](const std::vector<Fixed>& in) { return body(in, fixed_rom); },
-                    [&](const std::vector<Traced>& in) { return body(in, rd_rom<Traced>(prepared.table, k, f.rd_rom)); }};
+    KernelCall call{[&](const std::vector<Fixed>& in) { return body(in); }, [&](const std::vector<Traced>& in) { return body(in); }};
     // From the frame: the running sums of one pixel over the whole STL as if every entry were kept.
     std::vector<std::vector<Fixed>> frame_inputs;
     if (!fixed_records.empty()) {
       const hls::PixelRecord<Fixed>& pixel = fixed_records[fixed_records.size() / 2];
-      const Fixed zero = hls::constant<Fixed>(0.0, af.sum);
+      const Fixed zero = hls::constant<Fixed>(0.0, af.sum), unit = hls::constant<Fixed>(1.0, flux);
       hls::Rgb<Fixed> b{zero, zero, zero};
-      const Fixed unit_flux = hls::constant<Fixed>(1.0, flux);
-      for (const auto& entry : fixed_entries) {
-        frame_inputs.push_back({b.r, b.g, b.b, pixel.position.x, pixel.position.y, pixel.position.z, entry.position.x,
-                                entry.position.y, entry.position.z, unit_flux, unit_flux, unit_flux});
-        hls::accumulate(b, pixel.position, hls::AslEntry<Fixed>{entry.position, {unit_flux, unit_flux, unit_flux}}, fixed_rom, af);
+      for (const auto& e : fixed_entries) {
+        const hls::Rgb<Fixed> rd = fixed_rom.lookup(hls::distance_squared(pixel.position, e.position, af));
+        frame_inputs.push_back({b.r, b.g, b.b, unit, unit, unit, rd.r, rd.g, rd.b});
+        hls::multiply_accumulate(b, hls::Rgb<Fixed>{unit, unit, unit}, rd, af);
       }
     }
-    designs.push_back(make_design("accumulator", "one lane's step B += (E * area) * Rd(|x_out - x_in|) (eq. 2)", inputs,
-                                  {"b_r", "b_g", "b_b"}, call, frame_inputs, random_vectors, rng));
+    designs.push_back(make_design("accumulator_mac", "one lane's B += (E * area) * Rd (eq. 2)", inputs, {"b_r", "b_g", "b_b"},
+                                  call, frame_inputs, random_vectors, rng));
   }
 
   // Accumulator output stage: L_sss = Ft(cos phi) / pi * scale * B.

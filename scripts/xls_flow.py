@@ -93,17 +93,17 @@ def yosys_resources(verilog_path, top, log_path):
 
 def ecp5_harness(verilog, name):
     """A standalone kernel has more ports than an ECP5 package has pins, so place and route runs
-    on a harness: a shift register loads every input bit from one pin, and the outputs are
-    XOR-reduced into one pin. The kernel's inputs and outputs are registered inside, so the
-    harness adds no logic to the kernel's own timing paths."""
+    on a harness: a shift register loads every input bit from one pin, and a second one, loaded
+    in parallel from every output bit, shifts them out through one pin (each bit stays
+    observable, so synthesis keeps all of the kernel). The kernel's ports are registered inside,
+    so the harness adds no logic to the kernel's own timing paths."""
     ports = re.findall(r"^\s*(input|output) wire (\[(\d+):0\] )?(\w+),?\s*$", verilog[:verilog.find(");")], re.M)
     inputs = [(p[3], int(p[2]) + 1 if p[2] else 1) for p in ports if p[0] == "input" and p[3] not in ("clk", "rst")]
     outputs = [(p[3], int(p[2]) + 1 if p[2] else 1) for p in ports if p[0] == "output"]
-    total_in = sum(w for _, w in inputs)
-    lines = ["module %s_harness(input wire clk, input wire rst, input wire din, output reg dout);" % name,
-             "  reg [%d:0] chain;" % (total_in - 1),
-             "  always @(posedge clk) chain <= {chain[%d:0], din};" % (total_in - 2) if total_in > 1 else
-             "  always @(posedge clk) chain <= din;"]
+    total_in, total_out = sum(w for _, w in inputs), sum(w for _, w in outputs)
+    lines = ["module %s_harness(input wire clk, input wire rst, input wire din, output wire dout);" % name,
+             "  reg [%d:0] chain;" % total_in,
+             "  always @(posedge clk) chain <= {chain[%d:0], din};" % (total_in - 1)]
     offset = 0
     for port, width in inputs:
         lines.append("  wire [%d:0] h_%s = chain[%d:%d];" % (width - 1, port, offset + width - 1, offset))
@@ -112,7 +112,10 @@ def ecp5_harness(verilog, name):
         lines.append("  wire [%d:0] h_%s;" % (width - 1, port))
     connections = ", ".join(".%s(h_%s)" % (p, p) for p, _ in inputs + outputs)
     lines.append("  %s kernel(.clk(clk), .rst(rst), %s);" % (name, connections))
-    lines.append("  always @(posedge clk) dout <= ^{%s};" % ", ".join("h_" + p for p, _ in outputs))
+    lines.append("  reg [%d:0] shift_out;" % (total_out - 1))
+    lines.append("  always @(posedge clk) shift_out <= chain[%d] ? {%s} : shift_out >> 1;"
+                 % (total_in, ", ".join("h_" + p for p, _ in outputs)))
+    lines.append("  assign dout = shift_out[0];")
     lines.append("endmodule")
     return verilog + "\n" + "\n".join(lines) + "\n"
 
@@ -143,7 +146,7 @@ def ecp5_place_and_route(verilog_path, name, work):
     used = {m.group(1): int(m.group(2)) for m in re.finditer(r"^Info:\s+(\w+):\s+(\d+)/\s*\d+", text, re.M)}
     return {"fmax_mhz": fmax[-1] if fmax else None, "lut4": used.get("TRELLIS_COMB", 0), "ff": used.get("TRELLIS_FF", 0),
             "mult18x18d": used.get("MULT18X18D", 0), "dp16kd": used.get("DP16KD", 0),
-            "device": "LFE5U-85F-CABGA381", "includes": "the harness's input shift register (FFs)",
+            "device": "LFE5U-85F-CABGA381", "includes": "the harness's two shift registers (FFs and a mux per output bit)",
             "seconds": round(time.time() - started, 2), "log": os.path.relpath(log, os.path.dirname(work))}
 
 
@@ -220,7 +223,7 @@ def main():
     os.makedirs(os.path.join(out, "yosys"), exist_ok=True)
     clock_ps, delay_model = flow["clock_ps"], flow["delay_model"]
     report = {"scene": flow["scene"], "profile": flow["profile"], "clock_ps": clock_ps, "delay_model": delay_model,
-              "lanes": flow["lanes"], "kernels": {}, "timings_s": {}}
+              "lanes": flow["lanes"], "units": {}, "timings_s": {}}
     started = time.time()
     verilog_paths = {}
     for kernel in flow["kernels"]:
@@ -239,7 +242,7 @@ def main():
         open(path, "w").write(verilog)
         verilog_paths[name] = path
         stages = stages_of(verilog)
-        report["kernels"][name] = {
+        report["units"][name] = {
             "description": kernel["description"], "trace_nodes": kernel["trace_nodes"],
             "ir_check": {"vectors": count, "mismatches": mismatches, "first_mismatch": first},
             "stages": stages, "ii": 1, "clock_ps": clock_ps,
@@ -249,7 +252,7 @@ def main():
         report["timings_s"][name + "_ir_check_and_codegen"] = round(time.time() - t0, 2)
         print("xls_flow: %-18s %5d vectors, %d mismatches, %d stages" % (name, count, mismatches, stages), flush=True)
     t0 = time.time()
-    cosim = {"kernels": {}}
+    cosim = {"units": {}}
     with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
         synthesis = {name: pool.submit(yosys_resources, path, name, os.path.join(out, "yosys", name + ".log"))
                      for name, path in verilog_paths.items()}
@@ -259,30 +262,90 @@ def main():
         routed = {name: pool.submit(ecp5_place_and_route, path, name, os.path.join(out, "ecp5", name))
                   for name, path in verilog_paths.items()} if flow.get("ecp5", True) else {}
         for name in verilog_paths:
-            kernel = report["kernels"][name]
+            kernel = report["units"][name]
             kernel["resources_xc7"] = synthesis[name].result()
             kernel["yosys_log"] = os.path.join("yosys", name + ".log")
             if name in routed:
                 kernel["ecp5"] = routed[name].result()
                 print("xls_flow: %-18s ECP5 fmax %.1f MHz" % (name, kernel["ecp5"]["fmax_mhz"] or 0), flush=True)
             result = benches[name].result()
-            cosim["kernels"][name] = result
+            cosim["units"][name] = result
             kernel["latency_cycles"] = result["latency_cycles"]
             kernel["ii"] = round(1.0 / result["items_per_cycle"]) if result["items_per_cycle"] else None
             print("xls_flow: %-18s co-simulation %d vectors, %d mismatches, latency %d cycles, %.3f items/cycle"
                   % (name, result["vectors"], result["mismatches"], result["latency_cycles"], result["items_per_cycle"]),
                   flush=True)
     report["timings_s"]["yosys_cosim_ecp5"] = round(time.time() - t0, 2)
+    report["kernels"] = {name: roll_up(report["units"], units) for name, units in KERNELS.items()}
+    report["top"] = top_level(report["units"], flow["lanes"])
+    cosim["kernels"] = {name: roll_up_cosim(cosim["units"], units) for name, units in KERNELS.items()}
     json.dump(cosim, open(os.path.join(out, "cosim_report.json"), "w"), indent=2)
     report["frame_model"] = frame_model(report, flow["frame"])
     report["timings_s"]["total"] = round(time.time() - started, 2)
     json.dump(report, open(os.path.join(out, "hls_report.json"), "w"), indent=2)
     write_markdown(report, os.path.join(out, "hls_report.md"))
-    failed = [n for n, k in report["kernels"].items()
-              if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["kernels"][n]["mismatches"]]
+    failed = [n for n, k in report["units"].items()
+              if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"][n]["mismatches"]]
     print("xls_flow: wrote %s/hls_report.json and hls_report.md (%.1f s)" % (out, report["timings_s"]["total"]))
     if failed:
         sys.exit("xls_flow: IR or co-simulation mismatches, or lint warnings, in: " + ", ".join(failed))
+
+
+# The design card's four kernels, as the hardware units the flow builds. The Rd ROM's table is a
+# unit of its own so that its address comes straight from a register (a block RAM).
+KERNELS = {
+    "sampler": ["sampler"],
+    "compactor": ["compactor"],
+    "rd_rom": ["rd_rom_address", "rd_rom_table"],
+    "accumulator": ["accumulator_distance", "rd_rom_address", "rd_rom_table", "accumulator_mac", "accumulator_output"],
+}
+# One accumulator lane: the units a lane has of its own (the output stage serves every lane).
+LANE_UNITS = ["accumulator_distance", "rd_rom_address", "rd_rom_table", "accumulator_mac"]
+RESOURCE_KEYS = ("lut", "ff", "dsp", "bram")
+ECP5_KEYS = ("lut4", "ff", "mult18x18d", "dp16kd")
+
+
+def roll_up(units, names, copies=None):
+    """A kernel made of units chained one after the other: latencies and resources add up,
+    throughput is the slowest unit's, the clock the slowest unit's fmax."""
+    copies = copies or {}
+    parts = [units[n] for n in names]
+    count = lambda n: copies.get(n, 1)
+    result = {
+        "units": names,
+        "stages": sum(p["stages"] for p in parts),
+        "latency_cycles": sum(p.get("latency_cycles") or 0 for p in parts),
+        "ii": max(p.get("ii") or 1 for p in parts),
+        "clock_ps": parts[0]["clock_ps"],
+        "critical_path_ps": None,
+        "ir_check": {"vectors": sum(p["ir_check"]["vectors"] for p in parts),
+                     "mismatches": sum(p["ir_check"]["mismatches"] for p in parts)},
+        "lint": {"clean": all(p["lint"]["clean"] for p in parts)},
+        "resources_xc7": {k: sum(count(n) * units[n]["resources_xc7"][k] for n in names) for k in RESOURCE_KEYS},
+    }
+    result.update(result["resources_xc7"])
+    if all(p.get("ecp5") for p in parts):
+        result["ecp5"] = {k: sum(count(n) * units[n]["ecp5"][k] for n in names) for k in ECP5_KEYS}
+        result["ecp5"]["fmax_mhz"] = min(p["ecp5"]["fmax_mhz"] for p in parts)
+        result["fmax_mhz"] = result["ecp5"]["fmax_mhz"]
+    return result
+
+
+def top_level(units, lanes):
+    """The whole pipeline: pass 1 (sampler, compactor) and `lanes` accumulator lanes with one
+    output stage. Latency is that of one item through pass 1 plus one through a lane."""
+    names = ["sampler", "compactor"] + LANE_UNITS + ["accumulator_output"]
+    top = roll_up(units, names, {n: lanes for n in LANE_UNITS})
+    top["lanes"] = lanes
+    top["note"] = "resources are the units' sums (the ASL RAM and the stream glue between units not included)"
+    return top
+
+
+def roll_up_cosim(units, names):
+    parts = [units[n] for n in names]
+    return {"units": names, "vectors": sum(p["vectors"] for p in parts), "mismatches": sum(p["mismatches"] for p in parts),
+            "cycles": sum(p["cycles"] for p in parts), "items_per_cycle": min(p["items_per_cycle"] for p in parts),
+            "latency_cycles": sum(p["latency_cycles"] for p in parts)}
 
 
 # The devices the model checks a design against: (LUT, FF, multipliers, block RAMs).
@@ -300,7 +363,7 @@ def frame_model(report, frame):
     and compactor (one entry a cycle); pass 2 streams the whole ASL past each group of `lanes`
     pixels (one entry a cycle, every lane at once), then the output stage. The clock is the
     slowest kernel's ECP5 place-and-route fmax: the design runs on one clock."""
-    k = report["kernels"]
+    k = report["units"]
     fmax = [x["ecp5"]["fmax_mhz"] for x in k.values() if x.get("ecp5") and x["ecp5"].get("fmax_mhz")]
     if not fmax:
         return None
@@ -309,7 +372,8 @@ def frame_model(report, frame):
     latency = lambda name: k[name]["latency_cycles"]
     pass1 = frame["stl_count"] + latency("sampler") + latency("compactor")
     groups = -(-frame["visible_pixels"] // lanes)
-    pass2 = groups * frame["asl_count"] + latency("accumulator") + latency("accumulator_output")
+    lane_latency = sum(latency(n) for n in LANE_UNITS) + latency("accumulator_output")
+    pass2 = groups * frame["asl_count"] + lane_latency
     frame_ms = (pass1 + pass2) / (clock_mhz * 1e3)
 
     # Resources for L lanes: each lane has its own accumulator step (with its Rd ROM read); the
@@ -325,7 +389,7 @@ def frame_model(report, frame):
         for name, x in k.items():
             if family == "LFE5U-85F" and not x.get("ecp5"):
                 return None
-            copies = lanes_count if name == "accumulator" else 1
+            copies = lanes_count if name in LANE_UNITS else 1
             for key, value in get(x).items():
                 total[key] += copies * value
         return total
@@ -336,7 +400,7 @@ def frame_model(report, frame):
 
     def fps_with(lanes_count):
         g = -(-frame["visible_pixels"] // lanes_count)
-        return clock_mhz * 1e6 / (pass1 + g * frame["asl_count"] + latency("accumulator") + latency("accumulator_output"))
+        return clock_mhz * 1e6 / (pass1 + g * frame["asl_count"] + lane_latency)
 
     lanes_for_60 = next((l for l in range(1, 4097) if fps_with(l) >= 60.0), None)
     best = {}
@@ -362,15 +426,17 @@ def frame_model(report, frame):
 
 def write_markdown(report, path):
     lines = ["# HLS report", "",
-             "Scene `%s`, profile `%s`, clock target %d ps (%s delay model), Yosys synth_xilinx (7-series)."
+             "Scene `%s`, profile `%s`, clock target %d ps (%s delay model), Yosys synth_xilinx (7-series); ECP5 "
+             "columns from nextpnr on an LFE5U-85F. The units first, then the design card's kernels as chains of "
+             "units (**bold**; the accumulator includes its lane's Rd ROM units) and the whole pipeline."
              % (report["scene"], report["profile"], report["clock_ps"], report["delay_model"]), "",
              "| kernel | stages | latency (cycles) | II | IR check (vectors / mismatches) | lint | LUT | FF | DSP | BRAM18 | ECP5 fmax MHz | LUT4 | FF | MULT18 | DP16KD |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, k in report["kernels"].items():
+    for name, k in list(report["units"].items()) + [("**" + n + "**", v) for n, v in report["kernels"].items()] + [("**top (%d lanes)**" % report["top"]["lanes"], report["top"])]:
         r = k["resources_xc7"]
         e = k.get("ecp5") or {}
         lines.append("| %s | %d | %s | %d | %d / %d | %s | %d | %d | %d | %d | %s | %s | %s | %s | %s |" % (
-            name, k["stages"], k.get("latency_cycles", "-"), k["ii"], k["ir_check"]["vectors"], k["ir_check"]["mismatches"],
+            name, k["stages"], k.get("latency_cycles", "-"), k["ii"] or 1, k["ir_check"]["vectors"], k["ir_check"]["mismatches"],
             "clean" if k["lint"]["clean"] else "warnings", r["lut"], r["ff"], r["dsp"], r["bram"],
             "%.1f" % e["fmax_mhz"] if e.get("fmax_mhz") else "-", e.get("lut4", "-"), e.get("ff", "-"),
             e.get("mult18x18d", "-"), e.get("dp16kd", "-")))

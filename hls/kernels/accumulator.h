@@ -25,13 +25,22 @@ struct AccumulatorConfig {
   AccumulatorFormats formats;
 };
 
-// B += flux * Rd(x_out, x_in) for one ASL entry: one cycle of one lane.
+// One cycle of one lane, in three units: the squared distance |x_out - x_in|^2, the Rd lookup,
+// and B += flux * Rd.
+template <class Num>
+HLS_INLINE Num distance_squared(const Vec3<Num>& x_out, const Vec3<Num>& x_in, const AccumulatorFormats& f) {
+  const Vec3<Num> d = x_out - x_in;
+  return quantize(dot(d, d), f.distance2);
+}
+template <class Num>
+HLS_INLINE void multiply_accumulate(Rgb<Num>& b, const Rgb<Num>& flux, const Rgb<Num>& reflectance,
+                                    const AccumulatorFormats& f) {
+  for (int c = 0; c < 3; ++c) b[c] = quantize(b[c] + flux[c] * reflectance[c], f.sum);
+}
 template <class Num, class RdSource>
 HLS_INLINE void accumulate(Rgb<Num>& b, const Vec3<Num>& x_out, const AslEntry<Num>& entry, const RdSource& rd,
-                const AccumulatorFormats& f) {
-  const Vec3<Num> d = x_out - entry.position;
-  const Rgb<Num> reflectance = rd.lookup(quantize(dot(d, d), f.distance2));
-  for (int c = 0; c < 3; ++c) b[c] = quantize(b[c] + entry.flux[c] * reflectance[c], f.sum);
+                           const AccumulatorFormats& f) {
+  multiply_accumulate(b, entry.flux, rd.lookup(distance_squared(x_out, entry.position, f)), f);
 }
 
 // L_sss from the finished sum: Ft(cos phi) / pi * scale * B.

@@ -18,6 +18,15 @@
 
 namespace hls {
 
+// What the address unit hands the table: the word address, the next one (interpolation), and
+// the interpolation weight. `Index` is uint32_t, or a traced index when recording.
+template <class Num, class Index>
+struct RdAddress {
+  Index lower;
+  Index upper;
+  Num weight;
+};
+
 template <class Num>
 struct RdRom {
   TableMapping mapping = TableMapping::Radius;
@@ -27,25 +36,36 @@ struct RdRom {
   Rom<Rgb<Num>> table;
   RdRomFormats formats;
 
-  HLS_INLINE Rgb<Num> lookup(const Num& distance2) const {
+  // The address unit: r^2 to the table address by the mapping.
+  HLS_INLINE auto address_of(const Num& distance2) const {
     const uint32_t size = table.size();
+    const Num no_weight = constant<Num>(0.0, formats.fraction);
     if (mapping == TableMapping::LogRadiusSquared) {
       const int octaves = static_cast<int>(size >> log_mantissa_bits);
       const Num q = quantize(distance2 * address_scale, formats.log_argument);
-      return table.read(log2_address(q, log_mantissa_bits, -octaves, octaves));
+      const auto address = log2_address(q, log_mantissa_bits, -octaves, octaves);
+      return RdAddress<Num, decltype(address)>{address, address, no_weight};
     }
     const Num a = mapping == TableMapping::Radius
                       ? quantize(sqrt(distance2, formats.radius) * address_scale, formats.address)
                       : quantize(distance2 * address_scale, formats.address);
     const auto address = linear_address(a, size);
-    const Rgb<Num> lower = table.read(address);
+    if (!interpolate) return RdAddress<Num, decltype(address)>{address, address, no_weight};
+    return RdAddress<Num, decltype(address)>{address, address + 1, fractional_part(a, formats.fraction)};
+  }
+
+  // The table unit: one word per channel, or two blended by the weight.
+  template <class Index>
+  HLS_INLINE Rgb<Num> read(const RdAddress<Num, Index>& address) const {
+    const Rgb<Num> lower = table.read(address.lower);
     if (!interpolate) return lower;
-    const Rgb<Num> upper = table.read(address + 1);
-    const Num t = fractional_part(a, formats.fraction);
+    const Rgb<Num> upper = table.read(address.upper);
     Rgb<Num> value;
-    for (int c = 0; c < 3; ++c) value[c] = quantize(lower[c] + t * (upper[c] - lower[c]), formats.entry);
+    for (int c = 0; c < 3; ++c) value[c] = quantize(lower[c] + address.weight * (upper[c] - lower[c]), formats.entry);
     return value;
   }
+
+  HLS_INLINE Rgb<Num> lookup(const Num& distance2) const { return read(address_of(distance2)); }
 };
 
 }  // namespace hls
