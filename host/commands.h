@@ -9,5 +9,6 @@ namespace sss {
 int render_command(const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 int hls_command(const std::vector<std::string>& args);
+int sweep_command(const std::vector<std::string>& args);
 
 }  // namespace sss

@@ -12,11 +12,12 @@ namespace {
 constexpr const char* kUsage =
     "usage: sss COMMAND [options]   (sss COMMAND --help for its options)\n\n"
     "commands:\n"
-    "  render   render a scene (reference or float mode) and write images and report.json\n"
+    "  render   render a scene (reference, float, float-analytic or fixed) into images and report.json\n"
     "  bench    time and compare every mode side by side on the same inputs\n"
     "  hls      the kernels' C++ source to XLS IR, pipelined Verilog, lint, Yosys reports and\n"
     "           Verilator co-simulation against the C-simulation\n"
-    "  cosim    the same flow (its co-simulation report is DIR/cosim_report.json)\n";
+    "  cosim    the same flow (its co-simulation report is DIR/cosim_report.json)\n"
+    "  sweep    error and C-simulation time over the speed/accuracy knobs, with plots\n";
 
 }  // namespace
 
@@ -31,6 +32,7 @@ int main(int argc, char** argv) {
     if (args[0] == "render") return sss::render_command(rest);
     if (args[0] == "bench") return sss::bench_command(rest);
     if (args[0] == "hls" || args[0] == "cosim") return sss::hls_command(rest);
+    if (args[0] == "sweep") return sss::sweep_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {

@@ -80,13 +80,27 @@ Scene scene_from_options(const CommandLine& cli) {
 }
 
 std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
-  // FNV-1a over the effective scene JSON, the mode and the profile.
+  // FNV-1a over the effective scene JSON, the mode and the profile. The reference ignores the
+  // paper's approximations (table, threshold, ASL, sampling strategy), so its key does too: one
+  // cached reference serves a whole sweep over them.
+  std::string text = scene.source_text;
+  if (mode == Mode::Reference) {  // (the JSON was produced by parse_scene, so it parses)
+    nlohmann::json root = nlohmann::json::parse(text);
+    if (root.contains("algorithm")) {
+      nlohmann::json& a = root["algorithm"];
+      for (const char* approximation : {"table_size", "table_range_mm", "table_mapping", "table_interpolation",
+                                        "table_log_mantissa_bits", "threshold", "asl_capacity", "sampling", "grid_cells",
+                                        "normal_bins"})
+        a.erase(approximation);
+    }
+    text = root.dump();
+  }
   uint64_t hash = 14695981039346656037ull;
   const std::string profile_text = mode == Mode::Fixed && profile ? profile->source_text : "";
-  for (char c : scene.source_text + "|" + mode_name(mode) + "|" + profile_text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
-  char text[17];
-  std::snprintf(text, sizeof text, "%016llx", static_cast<unsigned long long>(hash));
-  return text;
+  for (char c : text + "|" + mode_name(mode) + "|" + profile_text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
+  char key[17];
+  std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(hash));
+  return key;
 }
 
 }  // namespace sss

@@ -1,0 +1,198 @@
+#!/usr/bin/env python3
+"""Sweep the knobs that trade speed for accuracy in the C-simulation: Rd table size, address
+mapping, interpolation, STL size, ASL threshold and fixed-point profile. Each configuration is one
+`sss render --compare reference`; one reference render serves them all (its cache key ignores
+the approximations). Runs in parallel, shows progress, resumes without redoing finished points.
+
+Writes DIR/results.csv, DIR/results.json and plots: DIR/error_vs_table_size.png,
+DIR/error_vs_stl_size.png, DIR/error_vs_time.png (with the Pareto front) and
+DIR/table_size_strip.png.
+
+Usage: sweep.py SSS DIR [--quick] [--scene S] [--jobs N]
+"""
+import argparse
+import concurrent.futures
+import csv
+import json
+import os
+import subprocess
+import sys
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.image as mpimg  # noqa: E402
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+
+
+def configurations(quick):
+    sizes = [16, 32, 64, 128, 256, 1024, 4096] if quick else [16, 24, 32, 48, 64, 96, 128, 192, 256, 512, 1024, 2048, 4096]
+    configs = []
+    for size in sizes:
+        for mapping in ("r", "r2", "log_r2"):
+            if mapping == "log_r2" and size < 64:
+                continue  # a whole number of 64-bin octaves
+            configs.append({"mode": "float", "table_size": size, "table_mapping": mapping})
+    for size in (32, 128, 1024):
+        configs.append({"mode": "float", "table_size": size, "table_mapping": "r", "interpolate": True})
+    for stl in ([64, 256, 1024, 2048] if quick else [32, 64, 128, 256, 512, 1024, 2048]):
+        configs.append({"mode": "float", "stl_size": stl})
+    for threshold in (0.05, 0.2, 0.5):
+        configs.append({"mode": "float", "threshold": threshold})
+    for profile in ("default", "wide"):
+        configs.append({"mode": "fixed", "profile": profile})
+    return configs
+
+
+def config_id(config):
+    return "_".join("%s-%s" % (k, v) for k, v in sorted(config.items()))
+
+
+def arguments(config):
+    args = ["--mode", config["mode"]]
+    for key, flag in (("table_size", "--table-size"), ("table_mapping", "--table-mapping"), ("stl_size", "--stl-size"),
+                      ("threshold", "--threshold"), ("profile", "--profile")):
+        if key in config:
+            args += [flag, str(config[key])]
+    if config.get("interpolate"):
+        args.append("--interpolate")
+    return args
+
+
+def run(sss, out, scene, size, config):
+    directory = os.path.join(out, "runs", config_id(config))
+    report_path = os.path.join(directory, "report.json")
+    if os.path.exists(report_path):
+        report = json.load(open(report_path))
+        if "compare" in report:
+            return config, report, True
+    os.makedirs(directory, exist_ok=True)
+    shared = os.path.join(directory, "compare_reference")
+    if not os.path.exists(shared):
+        os.symlink(os.path.abspath(os.path.join(out, "reference", "compare_reference")), shared)
+    command = [sss, "render", "--scene", scene, "--width", str(size), "--height", str(size), "--out", directory,
+               "--compare", "reference"] + arguments(config)
+    done = subprocess.run(command, capture_output=True, text=True)
+    if done.returncode != 0:
+        raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
+    return config, json.load(open(report_path)), False
+
+
+def pareto(points):
+    """The points no other point beats in both error and time."""
+    front = []
+    for x, y in sorted(points):
+        if not front or y < front[-1][1]:
+            front.append((x, y))
+    return front
+
+
+def plot(rows, out):
+    table = [r for r in rows if r["mode"] == "float" and "table_size" in r and not r.get("interpolate")]
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for mapping, marker in (("r", "o"), ("r2", "s"), ("log_r2", "^")):
+        pts = sorted((r["table_size"], r["sss_rel_rmse"]) for r in table if r["table_mapping"] == mapping)
+        if pts:
+            ax.plot(*zip(*pts), marker=marker, label="mapping " + mapping)
+    interp = sorted((r["table_size"], r["sss_rel_rmse"]) for r in rows if r.get("interpolate"))
+    if interp:
+        ax.plot(*zip(*interp), marker="x", linestyle="--", label="r, interpolated")
+    ax.axvline(100, color="grey", linewidth=0.8, linestyle=":")
+    ax.text(105, max(r["sss_rel_rmse"] for r in table), "paper: noise below ~100", fontsize=8, va="top")
+    ax.set(xscale="log", yscale="log", xlabel="Rd table entries", ylabel="SSS term relative RMSE vs reference",
+           title="Error against Rd table size (float mode)")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "error_vs_table_size.png"), dpi=120)
+    plt.close(fig)
+
+    stl = sorted((r["stl_size"], r["sss_rel_rmse"]) for r in rows if "stl_size" in r)
+    if stl:
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        ax.plot(*zip(*stl), marker="o")
+        ax.set(xscale="log", yscale="log", xlabel="STL capacity", ylabel="SSS term relative RMSE vs reference",
+               title="Error against the number of samples (float mode)")
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "error_vs_stl_size.png"), dpi=120)
+        plt.close(fig)
+
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    points = [(r["pass2_ms"], r["sss_rel_rmse"]) for r in rows]
+    for mode, marker in (("float", "o"), ("fixed", "s")):
+        pts = [(r["pass2_ms"], r["sss_rel_rmse"]) for r in rows if r["mode"] == mode]
+        if pts:
+            ax.scatter(*zip(*pts), marker=marker, label=mode, alpha=0.7)
+    front = pareto(points)
+    ax.plot(*zip(*front), color="black", linewidth=1, label="Pareto front")
+    ax.set(xscale="log", yscale="log", xlabel="C-simulation pass-2 time (ms)", ylabel="SSS term relative RMSE",
+           title="Error against C-simulation time")
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=120)
+    plt.close(fig)
+
+    strip = sorted((r["table_size"], r["directory"]) for r in table if r["table_mapping"] == "r")
+    if strip:
+        images = [mpimg.imread(os.path.join(d, "diff_sss.png"))[..., :3] for _, d in strip]
+        fig, axes = plt.subplots(1, len(images), figsize=(1.9 * len(images), 2.3))
+        for ax, (size, _), image in zip(np.atleast_1d(axes), strip, images):
+            ax.imshow(image)
+            ax.set_title("%d entries" % size, fontsize=8)
+            ax.axis("off")
+        fig.suptitle("|float - reference| of the SSS term (red = 10 % of the peak)", fontsize=9)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "table_size_strip.png"), dpi=120)
+        plt.close(fig)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sss")
+    parser.add_argument("out")
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--scene", default="default")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    args = parser.parse_args()
+    size = 128 if args.quick else 256
+    os.makedirs(args.out, exist_ok=True)
+    # The reference once, into the folder every run links to.
+    reference = os.path.join(args.out, "reference")
+    if not os.path.exists(os.path.join(reference, "compare_reference", "report.json")):
+        print("sweep: rendering the reference", flush=True)
+        subprocess.run([args.sss, "render", "--scene", args.scene, "--width", str(size), "--height", str(size),
+                        "--out", reference, "--compare", "reference"], check=True, capture_output=True)
+    configs = configurations(args.quick)
+    rows = []
+    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
+        jobs = [pool.submit(run, args.sss, args.out, args.scene, size, c) for c in configs]
+        for done, job in enumerate(concurrent.futures.as_completed(jobs), 1):
+            config, report, cached = job.result()
+            row = dict(config)
+            row.update({"directory": os.path.join(args.out, "runs", config_id(config)),
+                        "sss_rel_rmse": report["compare"]["sss"]["rel_rmse"],
+                        "sss_psnr_db": report["compare"]["sss"]["psnr_db"],
+                        "sss_max_abs": report["compare"]["sss"]["max_abs"],
+                        "beauty_psnr_db": report["compare"]["beauty"]["psnr_db"],
+                        "beauty_rel_rmse": report["compare"]["beauty"]["rel_rmse"],
+                        "pass2_ms": report["time_ms"]["pass2"], "asl_count": report["asl_count"],
+                        "stl_count": report["stl_count"], "saturations": report.get("saturation_total", 0)})
+            rows.append(row)
+            print("sweep: [%d/%d] %s: SSS rel. RMSE %.4g%s" % (done, len(configs), config_id(config), row["sss_rel_rmse"],
+                                                             " (cached)" if cached else ""), flush=True)
+    rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
+                                                                     "stl_size", "threshold", "profile")}))
+    json.dump({"scene": args.scene, "size": size, "results": rows}, open(os.path.join(args.out, "results.json"), "w"), indent=2)
+    keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "threshold", "profile", "sss_rel_rmse",
+            "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms", "asl_count", "stl_count",
+            "saturations"]
+    with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+        writer.writeheader()
+        writer.writerows(rows)
+    plot(rows, args.out)
+    print("sweep: wrote %s/results.csv, results.json and the plots" % args.out)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
