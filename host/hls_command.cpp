@@ -22,6 +22,7 @@ const std::vector<OptionSpec>& hls_options() {
       {"vectors", "N", "random test vectors per kernel, besides the frame's own (default 2000)"},
       {"lanes", "L", "accumulator lanes of the frame-time model (default: the profile's)"},
       {"no-ecp5", "", "skip ECP5 synthesis and place-and-route (no fmax, no frame model)"},
+      {"no-cosim", "", "skip the Verilator co-simulation (resources only, as the sweep uses it)"},
       {"out", "DIR", "output folder (default out/hls)"},
       {"help", "", "this text"},
   });
@@ -65,7 +66,7 @@ int hls_command(const std::vector<std::string>& args) {
   std::filesystem::create_directories(out + "/ir");
   std::filesystem::create_directories(out + "/vectors");
   nlohmann::json manifest = {{"scene", scene.name}, {"profile", profile->name}, {"clock_ps", clock_ps},
-                             {"delay_model", delay_model}, {"lanes", lanes}, {"ecp5", !cli.has("no-ecp5")},
+                             {"delay_model", delay_model}, {"lanes", lanes}, {"ecp5", !cli.has("no-ecp5")}, {"cosim", !cli.has("no-cosim")},
                              {"frame", {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
                                         {"lights", scene.lights.size()}, {"visible_pixels", work.visible_pixels},
                                         {"stl_count", work.stl_count}, {"asl_count", work.asl_count},

@@ -17,6 +17,7 @@ const std::vector<OptionSpec>& sweep_options() {
       {"quick", "", "a small grid at 128x128 that finishes in minutes"},
       {"scene", "FILE|NAME", "scene (default: default)"},
       {"jobs", "N", "configurations rendered at once (default: the cores)"},
+      {"resources", "", "also synthesise each distinct design with the HLS flow (xc7 resources; cached)"},
       {"help", "", "this text"},
   };
   return specs;
@@ -40,6 +41,7 @@ int sweep_command(const std::vector<std::string>& args) {
   std::string command = "\"" + source + "/.venv/bin/python\" \"" + source + "/scripts/sweep.py\" \"" + self + "\" \"" +
                         cli.get("out").value_or("out/sweep") + "\" --scene \"" + cli.get("scene").value_or("default") + "\"";
   if (cli.has("quick")) command += " --quick";
+  if (cli.has("resources")) command += " --resources";
   if (cli.has("jobs")) command += " --jobs " + std::to_string(cli.get_int("jobs", 2));
   const int status = std::system(command.c_str());
   if (status != 0) throw std::runtime_error("the sweep failed (scripts/sweep.py, exit status " + std::to_string(status) + ")");

@@ -79,6 +79,27 @@ def run(sss, out, scene, size, config):
     return config, json.load(open(report_path)), False
 
 
+def design_of(config):
+    """The hardware a configuration needs: what changes the units (profile, Rd table size,
+    mapping, interpolation). STL size and threshold change only how much data flows."""
+    return {"profile": config.get("profile", "default"), "table_size": config.get("table_size", 1024),
+            "table_mapping": config.get("table_mapping", "r"), "interpolate": bool(config.get("interpolate"))}
+
+
+def synthesise(sss, out, design):
+    """The HLS flow without co-simulation or place and route, cached by the design's key."""
+    directory = os.path.join(out, "designs", config_id(design))
+    report_path = os.path.join(directory, "hls_report.json")
+    if not os.path.exists(report_path):
+        command = [sss, "hls", "--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32",
+                   "--out", directory, "--profile", design["profile"], "--table-size", str(design["table_size"]),
+                   "--table-mapping", design["table_mapping"]] + (["--interpolate"] if design["interpolate"] else [])
+        done = subprocess.run(command, capture_output=True, text=True)
+        if done.returncode != 0:
+            raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
+    return json.load(open(report_path))["top"]["resources_xc7"]
+
+
 def pareto(points):
     """The points no other point beats in both error and time."""
     front = []
@@ -132,6 +153,20 @@ def plot(rows, out):
     fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=120)
     plt.close(fig)
 
+    if all("lut" in r for r in rows):
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        for mode, marker in (("float", "o"), ("fixed", "s")):
+            pts = [(r["lut"], r["sss_rel_rmse"]) for r in rows if r["mode"] == mode]
+            ax.scatter(*zip(*pts), marker=marker, label=mode + " (the design's LUTs)", alpha=0.7)
+        front = pareto([(r["lut"], r["sss_rel_rmse"]) for r in rows])
+        ax.plot(*zip(*front), color="black", linewidth=1, label="Pareto front")
+        ax.set(xscale="log", yscale="log", xlabel="LUT6 of the whole pipeline (Yosys, xc7, at the profile's lanes)",
+               ylabel="SSS term relative RMSE", title="Error against FPGA resources")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "error_vs_luts.png"), dpi=120)
+        plt.close(fig)
+
     strip = sorted((r["table_size"], r["directory"]) for r in table if r["table_mapping"] == "r")
     if strip:
         images = [mpimg.imread(os.path.join(d, "diff_sss.png"))[..., :3] for _, d in strip]
@@ -153,6 +188,8 @@ def main():
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--scene", default="default")
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    parser.add_argument("--resources", action="store_true",
+                        help="also synthesise every distinct design (xc7 LUT/FF/DSP/BRAM of the whole pipeline; cached)")
     args = parser.parse_args()
     size = 128 if args.quick else 256
     os.makedirs(args.out, exist_ok=True)
@@ -180,12 +217,19 @@ def main():
             rows.append(row)
             print("sweep: [%d/%d] %s: SSS rel. RMSE %.4g%s" % (done, len(configs), config_id(config), row["sss_rel_rmse"],
                                                              " (cached)" if cached else ""), flush=True)
+    if args.resources:
+        designs = {config_id(design_of(r)): design_of(r) for r in rows}
+        print("sweep: synthesising %d designs" % len(designs), flush=True)
+        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs // 2)) as pool:
+            resources = dict(zip(designs, pool.map(lambda d: synthesise(args.sss, args.out, d), designs.values())))
+        for r in rows:
+            r.update(resources[config_id(design_of(r))])
     rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
                                                                      "stl_size", "threshold", "profile")}))
     json.dump({"scene": args.scene, "size": size, "results": rows}, open(os.path.join(args.out, "results.json"), "w"), indent=2)
     keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "threshold", "profile", "sss_rel_rmse",
             "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms", "asl_count", "stl_count",
-            "saturations"]
+            "saturations", "lut", "ff", "dsp", "bram"]
     with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         writer.writeheader()

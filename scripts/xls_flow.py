@@ -258,7 +258,7 @@ def main():
                      for name, path in verilog_paths.items()}
         benches = {name: pool.submit(cosimulate, path, name, json.load(open(os.path.join(out, "vectors", name + ".json"))),
                                      os.path.join(out, "cosim", name))
-                   for name, path in verilog_paths.items()}
+                   for name, path in verilog_paths.items()} if flow.get("cosim", True) else {}
         routed = {name: pool.submit(ecp5_place_and_route, path, name, os.path.join(out, "ecp5", name))
                   for name, path in verilog_paths.items()} if flow.get("ecp5", True) else {}
         for name in verilog_paths:
@@ -268,6 +268,8 @@ def main():
             if name in routed:
                 kernel["ecp5"] = routed[name].result()
                 print("xls_flow: %-18s ECP5 fmax %.1f MHz" % (name, kernel["ecp5"]["fmax_mhz"] or 0), flush=True)
+            if name not in benches:
+                continue
             result = benches[name].result()
             cosim["units"][name] = result
             kernel["latency_cycles"] = result["latency_cycles"]
@@ -278,14 +280,15 @@ def main():
     report["timings_s"]["yosys_cosim_ecp5"] = round(time.time() - t0, 2)
     report["kernels"] = {name: roll_up(report["units"], units) for name, units in KERNELS.items()}
     report["top"] = top_level(report["units"], flow["lanes"])
-    cosim["kernels"] = {name: roll_up_cosim(cosim["units"], units) for name, units in KERNELS.items()}
-    json.dump(cosim, open(os.path.join(out, "cosim_report.json"), "w"), indent=2)
+    if cosim["units"]:
+        cosim["kernels"] = {name: roll_up_cosim(cosim["units"], units) for name, units in KERNELS.items()}
+        json.dump(cosim, open(os.path.join(out, "cosim_report.json"), "w"), indent=2)
     report["frame_model"] = frame_model(report, flow["frame"])
     report["timings_s"]["total"] = round(time.time() - started, 2)
     json.dump(report, open(os.path.join(out, "hls_report.json"), "w"), indent=2)
     write_markdown(report, os.path.join(out, "hls_report.md"))
     failed = [n for n, k in report["units"].items()
-              if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"][n]["mismatches"]]
+              if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"].get(n, {}).get("mismatches")]
     print("xls_flow: wrote %s/hls_report.json and hls_report.md (%.1f s)" % (out, report["timings_s"]["total"]))
     if failed:
         sys.exit("xls_flow: IR or co-simulation mismatches, or lint warnings, in: " + ", ".join(failed))
@@ -365,8 +368,8 @@ def frame_model(report, frame):
     slowest kernel's ECP5 place-and-route fmax: the design runs on one clock."""
     k = report["units"]
     fmax = [x["ecp5"]["fmax_mhz"] for x in k.values() if x.get("ecp5") and x["ecp5"].get("fmax_mhz")]
-    if not fmax:
-        return None
+    if not fmax or any("latency_cycles" not in x for x in k.values()):
+        return None  # needs both the routed clock and the co-simulated latencies
     clock_mhz = min(fmax)
     lanes = report["lanes"]
     latency = lambda name: k[name]["latency_cycles"]
