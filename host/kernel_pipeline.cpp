@@ -59,7 +59,7 @@ KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& for
   const AlgorithmParams& params = frame.scene.algorithm;
   KernelFrame prepared{sample_surface(frame, build_sample_set(frame.mesh, params)),
                        build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
-                                      params.table_mapping, params.table_interpolation, params.table_log_mantissa_bits),
+                                      params.table_mapping, params.table_interpolation, log_mantissa_bits(params)),
                        {}};
   prepared.scales = kernel_scales(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
   return prepared;

@@ -126,6 +126,8 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
   if (frame.mode != Mode::Reference && frame.mode != Mode::FloatAnalytic)
     report["rd_table"].update({{"mapping", table_mapping_name(scene.algorithm.table_mapping)},
                                {"interpolation", scene.algorithm.table_interpolation}});
+  if (frame.mode != Mode::Reference && scene.algorithm.table_mapping == hls::TableMapping::LogRadiusSquared)
+    report["rd_table"]["log_bins_per_octave"] = 1 << log_mantissa_bits(scene.algorithm);
   if (frame.mode == Mode::Fixed && profile) {
     report["profile"] = {{"name", profile->name}, {"path", profile->path}, {"lanes", profile->lanes}};
     report["saturation"] = profile->saturation_report();

@@ -183,6 +183,13 @@ SamplingStrategy parse_strategy(const std::string& name) {
   return it->second;
 }
 
+int log_mantissa_bits(const AlgorithmParams& params) {
+  if (params.table_log_mantissa_bits >= 0) return params.table_log_mantissa_bits;
+  int bits = 0;
+  while ((params.table_size >> (bits + 1)) >= 16 && params.table_size % (1 << (bits + 1)) == 0) ++bits;
+  return bits;
+}
+
 hls::TableMapping parse_table_mapping(const std::string& name) {
   if (name == "r") return hls::TableMapping::Radius;
   if (name == "r2") return hls::TableMapping::RadiusSquared;

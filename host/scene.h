@@ -44,7 +44,7 @@ struct AlgorithmParams {
   double table_range_mm = 0.0;  // 0: automatic (99.9 % of Rd's energy, capped by the object's extent)
   hls::TableMapping table_mapping = hls::TableMapping::Radius;  // "r", "r2", "log_r2"
   bool table_interpolation = false;
-  int table_log_mantissa_bits = 6;  // log_r2: 2^m bins per octave
+  int table_log_mantissa_bits = -1;  // log_r2: 2^m bins per octave; -1: automatic (16 octaves)
 };
 
 struct Shape {
@@ -95,6 +95,9 @@ std::vector<std::string> builtin_scene_names();
 nlohmann::json light_spec_json(const std::string& spec);
 SamplingStrategy parse_strategy(const std::string& name);
 hls::TableMapping parse_table_mapping(const std::string& name);
+// The log mapping's bins per octave as 2^m: the configured m, or the one that spreads the table
+// over 16 octaves of r^2 (r down to r_max / 256), as far as the size allows.
+int log_mantissa_bits(const AlgorithmParams& params);
 std::string table_mapping_name(hls::TableMapping mapping);
 std::string strategy_name(SamplingStrategy strategy);
 

@@ -31,8 +31,6 @@ def configurations(quick):
     configs = []
     for size in sizes:
         for mapping in ("r", "r2", "log_r2"):
-            if mapping == "log_r2" and size < 64:
-                continue  # a whole number of 64-bin octaves
             configs.append({"mode": "float", "table_size": size, "table_mapping": mapping})
     for size in (32, 128, 1024):
         configs.append({"mode": "float", "table_size": size, "table_mapping": "r", "interpolate": True})
