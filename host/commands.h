@@ -7,6 +7,10 @@
 namespace sss {
 
 int render_command(const std::vector<std::string>& args);
+
+// Runs scripts/SCRIPT with the project's .venv Python and `args` (each quoted); throws naming the
+// script and its exit status when it fails.
+void run_project_script(const std::string& script, const std::vector<std::string>& args);
 int bench_command(const std::vector<std::string>& args);
 int hls_command(const std::vector<std::string>& args);
 int sweep_command(const std::vector<std::string>& args);

@@ -7,7 +7,6 @@
 #include "hls/xls_ir.h"
 
 #include <cstdio>
-#include <cstdlib>
 #include <filesystem>
 #include <iostream>
 
@@ -80,11 +79,7 @@ int hls_command(const std::vector<std::string>& args) {
   }
   write_text_file(out + "/flow.json", manifest.dump(2) + "\n");
 
-  const std::string source = SSS_SOURCE_DIR;
-  const std::string command = "\"" + source + "/.venv/bin/python\" \"" + source + "/scripts/xls_flow.py\" \"" + out + "\"";
-  std::fprintf(stderr, "hls: %s\n", command.c_str());
-  const int status = std::system(command.c_str());
-  if (status != 0) throw std::runtime_error("the XLS flow failed (scripts/xls_flow.py, exit status " + std::to_string(status) + ")");
+  run_project_script("xls_flow.py", {out});
   return 0;
 }
 

@@ -54,8 +54,6 @@ KernelDesign make_design(const std::string& name, const std::string& description
   KernelDesign design;
   design.name = name;
   design.description = description;
-  for (const Port& p : inputs) design.inputs.push_back(p.name);
-  design.outputs = outputs;
   {
     hls::TraceScope scope(design.graph);
     std::vector<Traced> ports;

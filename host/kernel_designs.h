@@ -19,7 +19,6 @@ struct KernelDesign {
   std::string name;         // sampler, compactor, rd_rom, accumulator, accumulator_output
   std::string description;  // what one call computes
   hls::TraceGraph graph;
-  std::vector<std::string> inputs, outputs;     // names, in port order
   std::vector<std::vector<hls::Fixed>> vectors; // each: the inputs then the expected outputs
 
   // {"inputs": [{name, width, frac, signed}], "outputs": [...], "vectors": [[unsigned words]]}

@@ -40,8 +40,6 @@ class RayScene {
   std::vector<uint32_t> visibility(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
                                    const std::vector<Light>& lights) const;
 
-  float self_hit_offset() const { return offset_; }
-
  private:
   const Mesh& mesh_;
   RTCDevice device_ = nullptr;

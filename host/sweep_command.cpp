@@ -4,8 +4,6 @@
 #include <unistd.h>
 
 #include <climits>
-#include <cstdio>
-#include <cstdlib>
 #include <iostream>
 
 namespace sss {
@@ -37,14 +35,12 @@ int sweep_command(const std::vector<std::string>& args) {
   }
   char self[PATH_MAX] = {};
   if (readlink("/proc/self/exe", self, sizeof self - 1) <= 0) throw std::runtime_error("cannot find the sss executable");
-  const std::string source = SSS_SOURCE_DIR;
-  std::string command = "\"" + source + "/.venv/bin/python\" \"" + source + "/scripts/sweep.py\" \"" + self + "\" \"" +
-                        cli.get("out").value_or("out/sweep") + "\" --scene \"" + cli.get("scene").value_or("default") + "\"";
-  if (cli.has("quick")) command += " --quick";
-  if (cli.has("resources")) command += " --resources";
-  if (cli.has("jobs")) command += " --jobs " + std::to_string(cli.get_int("jobs", 2));
-  const int status = std::system(command.c_str());
-  if (status != 0) throw std::runtime_error("the sweep failed (scripts/sweep.py, exit status " + std::to_string(status) + ")");
+  std::vector<std::string> script_args = {self, cli.get("out").value_or("out/sweep"), "--scene",
+                                          cli.get("scene").value_or("default")};
+  if (cli.has("quick")) script_args.push_back("--quick");
+  if (cli.has("resources")) script_args.push_back("--resources");
+  if (cli.has("jobs")) script_args.insert(script_args.end(), {"--jobs", std::to_string(cli.get_int("jobs", 2))});
+  run_project_script("sweep.py", script_args);
   return 0;
 }
 

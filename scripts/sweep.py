@@ -107,6 +107,21 @@ def pareto(points):
     return front
 
 
+def error_against(rows, cost, label, title, path):
+    """The SSS error of every point against one cost, per mode, with the Pareto front."""
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    for mode, marker in (("float", "o"), ("fixed", "s")):
+        pts = [(r[cost], r["sss_rel_rmse"]) for r in rows if r["mode"] == mode]
+        if pts:
+            ax.scatter(*zip(*pts), marker=marker, label=mode, alpha=0.7)
+    ax.plot(*zip(*pareto([(r[cost], r["sss_rel_rmse"]) for r in rows])), color="black", linewidth=1, label="Pareto front")
+    ax.set(xscale="log", yscale="log", xlabel=label, ylabel="SSS term relative RMSE", title=title)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
 def plot(rows, out):
     table = [r for r in rows if r["mode"] == "float" and "table_size" in r and not r.get("interpolate")]
     fig, ax = plt.subplots(figsize=(6.4, 4.2))
@@ -136,34 +151,11 @@ def plot(rows, out):
         fig.savefig(os.path.join(out, "error_vs_stl_size.png"), dpi=120)
         plt.close(fig)
 
-    fig, ax = plt.subplots(figsize=(6.4, 4.2))
-    points = [(r["pass2_ms"], r["sss_rel_rmse"]) for r in rows]
-    for mode, marker in (("float", "o"), ("fixed", "s")):
-        pts = [(r["pass2_ms"], r["sss_rel_rmse"]) for r in rows if r["mode"] == mode]
-        if pts:
-            ax.scatter(*zip(*pts), marker=marker, label=mode, alpha=0.7)
-    front = pareto(points)
-    ax.plot(*zip(*front), color="black", linewidth=1, label="Pareto front")
-    ax.set(xscale="log", yscale="log", xlabel="C-simulation pass-2 time (ms)", ylabel="SSS term relative RMSE",
-           title="Error against C-simulation time")
-    ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(os.path.join(out, "error_vs_time.png"), dpi=120)
-    plt.close(fig)
-
+    error_against(rows, "pass2_ms", "C-simulation pass-2 time (ms)", "Error against C-simulation time",
+                  os.path.join(out, "error_vs_time.png"))
     if all("lut" in r for r in rows):
-        fig, ax = plt.subplots(figsize=(6.4, 4.2))
-        for mode, marker in (("float", "o"), ("fixed", "s")):
-            pts = [(r["lut"], r["sss_rel_rmse"]) for r in rows if r["mode"] == mode]
-            ax.scatter(*zip(*pts), marker=marker, label=mode + " (the design's LUTs)", alpha=0.7)
-        front = pareto([(r["lut"], r["sss_rel_rmse"]) for r in rows])
-        ax.plot(*zip(*front), color="black", linewidth=1, label="Pareto front")
-        ax.set(xscale="log", yscale="log", xlabel="LUT6 of the whole pipeline (Yosys, xc7, at the profile's lanes)",
-               ylabel="SSS term relative RMSE", title="Error against FPGA resources")
-        ax.legend(fontsize=8)
-        fig.tight_layout()
-        fig.savefig(os.path.join(out, "error_vs_luts.png"), dpi=120)
-        plt.close(fig)
+        error_against(rows, "lut", "LUT6 of the whole pipeline (Yosys, xc7, at the profile's lanes)",
+                      "Error against FPGA resources", os.path.join(out, "error_vs_luts.png"))
 
     strip = sorted((r["table_size"], r["directory"]) for r in table if r["table_mapping"] == "r")
     if strip:
