@@ -2,6 +2,8 @@
 
 #include <OpenImageIO/imageio.h>
 
+#include <unistd.h>
+
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -12,10 +14,11 @@
 namespace sss {
 namespace {
 
-// "dir/name.ext" -> "dir/name.partial.ext": OpenImageIO picks the format by the extension.
+// "dir/name.ext" -> "dir/name.partial<pid>.ext": OpenImageIO picks the format by the extension;
+// the process id keeps two writers of the same file from sharing a temporary.
 std::string partial_path(const std::string& path) {
   const std::filesystem::path p(path);
-  return (p.parent_path() / (p.stem().string() + ".partial" + p.extension().string())).string();
+  return (p.parent_path() / (p.stem().string() + ".partial" + std::to_string(getpid()) + p.extension().string())).string();
 }
 
 void write_pixels(const std::string& path, int width, int height, OIIO::TypeDesc type, const void* data) {

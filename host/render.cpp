@@ -4,6 +4,8 @@
 #include "host/reference.h"
 #include "host/shading.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <filesystem>
 #include <fstream>
@@ -137,7 +139,7 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
 }
 
 void write_text_file(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".partial";
+  const std::string temporary = path + ".partial" + std::to_string(getpid());  // one per writer
   {
     std::ofstream out(temporary);
     out << text;

@@ -92,6 +92,7 @@ std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
                                         "table_log_mantissa_bits", "threshold", "asl_capacity", "sampling", "grid_cells",
                                         "normal_bins"})
         a.erase(approximation);
+      if (a.empty()) root.erase("algorithm");  // as if none of them had been given
     }
     text = root.dump();
   }

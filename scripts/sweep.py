@@ -66,9 +66,14 @@ def run(sss, out, scene, size, config):
         if "compare" in report:
             return config, report, True
     os.makedirs(directory, exist_ok=True)
+    # One reference per STL size (the reference fills sparse meshes up to it); the other knobs
+    # share the first. Each STL size occurs once in the grid, so no two runs write one cache.
+    reference = "reference" if "stl_size" not in config else "reference_stl-%d" % config["stl_size"]
+    target = os.path.abspath(os.path.join(out, reference, "compare_reference"))
+    os.makedirs(target, exist_ok=True)
     shared = os.path.join(directory, "compare_reference")
     if not os.path.exists(shared):
-        os.symlink(os.path.abspath(os.path.join(out, "reference", "compare_reference")), shared)
+        os.symlink(target, shared)
     command = [sss, "render", "--scene", scene, "--width", str(size), "--height", str(size), "--out", directory,
                "--compare", "reference"] + arguments(config)
     done = subprocess.run(command, capture_output=True, text=True)
