@@ -1,0 +1,158 @@
+// Co-simulation bench for the whole pipeline (module sss_top, scripts/pipeline_top.py): plays a
+// frame's STL and pixel streams, as dumped by `render --mode fixed --dump-vectors`, into the
+// Verilog, with random valid gaps, random backpressure on l_sss_out and optionally a reset in the
+// middle of the frame (after which the frame starts again), and compares every L_sss word and
+// the ASL count with the C-simulation's, bit for bit.
+//
+// Usage: top_tb FRAME P_VALID P_READY SEED RESET_CYCLE(-1: none) OUTPUT(- : none)
+// FRAME: lines "stl W..", "pixel W..", "out W..", "counts STL PIXELS ASL", then the STL records,
+// the pixel records and the expected L_sss records, one a line in hexadecimal words.
+// OUTPUT receives the RTL's L_sss words, one pixel a line. Prints one JSON object.
+#include "Vsss_top.h"
+#include "verilated.h"
+#include "tb_ports.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <random>
+#include <sstream>
+#include <string>
+#include <vector>
+
+using namespace tb;
+
+namespace {
+
+std::vector<std::vector<uint64_t>> read_rows(std::istream& in, long count, std::size_t fields, const char* what) {
+  std::vector<std::vector<uint64_t>> rows;
+  std::string line;
+  for (long i = 0; i < count; ++i) {
+    if (!std::getline(in, line) || parse_hex_row(line).size() != fields) {
+      std::fprintf(stderr, "frame: %s record %ld is missing or has the wrong number of fields\n", what, i);
+      std::exit(2);
+    }
+    rows.push_back(parse_hex_row(line));
+  }
+  return rows;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  if (argc != 7) {
+    std::fprintf(stderr, "usage: %s FRAME P_VALID P_READY SEED RESET_CYCLE OUTPUT\n", argv[0]);
+    return 2;
+  }
+  std::ifstream file(argv[1]);
+  if (!file) {
+    std::fprintf(stderr, "%s: cannot open\n", argv[1]);
+    return 2;
+  }
+  const double p_valid = std::atof(argv[2]), p_ready = std::atof(argv[3]);
+  std::mt19937_64 rng(std::strtoull(argv[4], nullptr, 10));
+  const long reset_cycle = std::atol(argv[5]);
+  const std::string output_path = argv[6];
+  const std::vector<int> stl_widths = read_widths(file, "stl"), pixel_widths = read_widths(file, "pixel"),
+                         out_widths = read_widths(file, "out");
+  std::string line, label;
+  std::getline(file, line);
+  std::istringstream counts(line);
+  long stl_count = -1, pixel_count = -1, asl_expected = -1;
+  counts >> label >> stl_count >> pixel_count >> asl_expected;
+  if (label != "counts" || stl_count < 0 || pixel_count < 0) {
+    std::fprintf(stderr, "frame: expected 'counts STL PIXELS ASL'\n");
+    return 2;
+  }
+  const auto stl = read_rows(file, stl_count, stl_widths.size(), "STL");
+  const auto pixels = read_rows(file, pixel_count, pixel_widths.size(), "pixel");
+  const auto expected = read_rows(file, pixel_count, out_widths.size(), "expected L_sss");
+
+  auto* top = new Vsss_top;
+  std::uniform_real_distribution<double> coin(0.0, 1.0);
+  auto tick = [&] {
+    top->clk = 1;
+    top->eval();
+    top->clk = 0;
+    top->eval();
+  };
+  std::size_t next_stl = 0, next_pixel = 0;
+  bool holding_stl = false, holding_pixel = false;
+  std::vector<std::vector<uint64_t>> received;
+  auto reset = [&] {  // the frame starts again
+    top->rst = 1;
+    top->stl_in_vld = 0;
+    top->pixel_in_vld = 0;
+    top->l_sss_out_rdy = 0;
+    for (int i = 0; i < 3; ++i) tick();
+    top->rst = 0;
+    top->eval();
+    next_stl = next_pixel = 0;
+    holding_stl = holding_pixel = false;
+    received.clear();
+  };
+  top->clk = 0;
+  top->stl_count = static_cast<uint32_t>(stl_count);
+  top->pixel_count = static_cast<uint32_t>(pixel_count);
+  reset();
+
+  long cycle = 0, frame_start = 0, first_output = -1;
+  // Generous: every pixel against every ASL entry at one lane, slowed by the gaps.
+  const long limit = 1000 + 8 * (stl_count + pixel_count) + 4 * (pixel_count + 64) * (asl_expected + 64);
+  while (!(top->done && static_cast<long>(received.size()) == pixel_count) && cycle < limit) {
+    if (cycle == reset_cycle) {
+      reset();
+      frame_start = cycle;
+      first_output = -1;
+    }
+    if (!holding_stl && next_stl < stl.size() && coin(rng) < p_valid) {
+      holding_stl = true;
+      set_port(top->stl_in, pack(stl_widths, stl[next_stl]));
+    }
+    if (!holding_pixel && next_pixel < pixels.size() && coin(rng) < p_valid) {
+      holding_pixel = true;
+      set_port(top->pixel_in, pack(pixel_widths, pixels[next_pixel]));
+    }
+    top->stl_in_vld = holding_stl;
+    top->pixel_in_vld = holding_pixel;
+    top->l_sss_out_rdy = coin(rng) < p_ready;
+    top->eval();
+    if (holding_stl && top->stl_in_rdy) ++next_stl, holding_stl = false;
+    if (holding_pixel && top->pixel_in_rdy) ++next_pixel, holding_pixel = false;
+    if (top->l_sss_out_vld && top->l_sss_out_rdy) {
+      if (first_output < 0) first_output = cycle - frame_start;
+      received.push_back(unpack(out_widths, get_port(top->l_sss_out)));
+    }
+    tick();
+    ++cycle;
+  }
+  std::size_t mismatches = 0;
+  for (long p = 0; p < pixel_count; ++p) {
+    const bool same = p < static_cast<long>(received.size()) && received[p] == expected[p];
+    if (!same && mismatches < 5) std::fprintf(stderr, "top: pixel %ld differs from the C-simulation\n", p);
+    mismatches += !same;
+  }
+  const long asl_count = static_cast<long>(top->asl_count);
+  if (asl_count != asl_expected) {
+    std::fprintf(stderr, "top: ASL count %ld, the C-simulation's %ld\n", asl_count, asl_expected);
+    ++mismatches;
+  }
+  if (output_path != "-") {
+    std::ofstream out(output_path);
+    for (const auto& row : received) {
+      for (std::size_t f = 0; f < row.size(); ++f) out << (f ? " " : "") << std::hex << row[f];
+      out << '\n';
+    }
+  }
+  const long frame_cycles = cycle - frame_start;
+  std::printf("{\"pixels\": %ld, \"vectors\": %ld, \"mismatches\": %zu, \"cycles\": %ld, \"items_per_cycle\": %.6f, "
+              "\"pairs_per_cycle\": %.4f, \"latency_cycles\": %ld, \"asl_count\": %ld, \"asl_overflow\": %u, "
+              "\"finished\": %s}\n",
+              pixel_count, stl_count + pixel_count, mismatches, frame_cycles,
+              frame_cycles ? double(pixel_count) / frame_cycles : 0.0,
+              frame_cycles ? double(pixel_count) * asl_count / frame_cycles : 0.0, first_output, asl_count,
+              static_cast<unsigned>(top->asl_overflow), top->done ? "true" : "false");
+  top->final();
+  delete top;
+  return mismatches ? 1 : 0;
+}
