@@ -60,4 +60,6 @@ add_test(NAME trace_rejects_data_dependent_branch
 # The HLS flow: XLS IR, Verilog, lint, Yosys and Verilator co-simulation of every kernel.
 add_test(NAME hls_flow COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_hls.sh $<TARGET_FILE:sss>)
 set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)
+add_test(NAME rtl_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_rtl.sh $<TARGET_FILE:sss>)
+set_tests_properties(rtl_render PROPERTIES TIMEOUT 1200)
 add_test(NAME sweep_quick COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_sweep.sh $<TARGET_FILE:sss>)

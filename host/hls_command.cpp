@@ -1,12 +1,11 @@
 #include "host/cli.h"
 #include "host/commands.h"
+#include "host/hls_flow.h"
 #include "host/kernel_designs.h"
 #include "host/render.h"
 #include "host/scene_options.h"
 
-#include "hls/xls_ir.h"
-
-#include <cstdio>
+#include <cmath>
 #include <filesystem>
 #include <iostream>
 
@@ -22,6 +21,7 @@ const std::vector<OptionSpec>& hls_options() {
       {"lanes", "L", "accumulator lanes of the frame-time model (default: the profile's)"},
       {"no-ecp5", "", "skip ECP5 synthesis and place-and-route (no fmax, no frame model)"},
       {"no-cosim", "", "skip the Verilator co-simulation (resources only, as the sweep uses it)"},
+      {"cosim-width", "N", "width of the frame the whole pipeline is co-simulated on (default 64; height by the aspect)"},
       {"out", "DIR", "output folder (default out/hls)"},
       {"help", "", "this text"},
   });
@@ -38,8 +38,11 @@ int hls_command(const std::vector<std::string>& args) {
                        "checks the IR against the C-simulation on test vectors, then schedules and generates\n"
                        "pipelined Verilog with ready/valid streams, lints it with Verilator, synthesises it with\n"
                        "Yosys and co-simulates it with Verilator against the C-simulation (the same flow runs\n"
-                       "as 'sss cosim'). Writes DIR/ir, DIR/vectors, DIR/verilog, DIR/cosim, DIR/yosys,\n"
-                       "DIR/hls_report.json, DIR/hls_report.md and DIR/cosim_report.json.",
+                       "as 'sss cosim'). Then chains the units into the whole pipeline (sss_top: ASL RAM,\n"
+                       "interleaved accumulator lanes), lints and synthesises it, and co-simulates a small\n"
+                       "frame of the scene through it against 'render --mode fixed'. Writes DIR/ir, DIR/vectors,\n"
+                       "DIR/verilog, DIR/cosim, DIR/yosys, DIR/hls_report.json, DIR/hls_report.md and\n"
+                       "DIR/cosim_report.json.",
                        hls_options());
     return 0;
   }
@@ -57,29 +60,33 @@ int hls_command(const std::vector<std::string>& args) {
   const int lanes = cli.get_int("lanes", profile->lanes);
   if (lanes < 1 || lanes > 4096) throw std::runtime_error("--lanes " + std::to_string(lanes) + ": expected 1 to 4096");
 
-  std::fprintf(stderr, "hls: recording the kernels for scene '%s' with profile '%s'\n", scene.name.c_str(), profile->name.c_str());
+  // The whole pipeline is co-simulated on a small frame of the same scene.
+  const int cosim_width = cli.get_int("cosim-width", 64);
+  if (cosim_width < 1 || cosim_width > 4096) throw std::runtime_error("--cosim-width " + std::to_string(cosim_width) + ": expected 1 to 4096");
+  Scene small = scene;
+  small.camera.width = cosim_width;
+  small.camera.height = std::max(1, static_cast<int>(std::lround(double(scene.camera.height) * cosim_width / scene.camera.width)));
+  const FrameInputs small_inputs = prepare_frame(small);
+  std::filesystem::create_directories(out);
+  const Frame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
+
   const FrameInputs inputs = prepare_frame(scene);
-  const std::vector<KernelDesign> designs = trace_kernels(inputs, *profile, vectors, 1);
   const FrameWork work = fixed_point_frame_work(inputs, *profile);
   const Frame floating = render_frame(inputs, Mode::Float);  // the C-simulation's time, beside the model
-  std::filesystem::create_directories(out + "/ir");
-  std::filesystem::create_directories(out + "/vectors");
-  nlohmann::json manifest = {{"scene", scene.name}, {"profile", profile->name}, {"clock_ps", clock_ps},
-                             {"delay_model", delay_model}, {"lanes", lanes}, {"ecp5", !cli.has("no-ecp5")}, {"cosim", !cli.has("no-cosim")},
-                             {"frame", {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
-                                        {"lights", scene.lights.size()}, {"visible_pixels", work.visible_pixels},
-                                        {"stl_count", work.stl_count}, {"asl_count", work.asl_count},
-                                        {"csim_float_ms", floating.total_ms}}},
-                             {"kernels", nlohmann::json::array()}};
-  for (const KernelDesign& design : designs) {
-    write_text_file(out + "/ir/" + design.name + ".ir", hls::emit_xls_stream(design.graph, design.name, design.name));
-    write_text_file(out + "/vectors/" + design.name + ".json", design.vectors_json().dump() + "\n");
-    manifest["kernels"].push_back({{"name", design.name}, {"description", design.description},
-                                   {"trace_nodes", design.graph.nodes.size()}, {"vectors", design.vectors.size()}});
-  }
-  write_text_file(out + "/flow.json", manifest.dump(2) + "\n");
-
-  run_project_script("xls_flow.py", {out});
+  HlsFlowSettings settings;
+  settings.clock_ps = clock_ps;
+  settings.delay_model = delay_model;
+  settings.vectors = vectors;
+  settings.lanes = lanes;
+  settings.ecp5 = !cli.has("no-ecp5");
+  settings.cosim = !cli.has("no-cosim");
+  const nlohmann::json frame_info = {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
+                                     {"lights", scene.lights.size()}, {"visible_pixels", work.visible_pixels},
+                                     {"stl_count", work.stl_count}, {"asl_count", work.asl_count},
+                                     {"csim_float_ms", floating.total_ms}};
+  run_hls_flow(out, inputs, *profile, settings, frame_info,
+               {{"width", small.camera.width}, {"height", small.camera.height}, {"visible_pixels", small_inputs.pixels.size()},
+                {"fixed_ms", small_frame.total_ms}});
   return 0;
 }
 

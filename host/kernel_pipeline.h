@@ -31,6 +31,13 @@ struct KernelScales {
   double reflectance_bound = 1.0; // the largest total diffuse reflectance of the three channels
 };
 
+// The kernel's L' back to radiance (a float, as float mode computes it): the same conversion for
+// the C-simulation's words and the RTL's.
+template <class Num>
+float radiance_from_kernel(const Num& kernel_value, double radiance_scale) {
+  return static_cast<float>(static_cast<float>(kernel_value) * radiance_scale);
+}
+
 KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
                            const hls::Format& entry_format);
 
@@ -228,7 +235,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   }, &progress);
   result.radiance.resize(frame.pixels.size());
   for (std::size_t p = 0; p < kernel_out.size(); ++p)
-    for (int c = 0; c < 3; ++c) result.radiance[p][c] = static_cast<float>(static_cast<float>(kernel_out[p][c]) * k.radiance_scale);
+    for (int c = 0; c < 3; ++c) result.radiance[p][c] = radiance_from_kernel(kernel_out[p][c], k.radiance_scale);
   result.pass2_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
   if constexpr (std::is_same_v<Num, hls::Fixed>) {
     if (!setup.golden_vectors_dir.empty())

@@ -1,5 +1,6 @@
 #include "host/render.h"
 
+#include "host/hls_flow.h"
 #include "host/kernel_pipeline.h"
 #include "host/reference.h"
 #include "host/shading.h"
@@ -18,11 +19,8 @@ Mode parse_mode(const std::string& name) {
   if (name == "float") return Mode::Float;
   if (name == "float-analytic") return Mode::FloatAnalytic;
   if (name == "fixed") return Mode::Fixed;
-  if (name == "rtl")
-    throw std::runtime_error("mode 'rtl' is not in this build yet: it needs the whole-pipeline top level, which is still "
-                             "to come (each kernel's RTL is co-simulated by 'sss hls'); available modes: reference, "
-                             "float, float-analytic, fixed");
-  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic, fixed)");
+  if (name == "rtl") return Mode::Rtl;
+  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic, fixed, rtl)");
 }
 
 std::string mode_name(Mode mode) {
@@ -31,6 +29,7 @@ std::string mode_name(Mode mode) {
     case Mode::Float: return "float";
     case Mode::FloatAnalytic: return "float-analytic";
     case Mode::Fixed: return "fixed";
+    case Mode::Rtl: return "rtl";
   }
   return "?";
 }
@@ -62,13 +61,21 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
       frame.sss = kernel_subsurface<float>(inputs, setup);
       break;
     case Mode::Fixed:
-      if (!profile) throw std::logic_error("fixed mode needs a precision profile");
+    case Mode::Rtl:
+      if (!profile) throw std::logic_error("fixed and rtl modes need a precision profile");
       check_scene_fits(inputs.scene, *profile);
       profile->reset_counters();
       setup.formats = profile->formats;
       setup.lanes = profile->lanes;
-      setup.golden_vectors_dir = golden_vectors_dir;
-      frame.sss = kernel_subsurface<hls::Fixed>(inputs, setup);
+      if (mode == Mode::Fixed) {
+        setup.golden_vectors_dir = golden_vectors_dir;
+        frame.sss = kernel_subsurface<hls::Fixed>(inputs, setup);
+      } else {
+        if (golden_vectors_dir.empty()) throw std::logic_error("rtl mode needs a folder for the HLS flow");
+        setup.golden_vectors_dir = hls_frame_vectors_dir(golden_vectors_dir);
+        frame.sss = kernel_subsurface<hls::Fixed>(inputs, setup);
+        frame.rtl = rtl_subsurface(inputs, *profile, golden_vectors_dir, frame.sss);
+      }
       break;
   }
 
@@ -130,7 +137,8 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
                                {"interpolation", scene.algorithm.table_interpolation}});
   if (frame.mode != Mode::Reference && scene.algorithm.table_mapping == hls::TableMapping::LogRadiusSquared)
     report["rd_table"]["log_bins_per_octave"] = 1 << log_mantissa_bits(scene.algorithm);
-  if (frame.mode == Mode::Fixed && profile) {
+  if (frame.mode == Mode::Rtl) report["rtl"] = frame.rtl;
+  if ((frame.mode == Mode::Fixed || frame.mode == Mode::Rtl) && profile) {
     report["profile"] = {{"name", profile->name}, {"path", profile->path}, {"lanes", profile->lanes}};
     report["saturation"] = profile->saturation_report();
     report["saturation_total"] = profile->total_saturations();

@@ -15,7 +15,8 @@ namespace sss {
 // FloatAnalytic: float mode with Rd evaluated directly, not read from the table (the paper's
 // Table 1 row "without Rd table"), to measure what the table buys. Fixed: the bit-accurate
 // kernels (hls::Fixed) with the widths of a precision profile.
-enum class Mode { Reference, Float, FloatAnalytic, Fixed };
+// Rtl: fixed mode's frame through the whole pipeline's Verilog (sss_top under Verilator).
+enum class Mode { Reference, Float, FloatAnalytic, Fixed, Rtl };
 
 // "reference", "float" or "float-analytic"; a mode this build does not have is an error that says so.
 Mode parse_mode(const std::string& name);
@@ -25,11 +26,13 @@ struct Frame {
   Mode mode = Mode::Float;
   Image beauty, subsurface, surface;
   SubsurfaceResult sss;
+  nlohmann::json rtl;  // rtl mode: the whole-pipeline co-simulation of the frame
   double shade_ms = 0.0, total_ms = 0.0;
 };
 
-// `profile` is needed by (and only used in) fixed mode; its saturation counters are reset first.
-// `golden_vectors_dir`, in fixed mode: where to dump every kernel's streams (empty: no dump).
+// `profile` is needed by (and only used in) fixed and rtl modes; its saturation counters are
+// reset first. `golden_vectors_dir`, in fixed mode: where to dump every kernel's streams (empty:
+// no dump); in rtl mode: the HLS flow's folder (required).
 Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = nullptr,
                    const std::string& golden_vectors_dir = "");
 

@@ -15,10 +15,11 @@ namespace {
 
 const std::vector<OptionSpec>& render_options() {
   static const std::vector<OptionSpec> specs = with_scene_options({
-      {"mode", "MODE", "reference | float | float-analytic | fixed (default float)"},
+      {"mode", "MODE", "reference | float | float-analytic | fixed | rtl (default float)"},
       {"profile", "NAME|FILE", "precision profile of fixed mode: data/profiles/NAME.json or a file (default: default)"},
       {"out", "DIR", "output folder (default out)"},
       {"dump-vectors", "DIR", "fixed mode: write every kernel's input and output streams to DIR (for co-simulation)"},
+      {"rtl-dir", "DIR", "rtl mode: the HLS flow's folder (Verilog, bench, the frame's streams; default OUT/rtl)"},
       {"compare", "MODE", "also render MODE (default reference), or reuse its cached result, and compare", true},
       {"help", "", "this text"},
   });
@@ -46,7 +47,7 @@ Frame cached_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
     }
   }
   reused = false;
-  Frame frame = render_frame(inputs, mode, profile);
+  Frame frame = render_frame(inputs, mode, profile, mode == Mode::Rtl ? dir + "/rtl" : "");
   write_frame_images(frame, dir, inputs.scene.exposure);
   nlohmann::json report = frame_report(inputs, frame, profile);
   report["scene_key"] = key;
@@ -74,7 +75,7 @@ int render_command(const std::vector<std::string>& args) {
   const Scene scene = scene_from_options(cli);
   const std::string out = cli.get("out").value_or("out");
   std::unique_ptr<Profile> profile;
-  if (mode == Mode::Fixed || compare == Mode::Fixed) {
+  if (mode == Mode::Fixed || mode == Mode::Rtl || compare == Mode::Fixed || compare == Mode::Rtl) {
     profile = load_profile(cli.get("profile").value_or("default"));
     check_scene_fits(scene, *profile);
   }
@@ -84,7 +85,7 @@ int render_command(const std::vector<std::string>& args) {
   const FrameInputs inputs = prepare_frame(scene);
   const std::string dump_dir = cli.get("dump-vectors").value_or("");
   if (!dump_dir.empty() && mode != Mode::Fixed) throw std::runtime_error("--dump-vectors needs --mode fixed");
-  const Frame frame = render_frame(inputs, mode, profile.get(), dump_dir);
+  const Frame frame = render_frame(inputs, mode, profile.get(), mode == Mode::Rtl ? cli.get("rtl-dir").value_or(out + "/rtl") : dump_dir);
   nlohmann::json report = frame_report(inputs, frame, profile.get());
   report["scene_key"] = scene_key(scene, mode, profile.get());
 

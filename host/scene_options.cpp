@@ -97,7 +97,7 @@ std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
     text = root.dump();
   }
   uint64_t hash = 14695981039346656037ull;
-  const std::string profile_text = mode == Mode::Fixed && profile ? profile->source_text : "";
+  const std::string profile_text = (mode == Mode::Fixed || mode == Mode::Rtl) && profile ? profile->source_text : "";
   for (char c : text + "|" + mode_name(mode) + "|" + profile_text) hash = (hash ^ static_cast<unsigned char>(c)) * 1099511628211ull;
   char key[17];
   std::snprintf(key, sizeof key, "%016llx", static_cast<unsigned long long>(hash));

@@ -1,26 +1,47 @@
 #!/usr/bin/env bash
 # The open HLS flow end to end on the default scene and profile: every kernel's IR matches the
-# C-simulation (XLS JIT), lints clean, co-simulates bit for bit under random valid gaps,
-# backpressure and a mid-stream reset, and has resources from Yosys.
+# C-simulation (XLS JIT), lints clean, co-simulates bit for bit on 100,000 random vectors plus the
+# frame's own under random valid gaps, backpressure and a mid-stream reset, and has resources
+# from Yosys; the whole pipeline (sss_top) lints clean and co-simulates a 64x64 frame bit for bit.
 set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-"$sss" hls --vectors 500 --out "$out" 2>&1 | grep -v "^WARNING"
+"$sss" hls --vectors 100000 --out "$out" 2>&1 | grep -v "^WARNING"
 /usr/bin/python3 - "$out" <<'PY'
-import json, os, sys
+import json, math, os, sys
 d = sys.argv[1]
 report = json.load(open(os.path.join(d, "hls_report.json")))
 cosim = json.load(open(os.path.join(d, "cosim_report.json")))
 assert set(report["kernels"]) >= {"sampler", "compactor", "rd_rom", "accumulator"}, report["kernels"].keys()
 for name, k in report["kernels"].items():
-    assert k["ir_check"]["mismatches"] == 0 and k["ir_check"]["vectors"] >= 500, (name, k["ir_check"])
+    assert k["ir_check"]["mismatches"] == 0 and k["ir_check"]["vectors"] >= 5000, (name, k["ir_check"])
     assert k["lint"]["clean"], (name, k["lint"])
     c = cosim["kernels"][name]
-    assert c["mismatches"] == 0 and c["vectors"] >= 500, (name, c)
+    assert c["mismatches"] == 0 and c["vectors"] >= 100000, (name, c)
     assert c["items_per_cycle"] > 0.95, (name, c)   # II = 1 at full rate
     assert c["latency_cycles"] >= 1, (name, c)
     r = k["resources_xc7"]
     assert r["lut"] > 0 and r["ff"] > 0, (name, r)
+for name, u in report["units"].items():
+    # The scheduled critical path fits the clock it was scheduled at.
+    assert u["critical_path_ps"] and 0 < u["critical_path_ps"] <= report["clock_ps"], (name, u["critical_path_ps"])
+
+top, lanes = report["top"], report["lanes"]
+for key in ("stages", "latency_cycles", "ii", "clock_ps", "critical_path_ps", "lut", "ff", "dsp", "bram"):
+    assert top.get(key) is not None, key
+assert top["lint"]["clean"], top["lint"]
+t = cosim["top"]
+assert t["finished"] and t["pixels"] == top["frame_cycles_measured"]["frame"]["visible_pixels"] > 0, t
+for label, run in t["runs"].items():
+    assert run["mismatches"] == 0 and run["finished"], (label, run)
+# One ASL entry against one pixel per lane per cycle is the design's ideal rate.
+assert 0.8 * lanes <= t["pairs_per_cycle"] <= lanes, t["pairs_per_cycle"]
+# The ASL (depth x (position + flux) bits) is in block RAM: at least that many 18-kbit RAMs.
+ports = lambda unit, side: json.load(open(os.path.join(d, "vectors", unit + ".json")))[side]
+word = sum(p["width"] for p in ports("sampler", "inputs")[:3]) + sum(p["width"] for p in ports("compactor", "outputs")[1:])
+assert top["glue_xc7"]["bram"] >= math.ceil(top["parameters"]["asl_depth"] * word / 18432), (top["glue_xc7"], word)
+check = report["frame_model"]["cycle_model_check"]
+assert abs(check["error_percent"]) < 1.0, check
 print("check_hls: all checks passed")
 PY
