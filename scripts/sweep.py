@@ -1,6 +1,7 @@
 #!/usr/bin/env python3
 """Sweep the knobs that trade speed for accuracy in the C-simulation: Rd table size, address
-mapping, interpolation, STL size, ASL threshold and fixed-point profile. Each configuration is one
+mapping, interpolation, STL size, ASL threshold, fixed-point profile and the fraction bits of each
+stage (profiles derived from the default one, written to DIR/profiles). Each configuration is one
 `sss render --compare reference`; one reference render serves them all (its cache key ignores
 the approximations). Runs in parallel, shows progress, resumes without redoing finished points.
 
@@ -15,6 +16,7 @@ import concurrent.futures
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 
@@ -40,15 +42,49 @@ def configurations(quick):
         configs.append({"mode": "float", "threshold": threshold})
     for profile in ("default", "wide"):
         configs.append({"mode": "fixed", "profile": profile})
+    for stage in WIDTH_STAGES:
+        for delta in ([-4] if quick else [-8, -4, 4]):
+            configs.append({"mode": "fixed", "widths": "%s%+d" % (stage, delta)})
     return configs
+
+
+# The stages whose fraction bits the sweep narrows and widens, as the profile formats each moves.
+WIDTH_STAGES = {
+    "sampler": ["sampler.normal", "sampler.intensity", "sampler.cos", "sampler.fresnel", "sampler.weight",
+                "sampler.light_term", "sampler.irradiance", "compactor.area", "compactor.flux"],
+    "position": ["sampler.position", "accumulator.position", "rd_rom.radius"],
+    "rd_entry": ["rd_rom.entry"],
+    "accumulator": ["accumulator.distance2", "accumulator.sum", "accumulator.sum_out", "accumulator.radiance"],
+}
+
+
+def width_profile(out, widths):
+    """Writes DIR/profiles/WIDTHS.json: the default profile with the fraction bits of one stage
+    moved by a signed count ("rd_entry-4"), and returns its path."""
+    stage, delta = re.fullmatch(r"(\w+)([+-]\d+)", widths).groups()
+    profile = json.load(open(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "data", "profiles",
+                                          "default.json")))
+    profile["name"] = "default_" + widths
+    profile["description"] = "The default profile with %s fraction bits on %s" % (delta, ", ".join(WIDTH_STAGES[stage]))
+    for key in WIDTH_STAGES[stage]:
+        profile["formats"][key]["frac"] += int(delta)
+    path = os.path.join(out, "profiles", widths + ".json")
+    os.makedirs(os.path.dirname(path), exist_ok=True)
+    if not os.path.exists(path):
+        temporary = "%s.partial%d" % (path, os.getpid())
+        json.dump(profile, open(temporary, "w"), indent=2)
+        os.replace(temporary, path)
+    return os.path.abspath(path)
 
 
 def config_id(config):
     return "_".join("%s-%s" % (k, v) for k, v in sorted(config.items()))
 
 
-def arguments(config):
+def arguments(config, out):
     args = ["--mode", config["mode"]]
+    if "widths" in config:
+        args += ["--profile", width_profile(out, config["widths"])]
     for key, flag in (("table_size", "--table-size"), ("table_mapping", "--table-mapping"), ("stl_size", "--stl-size"),
                       ("threshold", "--threshold"), ("profile", "--profile")):
         if key in config:
@@ -75,7 +111,7 @@ def run(sss, out, scene, size, config):
     if not os.path.exists(shared):
         os.symlink(target, shared)
     command = [sss, "render", "--scene", scene, "--width", str(size), "--height", str(size), "--out", directory,
-               "--compare", "reference"] + arguments(config)
+               "--compare", "reference"] + arguments(config, out)
     done = subprocess.run(command, capture_output=True, text=True)
     if done.returncode != 0:
         raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
@@ -85,8 +121,11 @@ def run(sss, out, scene, size, config):
 def design_of(config):
     """The hardware a configuration needs: what changes the units (profile, Rd table size,
     mapping, interpolation). STL size and threshold change only how much data flows."""
-    return {"profile": config.get("profile", "default"), "table_size": config.get("table_size", 1024),
-            "table_mapping": config.get("table_mapping", "r"), "interpolate": bool(config.get("interpolate"))}
+    design = {"profile": config.get("profile", "default"), "table_size": config.get("table_size", 1024),
+              "table_mapping": config.get("table_mapping", "r"), "interpolate": bool(config.get("interpolate"))}
+    if "widths" in config:
+        design["widths"] = config["widths"]
+    return design
 
 
 def synthesise(sss, out, design):
@@ -95,7 +134,8 @@ def synthesise(sss, out, design):
     report_path = os.path.join(directory, "hls_report.json")
     if not os.path.exists(report_path):
         command = [sss, "hls", "--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32",
-                   "--out", directory, "--profile", design["profile"], "--table-size", str(design["table_size"]),
+                   "--out", directory, "--profile",
+                   width_profile(out, design["widths"]) if "widths" in design else design["profile"], "--table-size", str(design["table_size"]),
                    "--table-mapping", design["table_mapping"]] + (["--interpolate"] if design["interpolate"] else [])
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
@@ -162,6 +202,25 @@ def plot(rows, out):
         error_against(rows, "lut", "LUT6 of the whole pipeline (Yosys, xc7, at the profile's lanes)",
                       "Error against FPGA resources", os.path.join(out, "error_vs_luts.png"))
 
+    widths = sorted((r["widths"], r) for r in rows if "widths" in r)
+    baseline = [r for r in rows if r.get("profile") == "default" and r["mode"] == "fixed"]
+    if widths and baseline:
+        fig, ax = plt.subplots(figsize=(6.4, 4.2))
+        labels = [w for w, _ in widths]
+        ax.bar(range(len(widths)), [r["sss_rel_rmse"] for _, r in widths], color="tab:blue")
+        ax.axhline(baseline[0]["sss_rel_rmse"], color="black", linewidth=1, linestyle="--", label="default profile")
+        if all("lut" in r for _, r in widths) and "lut" in baseline[0]:
+            for i, (_, r) in enumerate(widths):
+                ax.text(i, r["sss_rel_rmse"], "%+d LUT" % (r["lut"] - baseline[0]["lut"]), ha="center", va="bottom",
+                        fontsize=7, rotation=90)
+        ax.set_xticks(range(len(widths)), labels, rotation=45, ha="right", fontsize=8)
+        ax.set(yscale="log", ylabel="SSS term relative RMSE vs reference",
+               title="Fraction bits per stage (fixed mode, from the default profile)")
+        ax.legend(fontsize=8)
+        fig.tight_layout()
+        fig.savefig(os.path.join(out, "error_vs_widths.png"), dpi=120)
+        plt.close(fig)
+
     strip = sorted((r["table_size"], r["directory"]) for r in table if r["table_mapping"] == "r")
     if strip:
         images = [mpimg.imread(os.path.join(d, "diff_sss.png"))[..., :3] for _, d in strip]
@@ -220,9 +279,9 @@ def main():
         for r in rows:
             r.update(resources[config_id(design_of(r))])
     rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
-                                                                     "stl_size", "threshold", "profile")}))
+                                                                     "stl_size", "threshold", "profile", "widths")}))
     json.dump({"scene": args.scene, "size": size, "results": rows}, open(os.path.join(args.out, "results.json"), "w"), indent=2)
-    keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "threshold", "profile", "sss_rel_rmse",
+    keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "threshold", "profile", "widths", "sss_rel_rmse",
             "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms", "asl_count", "stl_count",
             "saturations", "lut", "ff", "dsp", "bram"]
     with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
