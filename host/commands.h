@@ -14,5 +14,6 @@ void run_project_script(const std::string& script, const std::vector<std::string
 int bench_command(const std::vector<std::string>& args);
 int hls_command(const std::vector<std::string>& args);
 int sweep_command(const std::vector<std::string>& args);
+int fit_command(const std::vector<std::string>& args);
 
 }  // namespace sss

@@ -17,7 +17,8 @@ constexpr const char* kUsage =
     "  hls      the kernels' C++ source to XLS IR, pipelined Verilog, lint, Yosys reports and\n"
     "           Verilator co-simulation against the C-simulation\n"
     "  cosim    the same flow (its co-simulation report is DIR/cosim_report.json)\n"
-    "  sweep    error and C-simulation time over the speed/accuracy knobs, with plots\n";
+    "  sweep    error and C-simulation time over the speed/accuracy knobs, with plots\n"
+    "  fit      derive the smallest hardware (precision profile, sizes) that meets an error bound on a scene\n";
 
 }  // namespace
 
@@ -33,6 +34,7 @@ int main(int argc, char** argv) {
     if (args[0] == "bench") return sss::bench_command(rest);
     if (args[0] == "hls" || args[0] == "cosim") return sss::hls_command(rest);
     if (args[0] == "sweep") return sss::sweep_command(rest);
+    if (args[0] == "fit") return sss::fit_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {

@@ -15,18 +15,11 @@ double reference_fresnel_transmittance(double eta, double cos_theta) {
   return 1.0 - (f0 + (1.0 - f0) * std::pow(1.0 - std::min(cos_theta, 1.0), 5.0));
 }
 
-SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
-  const Scene& scene = frame.scene;
-  SubsurfaceResult result;
-  auto t0 = std::chrono::steady_clock::now();
-  const SampledSurface surface =
-      sample_surface(frame, all_vertices(frame.mesh, scene.algorithm.stl_capacity, scene.algorithm.seed));
+std::vector<glm::dvec3> reference_irradiance(const Scene& scene, const SampledSurface& surface) {
   const std::size_t n = surface.samples.positions.size();
   const int words = hls::visibility_words(static_cast<int>(scene.lights.size()));
   const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
-
-  // Eq. (3) for each sample, times its area in mm^2: the power entering at x_in.
-  std::vector<glm::dvec3> flux(n, glm::dvec3(0.0));
+  std::vector<glm::dvec3> irradiance(n, glm::dvec3(0.0));
   for (std::size_t i = 0; i < n; ++i) {
     const glm::dvec3 x = surface.samples.positions[i];
     const glm::dvec3 normal = surface.samples.normals[i];
@@ -42,11 +35,25 @@ SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
         falloff = 1.0 / (d2 * mm2);  // intensity / distance^2, distance in mm
       }
       const double cos_theta = glm::dot(normal, towards);
-      flux[i] += glm::dvec3(light.intensity) * (reference_fresnel_transmittance(scene.material.eta, cos_theta) *
-                                                std::max(cos_theta, 0.0) * falloff);
+      irradiance[i] += glm::dvec3(light.intensity) * (reference_fresnel_transmittance(scene.material.eta, cos_theta) *
+                                                      std::max(cos_theta, 0.0) * falloff);
     }
-    flux[i] *= surface.samples.areas[i] * mm2;
   }
+  return irradiance;
+}
+
+SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
+  const Scene& scene = frame.scene;
+  SubsurfaceResult result;
+  auto t0 = std::chrono::steady_clock::now();
+  const SampledSurface surface =
+      sample_surface(frame, all_vertices(frame.mesh, scene.algorithm.stl_capacity, scene.algorithm.seed));
+  const std::size_t n = surface.samples.positions.size();
+  const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
+
+  // Eq. (3) for each sample, times its area in mm^2: the power entering at x_in.
+  std::vector<glm::dvec3> flux = reference_irradiance(scene, surface);
+  for (std::size_t i = 0; i < n; ++i) flux[i] *= surface.samples.areas[i] * mm2;
   result.pass1_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
 
   // Eqs. (2) and (1) for each pixel, with the analytic Rd.
