@@ -61,3 +61,10 @@ add_test(NAME trace_rejects_data_dependent_branch
 add_test(NAME hls_flow COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_hls.sh $<TARGET_FILE:sss>)
 set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)
 add_test(NAME sweep_quick COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_sweep.sh $<TARGET_FILE:sss>)
+# `sss fit`: the fitted profile of the default scene and of the bunny meets its bound and is smaller
+# than the generic one. The HLS results are cached in the build tree, by design hash, across runs.
+add_test(NAME fit_default COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_fit.sh $<TARGET_FILE:sss> default 0.01
+                                  ${CMAKE_BINARY_DIR}/fit_design_cache)
+add_test(NAME fit_bunny COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_fit.sh $<TARGET_FILE:sss>
+                                ${CMAKE_SOURCE_DIR}/data/scenes/bunny.json 0.1 ${CMAKE_BINARY_DIR}/fit_design_cache)
+set_tests_properties(fit_default fit_bunny PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)

@@ -80,7 +80,7 @@ json design_resources(const std::string& scene_path, const std::string& profile_
   return {{"lut", top["lut"]}, {"ff", top["ff"]}, {"dsp", top["dsp"]}, {"bram", top["bram"]}, {"design", dir}};
 }
 
-std::string markdown_report(const json& r, const std::vector<std::string>& log) {
+std::string markdown_report(const json& r) {
   std::string md = "# Hardware fitted to scene '" + r["scene"].get<std::string>() + "'\n\n";
   char line[512];
   std::snprintf(line, sizeof line, "Bound: %s <= %.4g; measured %.4g (float mode reaches %.4g). Guard bits: %d.\n\n",
@@ -100,8 +100,8 @@ std::string markdown_report(const json& r, const std::vector<std::string>& log) 
                   s["ff"].get<double>(), s["dsp"].get<double>(), s["bram"].get<double>());
     md += line;
   }
-  md += "## Derivation\n\n";
-  for (const std::string& l : log) md += "    " + l + "\n";
+  md += "The fitted profile is profile.json (with scene.json, the scene's algorithm sizes it was fitted to); how each\n"
+        "width and size was derived, and every attempt, is in derivation.md.\n";
   return md;
 }
 
@@ -256,7 +256,7 @@ int fit_command(const std::vector<std::string>& args) {
   std::string derivation = "# Derivation of the fitted hardware for scene '" + scene.name + "'\n\n";
   for (const std::string& line : log) derivation += "    " + line + "\n";
   write_text_file(partial + "/derivation.md", derivation);
-  write_text_file(partial + "/fit_report.md", markdown_report(report, log));
+  write_text_file(partial + "/fit_report.md", markdown_report(report));
   write_json(partial + "/fit_report.json", report);
   fs::remove_all(out);
   fs::rename(partial, out);
