@@ -214,6 +214,7 @@ def plot(rows, out):
                 ax.text(i, r["sss_rel_rmse"], "%+d LUT" % (r["lut"] - baseline[0]["lut"]), ha="center", va="bottom",
                         fontsize=7, rotation=90)
         ax.set_xticks(range(len(widths)), labels, rotation=45, ha="right", fontsize=8)
+        ax.set_ylim(top=1.12 * max(r["sss_rel_rmse"] for _, r in widths))  # room for the LUT labels
         ax.set(yscale="log", ylabel="SSS term relative RMSE vs reference",
                title="Fraction bits per stage (fixed mode, from the default profile)")
         ax.legend(fontsize=8)
