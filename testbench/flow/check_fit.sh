@@ -38,7 +38,8 @@ fi
 "$sss" render --scene "$out/fit/scene.json" --mode fixed --profile "$out/fit/profile.json" --width $size --height $size \
   --compare reference --out "$out/render" >/dev/null 2>&1
 # Relative RMSE of the SSS term: RMS(fitted - reference) / RMS(reference), both from oiiotool.
-rms() { oiiotool "$@" --diff 2>&1 | sed -n 's/^ *RMS error = //p'; }
+# (oiiotool --diff exits non-zero whenever the images differ at all, so its status is ignored.)
+rms() { { oiiotool "$@" --diff 2>&1 || true; } | sed -n 's/^ *RMS error = //p'; }
 difference=$(rms "$out/render/sss.exr" "$out/render/compare_reference/sss.exr")
 magnitude=$(rms "$out/render/compare_reference/sss.exr" --dup --mulc 0)
 /usr/bin/python3 - "$out/fit/fit_report.json" "$bound" "$difference" "$magnitude" <<'PY'
