@@ -45,10 +45,11 @@ double measured(const std::string& metric, const Frame& frame, const Frame& refe
 
 void write_json(const std::string& path, const json& value) { write_text_file(path, value.dump(2) + "\n"); }
 
-// The scene as JSON that renders the same from any folder: the mesh path made absolute.
+// The scene as JSON that renders the same from any folder: the mesh path made absolute and
+// canonical (so that one design has one cache key however the scene was named).
 json portable_scene(const Scene& scene) {
   json root = json::parse(scene.source_text);
-  if (!scene.mesh_path.empty()) root["mesh"] = fs::absolute(scene.mesh_path).string();
+  if (!scene.mesh_path.empty()) root["mesh"] = fs::weakly_canonical(fs::absolute(scene.mesh_path)).string();
   return root;
 }
 
