@@ -67,6 +67,25 @@ KernelDesign make_design(const std::string& name, const std::string& description
     design.vectors.push_back(std::move(row));
   };
   for (const auto& in : frame_inputs) add_vector(in);
+  // The extremes (the stability suite's kernel-level cases, checked in co-simulation too): every
+  // port at its smallest, largest and zero value, alone and all together.
+  if (random_vectors > 0) {
+    auto extreme = [](const hls::Format& f, int which) {
+      const int64_t raw = which == 0 ? f.min_raw() : which == 1 ? f.max_raw() : 0;
+      return Fixed(raw, f.width, f.frac, f.is_signed);
+    };
+    for (int which = 0; which < 3; ++which) {
+      std::vector<Fixed> all;
+      for (const Port& p : inputs) all.push_back(extreme(p.format, which));
+      add_vector(all);
+      for (std::size_t k = 0; k < inputs.size(); ++k)
+        for (int other = 0; other < 3; ++other) {
+          std::vector<Fixed> one = all;
+          one[k] = extreme(inputs[k].format, other);
+          if (other != which) add_vector(one);
+        }
+    }
+  }
   for (int v = 0; v < random_vectors; ++v) {
     std::vector<Fixed> in;
     for (const Port& p : inputs) in.push_back(random_value(rng, p.format));
