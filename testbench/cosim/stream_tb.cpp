@@ -25,18 +25,12 @@
 using namespace tb;
 
 int main(int argc, char** argv) {
-  if (argc != 6) {
-    std::fprintf(stderr, "usage: %s VECTORS P_VALID P_READY SEED RESET_CYCLE\n", argv[0]);
-    return 2;
-  }
-  std::ifstream file(argv[1]);
-  if (!file) {
-    std::fprintf(stderr, "%s: cannot open\n", argv[1]);
-    return 2;
-  }
-  const double p_valid = std::atof(argv[2]), p_ready = std::atof(argv[3]);
-  std::mt19937_64 rng(std::strtoull(argv[4], nullptr, 10));
-  const long reset_cycle = std::atol(argv[5]);
+  BenchArguments args;
+  parse_bench_arguments(argc, argv, 0, "VECTORS P_VALID P_READY SEED RESET_CYCLE", args);
+  std::ifstream& file = args.file;
+  const double p_valid = args.p_valid, p_ready = args.p_ready;
+  std::mt19937_64& rng = args.rng;
+  const long reset_cycle = args.reset_cycle;
   const std::vector<int> in_widths = read_widths(file, "inputs"), out_widths = read_widths(file, "outputs");
   std::vector<std::vector<uint64_t>> inputs, expected;
   for (std::string line; std::getline(file, line);) {

@@ -6,7 +6,9 @@
 #include <cstdint>
 #include <cstdio>
 #include <cstdlib>
+#include <fstream>
 #include <istream>
+#include <random>
 #include <sstream>
 #include <string>
 #include <type_traits>
@@ -77,6 +79,29 @@ inline std::vector<int> read_widths(std::istream& in, const char* label) {
   std::vector<int> widths;
   for (int w; fields >> w;) widths.push_back(w);
   return widths;
+}
+
+// The arguments both benches share: FILE P_VALID P_READY SEED RESET_CYCLE, then `extra` more.
+struct BenchArguments {
+  std::ifstream file;
+  double p_valid = 1.0, p_ready = 1.0;  // chance of a valid input, of a ready output, each cycle
+  std::mt19937_64 rng;
+  long reset_cycle = -1;                // -1: no reset
+};
+inline void parse_bench_arguments(int argc, char** argv, int extra, const char* usage, BenchArguments& args) {
+  if (argc != 6 + extra) {
+    std::fprintf(stderr, "usage: %s %s\n", argv[0], usage);
+    std::exit(2);
+  }
+  args.file.open(argv[1]);
+  if (!args.file) {
+    std::fprintf(stderr, "%s: cannot open\n", argv[1]);
+    std::exit(2);
+  }
+  args.p_valid = std::atof(argv[2]);
+  args.p_ready = std::atof(argv[3]);
+  args.rng.seed(std::strtoull(argv[4], nullptr, 10));
+  args.reset_cycle = std::atol(argv[5]);
 }
 
 // One record of hexadecimal words.

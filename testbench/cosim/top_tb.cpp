@@ -40,18 +40,12 @@ std::vector<std::vector<uint64_t>> read_rows(std::istream& in, long count, std::
 }  // namespace
 
 int main(int argc, char** argv) {
-  if (argc != 7) {
-    std::fprintf(stderr, "usage: %s FRAME P_VALID P_READY SEED RESET_CYCLE OUTPUT\n", argv[0]);
-    return 2;
-  }
-  std::ifstream file(argv[1]);
-  if (!file) {
-    std::fprintf(stderr, "%s: cannot open\n", argv[1]);
-    return 2;
-  }
-  const double p_valid = std::atof(argv[2]), p_ready = std::atof(argv[3]);
-  std::mt19937_64 rng(std::strtoull(argv[4], nullptr, 10));
-  const long reset_cycle = std::atol(argv[5]);
+  BenchArguments args;
+  parse_bench_arguments(argc, argv, 1, "FRAME P_VALID P_READY SEED RESET_CYCLE OUTPUT", args);
+  std::ifstream& file = args.file;
+  const double p_valid = args.p_valid, p_ready = args.p_ready;
+  std::mt19937_64& rng = args.rng;
+  const long reset_cycle = args.reset_cycle;
   const std::string output_path = argv[6];
   const std::vector<int> stl_widths = read_widths(file, "stl"), pixel_widths = read_widths(file, "pixel"),
                          out_widths = read_widths(file, "out");
