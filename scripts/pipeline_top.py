@@ -401,7 +401,8 @@ def write_frame_file(golden_dir, ports, path):
             f.write(" ".join(row + [v[0] for v in visibility[i * words:(i + 1) * words]]) + "\n")
         for row in pixels + expected:
             f.write(" ".join(row) + "\n")
-    return {"stl": len(stl), "pixels": len(pixels), "asl_count": manifest["notes"]["asl_count"]}
+    return {"stl": len(stl), "pixels": len(pixels), "asl_count": manifest["notes"]["asl_count"],
+            "asl_overflow": manifest["notes"]["asl_overflow"]}
 
 
 TOP_TESTBENCH = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "testbench", "cosim", "top_tb.cpp")

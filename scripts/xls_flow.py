@@ -328,6 +328,9 @@ def top_cosimulation(out, flow, top_paths, ports, verilog_paths, rtl_output=None
     binary = pipeline_top.build_bench(top_paths + list(verilog_paths.values()), work)
     build_s = time.time() - started
     full = pipeline_top.run_bench(binary, frame_file, 1, 1, 1, -1, rtl_output or "-")
+    if full["asl_overflow"] != counts["asl_overflow"]:  # survivors beyond the capacity, as counted by the C-simulation
+        full["mismatches"] += 1
+        full["messages"].append("ASL overflow %d, the C-simulation's %d" % (full["asl_overflow"], counts["asl_overflow"]))
     result = dict(full, build_s=round(build_s, 2), frame=flow["top"]["frame"], runs={"full_rate": full})
     if rtl_output is None:
         reset_at = counts["stl"] + (full["cycles"] - counts["stl"]) // 2

@@ -1,18 +1,28 @@
 #!/usr/bin/env bash
-# render --mode rtl: a 64x64 frame of the default scene through the whole pipeline's Verilog
-# gives exactly the image of render --mode fixed (idiff with zero tolerance on the subsurface
-# term and the beauty image), and the bench found no word differing from the C-simulation.
+# render --mode rtl: frames of the default scene through the whole pipeline's Verilog give
+# exactly the images of render --mode fixed (idiff with zero tolerance on the subsurface term and
+# the beauty image), and the bench found no word differing from the C-simulation: a 64x64 frame,
+# an ASL over capacity (survivors dropped and counted) and an empty ASL (every sample below the
+# threshold).
 set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-"$sss" render --mode fixed --width 64 --height 64 --out "$out/fixed" >/dev/null
-"$sss" render --mode rtl --width 64 --height 64 --out "$out/rtl" 2>&1 | grep -v "^WARNING"
-idiff -fail 0 -failpercent 0 -warn 0 "$out/fixed/sss.exr" "$out/rtl/sss.exr"
-idiff -fail 0 -failpercent 0 -warn 0 "$out/fixed/beauty.exr" "$out/rtl/beauty.exr"
-/usr/bin/python3 - "$out/rtl/report.json" <<'PY'
+check() {
+  local name="$1"
+  shift
+  "$sss" render --mode fixed "$@" --out "$out/$name/fixed" >/dev/null
+  "$sss" render --mode rtl "$@" --out "$out/$name/rtl" 2>&1 | grep -E "^(rtl|xls_flow: sss_top)"
+  idiff -fail 0 -failpercent 0 -warn 0 "$out/$name/fixed/sss.exr" "$out/$name/rtl/sss.exr" >/dev/null
+  idiff -fail 0 -failpercent 0 -warn 0 "$out/$name/fixed/beauty.exr" "$out/$name/rtl/beauty.exr" >/dev/null
+  /usr/bin/python3 - "$out/$name/rtl/report.json" "$out/$name/fixed/report.json" <<'PY'
 import json, sys
-r = json.load(open(sys.argv[1]))
-assert r["mode"] == "rtl" and r["rtl"]["mismatches_vs_fixed"] == 0 and r["rtl"]["cycles"] > 0, r.get("rtl")
-print("check_rtl: the RTL frame equals fixed mode's")
+rtl, fixed = json.load(open(sys.argv[1])), json.load(open(sys.argv[2]))
+assert rtl["mode"] == "rtl" and rtl["rtl"]["mismatches_vs_fixed"] == 0 and rtl["rtl"]["cycles"] > 0, rtl.get("rtl")
+assert (rtl["asl_count"], rtl["asl_overflow"]) == (fixed["asl_count"], fixed["asl_overflow"])
 PY
+  echo "check_rtl: $name: the RTL frame equals fixed mode's"
+}
+check frame64 --width 64 --height 64
+check asl_overflow --width 24 --height 24 --asl-size 256
+check empty_asl --width 16 --height 16 --threshold 1e9
