@@ -522,6 +522,7 @@ def top_level(units, lanes, glue, parameters, lint_result, cosim_result):
     top["parameters"] = parameters
     top["lint"] = lint_result
     top["verilog"] = ["verilog/sss_top.v", "verilog/sss_fifo.v"]
+    top["yosys_log"] = os.path.join("yosys", "sss_top_glue_%d.log" % lanes)  # the units' logs are theirs
     if cosim_result:
         top["latency_cycles"] = cosim_result["latency_cycles"]
         top["frame_cycles_measured"] = {"frame": cosim_result["frame"], "pixels": cosim_result["pixels"],
