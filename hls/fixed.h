@@ -75,6 +75,7 @@ struct Shape {
   int frac = 0;
   bool is_signed = false;
   int int_bits() const { return width - frac; }
+  bool operator==(const Shape&) const = default;
 };
 
 namespace fixed_detail {

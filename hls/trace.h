@@ -57,6 +57,20 @@ struct TraceGraph {
     nodes.push_back(std::move(node));
     return static_cast<int>(nodes.size()) - 1;
   }
+  // The nodes the outputs depend on through operands (ROM words are read through `rom`).
+  std::vector<bool> reachable() const {
+    std::vector<bool> reached(nodes.size(), false);
+    std::vector<int> stack;
+    for (const auto& output : outputs) stack.push_back(output.second);
+    while (!stack.empty()) {
+      const int id = stack.back();
+      stack.pop_back();
+      if (reached[id]) continue;
+      reached[id] = true;
+      for (int o : nodes[id].operands) stack.push_back(o);
+    }
+    return reached;
+  }
   std::map<TraceOp, int> op_counts() const {
     std::map<TraceOp, int> counts;
     for (const TraceNode& n : nodes) ++counts[n.op];
@@ -206,13 +220,18 @@ inline Traced fractional_part(const Traced& x, const Format& format) {
   return trace_detail::record(TraceOp::Fraction, {x.node()}, shape_of(format), format);
 }
 
+// A value already in fixed point (a word the host built for a ROM or register) as a constant.
+inline Traced literal(const Fixed& value) {
+  TraceNode n{TraceOp::Literal, {}, value.shape()};
+  n.literal = value.raw();
+  return {trace_detail::graph().add(n), value.shape()};
+}
+
 template <>
 inline Traced constant<Traced>(double value, const Format& format) {
   Format uncounted = format;
   uncounted.counter = nullptr;
-  TraceNode n{TraceOp::Literal, {}, shape_of(format)};
-  n.literal = fixed_from_double(value, uncounted).raw();
-  return {trace_detail::graph().add(n), shape_of(format)};
+  return literal(fixed_from_double(value, uncounted));
 }
 
 inline TracedIndex linear_address(const Traced& x, uint32_t limit) {

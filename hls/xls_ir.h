@@ -31,7 +31,7 @@ class XlsFunctionEmitter {
   // package's top is instead a proc `name`_stream that receives the inputs as one tuple on the
   // ready/valid channel `name`_in, applies the function and sends the tuple on `name`_out.
   std::string emit(const std::string& package, const std::string& name, bool stream) {
-    mark_reachable();
+    reachable_ = graph_.reachable();
     std::vector<std::string> params, param_types;
     for (std::size_t i = 0; i < graph_.nodes.size(); ++i) {
       const TraceNode& n = graph_.nodes[i];
@@ -120,19 +120,6 @@ class XlsFunctionEmitter {
   std::string operand(const TraceNode& n, int k, const Shape& to) {
     const int id = n.operands[k];
     return align(names_[id], graph_.nodes[id].shape, to);
-  }
-
-  void mark_reachable() {
-    reachable_.assign(graph_.nodes.size(), false);
-    std::vector<int> stack;
-    for (const auto& [name, node] : graph_.outputs) stack.push_back(node);
-    while (!stack.empty()) {
-      const int id = stack.back();
-      stack.pop_back();
-      if (reachable_[id]) continue;
-      reachable_[id] = true;
-      for (int o : graph_.nodes[id].operands) stack.push_back(o);
-    }
   }
 
   // The integer y (`width` bits, signed when `is_signed`) into format `to` by the overflow rule.

@@ -12,10 +12,12 @@
 #include "hls/kernels/sampler.h"
 #include "host/frame.h"
 #include "host/parallel.h"
+#include "host/traced_accumulator.h"
 
 #include <chrono>
-#include <string>
 #include <numbers>
+#include <optional>
+#include <string>
 
 namespace sss {
 
@@ -207,6 +209,10 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   const hls::AccumulatorConfig<Num> config = accumulator_config<Num>(scene, k, af);
   const std::vector<hls::PixelRecord<Num>> records = pixel_records<Num>(frame, k, af);
   std::vector<hls::Rgb<Num>> kernel_out(records.size());
+  // Fixed mode runs the accumulator's recorded step, compiled, over batches of pixels: the same
+  // bits as hls::accumulator<hls::Fixed> several times faster (host/traced_accumulator.h).
+  std::optional<TracedAccumulator> traced;
+  if constexpr (std::is_same_v<Num, hls::Fixed>) traced.emplace(rom, config, formats.sampler.position, formats.compactor.flux);
   Progress progress("pass 2", frame.pixels.size());
   parallel_for(frame.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
     hls::Stream<hls::PixelRecord<Num>> pixels("pixels");
@@ -222,7 +228,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
         hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
       }
     } else {
-      hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
+      traced->run(pixels, out, end - begin, asl);
     }
     for (std::size_t p = begin; p < end; ++p) kernel_out[p] = out.read();
   }, &progress);

@@ -1,0 +1,158 @@
+// A recorded kernel (hls/trace.h) compiled for fast bit-exact C-simulation over many lanes.
+//
+// hls::Fixed carries its format in every value, so each operation recomputes its result's shape
+// and checks its width: in the accumulator's inner loop that bookkeeping costs several times the
+// arithmetic. In a TraceGraph every node's shape is already known, so TraceProgram resolves
+// shapes, alignment shifts and target formats once per node, keeps only the raw integers, and
+// evaluates the graph node by node, each node a loop over a batch of lanes (as the hardware's
+// lanes take one broadcast ASL entry against P pixels). The semantics stay those of
+// hls/fixed.h: additions, products, comparisons and selects are the alignment shifts its rules
+// define, and every other operation (quantisation with its saturation counting, the floor square
+// root, addresses) calls the very hls::Fixed function on a value of the node's operand shape.
+// Outputs equal evaluate_trace()'s bit for bit and count the same saturation events.
+#pragma once
+
+#include "hls/trace.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hls {
+
+class TraceProgram {
+ public:
+  // The values of every evaluated node over the lanes (one set per thread), and the constants.
+  using Registers = std::vector<int64_t>;
+
+  TraceProgram(const TraceGraph& graph, int lanes) : lanes_(lanes) {
+    const std::vector<bool> reachable = graph.reachable();
+    std::vector<int> register_of(graph.nodes.size(), -1);
+    auto allocate = [&](std::size_t id) {
+      register_of[id] = registers_++ * lanes_;
+      return register_of[id];
+    };
+    std::vector<std::pair<int, int64_t>> literals;  // register, raw
+    for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
+      const TraceNode& n = graph.nodes[id];
+      if (n.op == TraceOp::Input) {
+        inputs_.push_back({n.name, n.shape, allocate(id)});
+        continue;
+      }
+      if (!reachable[id]) continue;
+      if (n.op == TraceOp::Literal) {
+        literals.push_back({allocate(id), n.literal});
+        continue;
+      }
+      Step step{n.op, -1, {}, {}, graph.nodes[n.operands[0]].shape, n.format, n.limit, n.aux, {}};
+      // Add, Sub and Select align their operands to the result's fraction bits, Less to the finer one's.
+      const int aligned_frac = n.op == TraceOp::Less ? std::max(graph.nodes[n.operands[0]].shape.frac,
+                                                                graph.nodes[n.operands[1]].shape.frac)
+                                                     : n.shape.frac;
+      for (std::size_t k = 0; k < n.operands.size(); ++k) {
+        step.operands[k] = register_of[n.operands[k]];
+        step.shifts[k] = aligned_frac - graph.nodes[n.operands[k]].shape.frac;
+      }
+      if (n.op == TraceOp::RomRead)
+        for (int word : n.rom) step.rom.push_back(rom_word(graph, n, word));
+      step.result = allocate(id);
+      steps_.push_back(std::move(step));
+    }
+    initial_.assign(static_cast<std::size_t>(registers_) * lanes_, 0);
+    for (const auto& [offset, raw] : literals) std::fill_n(initial_.begin() + offset, lanes_, raw);
+    for (const auto& [name, node] : graph.outputs) outputs_.push_back({name, graph.nodes[node].shape, register_of[node]});
+  }
+
+  int lanes() const { return lanes_; }
+  Registers registers() const { return initial_; }
+
+  // The input named `name`: its index for input(), and its shape (the raw values' format).
+  int input_index(const std::string& name) const {
+    for (std::size_t k = 0; k < inputs_.size(); ++k)
+      if (inputs_[k].name == name) return static_cast<int>(k);
+    throw std::invalid_argument("trace program: no input '" + name + "'");
+  }
+  const Shape& input_shape(int index) const { return inputs_[index].shape; }
+  // The lanes of an input, to fill before run(), and of an output (in graph order) after it.
+  int64_t* input(Registers& r, int index) const { return r.data() + inputs_[index].offset; }
+  const int64_t* output(const Registers& r, int index) const { return r.data() + outputs_[index].offset; }
+  const Shape& output_shape(int index) const { return outputs_[index].shape; }
+
+  // Evaluates the graph on lanes [0, active).
+  void run(Registers& r, int active) const {
+    int64_t* base = r.data();
+    for (const Step& s : steps_) {
+      int64_t* out = base + s.result;
+      const int64_t* a = base + s.operands[0];
+      const int64_t* b = base + s.operands[1];
+      const int64_t* c = base + s.operands[2];
+      const int sa = s.shifts[0], sb = s.shifts[1], sc = s.shifts[2];
+      const Shape& shape = s.operand_shape;
+      switch (s.op) {
+        case TraceOp::Input:
+        case TraceOp::Literal: break;
+        case TraceOp::Add: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) + (b[i] << sb); break;
+        case TraceOp::Sub: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - (b[i] << sb); break;
+        case TraceOp::Neg: for (int i = 0; i < active; ++i) out[i] = -a[i]; break;
+        case TraceOp::Mul: for (int i = 0; i < active; ++i) out[i] = a[i] * b[i]; break;
+        case TraceOp::Less: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) < (b[i] << sb); break;
+        case TraceOp::Select: for (int i = 0; i < active; ++i) out[i] = a[i] != 0 ? b[i] << sb : c[i] << sc; break;
+        case TraceOp::Quantize:
+          for (int i = 0; i < active; ++i) out[i] = quantize(Fixed(a[i], shape), s.format).raw();
+          break;
+        case TraceOp::Sqrt: for (int i = 0; i < active; ++i) out[i] = sqrt(Fixed(a[i], shape), s.format).raw(); break;
+        case TraceOp::Fraction:
+          for (int i = 0; i < active; ++i) out[i] = fractional_part(Fixed(a[i], shape), s.format).raw();
+          break;
+        case TraceOp::LinearAddress:
+          for (int i = 0; i < active; ++i) out[i] = linear_address(Fixed(a[i], shape), s.limit);
+          break;
+        case TraceOp::LogAddress:
+          for (int i = 0; i < active; ++i) out[i] = log2_address(Fixed(a[i], shape), s.aux[0], s.aux[1], s.aux[2]);
+          break;
+        case TraceOp::IndexAdd: for (int i = 0; i < active; ++i) out[i] = a[i] + s.aux[0]; break;
+        case TraceOp::RomRead: {
+          const uint64_t beyond = s.rom.size() - 1;
+          for (int i = 0; i < active; ++i) out[i] = s.rom[std::min(static_cast<uint64_t>(a[i]), beyond)];
+          break;
+        }
+        case TraceOp::Bit: for (int i = 0; i < active; ++i) out[i] = (a[i] >> s.aux[0]) & 1; break;
+      }
+    }
+  }
+
+ private:
+  struct Step {
+    TraceOp op;
+    int result;                   // register offsets
+    std::array<int, 3> operands;  // unused ones are 0 (never read)
+    std::array<int, 3> shifts;    // left shifts aligning each operand
+    Shape operand_shape;          // the first operand's (for the operations run through hls::Fixed)
+    Format format;
+    uint32_t limit;
+    std::vector<int> aux;
+    std::vector<int64_t> rom;     // RomRead: the words in the result's shape, then "beyond"
+  };
+  struct Port {
+    std::string name;
+    Shape shape;
+    int offset;
+  };
+
+  static int64_t rom_word(const TraceGraph& graph, const TraceNode& read, int word) {
+    const TraceNode& n = graph.nodes[word];
+    if (n.op != TraceOp::Literal) throw std::invalid_argument("trace program: a ROM word is not a constant");
+    return n.literal << (read.shape.frac - n.shape.frac);  // re-expressed in the read's (union) shape: exact
+  }
+
+  int lanes_;
+  int registers_ = 0;
+  std::vector<Step> steps_;
+  std::vector<Port> inputs_, outputs_;
+  Registers initial_;
+};
+
+}  // namespace hls
