@@ -225,37 +225,50 @@ inline Fixed fixed_from_double(double value, const Format& format) {
   return {fixed_detail::clamp_or_wrap(raw, format), format.width, format.frac, format.is_signed};
 }
 
+namespace fixed_detail {
+
+// sqrt's result raw is floor(sqrt(raw * 2^(2 F_out - F_in))): the exponent is made even and
+// non-negative by shifting the radicand (`left` or `right`), exact while it fits 126 bits; an
+// even remainder beyond 60 bits shifts the root instead (`root_shift`).
+struct SqrtScaling {
+  int left = 0;
+  int right = 0;
+  int root_shift = 0;
+};
+HLS_INLINE SqrtScaling sqrt_scaling(int from_frac, int to_frac) {
+  const int shift = 2 * to_frac - from_frac;
+  if (shift < 0) return {0, std::min(-shift, 127), 0};
+  const int now = shift <= 60 ? shift : 60 - (shift & 1);  // leaves an even remainder
+  return {now, 0, (shift - now) / 2};
+}
+
+// The exact integer floor of the square root of n < 2^63: a double estimate, corrected until
+// root^2 <= n < (root + 1)^2 (root < 2^31.5, so root^2 fits).
+HLS_INLINE uint64_t floor_sqrt(uint64_t n) {
+  uint64_t r = static_cast<uint64_t>(std::sqrt(static_cast<double>(n)));
+  while (r * r > n) --r;
+  while ((r + 1) * (r + 1) <= n) ++r;
+  return r;
+}
+
+}  // namespace fixed_detail
+
 // floor(sqrt(x)) in `format`; x <= 0 gives 0.
 HLS_INLINE Fixed sqrt(const Fixed& x, const Format& format) {
   if (x.raw() <= 0) return {0, format.width, format.frac, format.is_signed};
-  // result raw = floor(sqrt(raw * 2^(2 F_out - F_in))): make the exponent even and non-negative
-  // by scaling the radicand, which is exact while it fits 126 bits.
-  int shift = 2 * format.frac - x.frac();
+  const fixed_detail::SqrtScaling scaling = fixed_detail::sqrt_scaling(x.frac(), format.frac);
   unsigned __int128 radicand = static_cast<unsigned __int128>(x.raw());
-  if (shift >= 0) {
-    const int now = shift <= 60 ? shift : 60 - (shift & 1);  // leaves an even remainder
-    radicand <<= now;
-    shift -= now;
-  } else {
-    radicand >>= std::min(-shift, 127);
-    shift = 0;
-  }
-  // Exact integer floor of the square root: a long-double estimate (64-bit mantissa), then
-  // corrected until root^2 <= radicand < (root + 1)^2.
+  radicand = scaling.right > 0 ? radicand >> scaling.right : radicand << scaling.left;
   unsigned __int128 root;
   if (radicand < (static_cast<unsigned __int128>(1) << 63)) {
-    // The usual case in 64 bits: a double estimate, corrected (root < 2^31.5, so root^2 fits).
-    const uint64_t r64 = static_cast<uint64_t>(radicand);
-    uint64_t r = static_cast<uint64_t>(std::sqrt(static_cast<double>(r64)));
-    while (r * r > r64) --r;
-    while ((r + 1) * (r + 1) <= r64) ++r;
-    root = r;
+    root = fixed_detail::floor_sqrt(static_cast<uint64_t>(radicand));  // the usual case
   } else {
+    // A long-double estimate (64-bit mantissa), corrected the same way.
     root = static_cast<unsigned __int128>(std::sqrt(static_cast<long double>(radicand)));
     while (root * root > radicand) --root;
     while ((root + 1) * (root + 1) <= radicand) ++root;
   }
-  const __int128 value = static_cast<__int128>(root) << (shift / 2);
+  const __int128 value = static_cast<__int128>(root) << scaling.root_shift;
   return {fixed_detail::clamp_or_wrap(value, format), format.width, format.frac, format.is_signed};
 }
 

@@ -58,6 +58,7 @@ class TraceProgram {
       }
       if (n.op == TraceOp::RomRead)
         for (int word : n.rom) step.rom.push_back(rom_word(graph, n, word));
+      if (n.op == TraceOp::Quantize || n.op == TraceOp::Sqrt) resolve_fast_path(step);
       step.result = allocate(id);
       steps_.push_back(std::move(step));
     }
@@ -101,9 +102,7 @@ class TraceProgram {
         case TraceOp::Less: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) < (b[i] << sb); break;
         case TraceOp::Select: for (int i = 0; i < active; ++i) out[i] = a[i] != 0 ? b[i] << sb : c[i] << sc; break;
         case TraceOp::Quantize:
-          for (int i = 0; i < active; ++i) out[i] = quantize(Fixed(a[i], shape), s.format).raw();
-          break;
-        case TraceOp::Sqrt: for (int i = 0; i < active; ++i) out[i] = sqrt(Fixed(a[i], shape), s.format).raw(); break;
+        case TraceOp::Sqrt: run_rounding(s, a, out, active); break;
         case TraceOp::Fraction:
           for (int i = 0; i < active; ++i) out[i] = fractional_part(Fixed(a[i], shape), s.format).raw();
           break;
@@ -135,7 +134,68 @@ class TraceProgram {
     uint32_t limit;
     std::vector<int> aux;
     std::vector<int64_t> rom;     // RomRead: the words in the result's shape, then "beyond"
+    // Quantize and Sqrt: when every operand value allows it (`fast`), the operation as one
+    // shift (left when positive for Sqrt, right for Quantize), a rounding `half` and the
+    // target's range; a value outside the range takes the hls::Fixed function, which saturates
+    // or wraps and counts the event.
+    bool fast = false;
+    int shift = 0;
+    int64_t half = 0, lo = 0, hi = 0;
   };
+
+  // Quantize and Sqrt: the fast path over every lane (branch-free, its constants in registers),
+  // then hls::Fixed's function for the lanes it leaves out of range, if any.
+  static void run_rounding(const Step& s, const int64_t* a, int64_t* out, int active) {
+    if (!s.fast) return run_through_fixed(s, a, out, active, [](int64_t) { return true; });
+    const int shift = s.shift;
+    const int64_t half = s.half, lo = s.lo, hi = s.hi;
+    bool inside = true;
+    if (s.op == TraceOp::Sqrt) {
+      for (int i = 0; i < active; ++i) {
+        const uint64_t x = a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0;
+        out[i] = static_cast<int64_t>(fixed_detail::floor_sqrt(shift > 0 ? x << shift : x >> -shift));
+        inside &= out[i] <= hi;
+      }
+    } else if (shift > 0) {
+      for (int i = 0; i < active; ++i) {
+        out[i] = (a[i] + half) >> shift;
+        inside &= (out[i] >= lo) & (out[i] <= hi);
+      }
+    } else {
+      for (int i = 0; i < active; ++i) {
+        out[i] = a[i] << -shift;
+        inside &= (out[i] >= lo) & (out[i] <= hi);
+      }
+    }
+    if (!inside) [[unlikely]]
+      run_through_fixed(s, a, out, active, [&](int64_t fast) { return fast < lo || fast > hi; });
+  }
+  // The step's hls::Fixed function on the lanes whose current `out` value `redo` selects.
+  template <class Redo>
+  [[gnu::noinline]] static void run_through_fixed(const Step& s, const int64_t* a, int64_t* out, int active, Redo redo) {
+    for (int i = 0; i < active; ++i) {
+      if (!redo(out[i])) continue;
+      const Fixed x(a[i], s.operand_shape);
+      out[i] = (s.op == TraceOp::Sqrt ? sqrt(x, s.format) : quantize(x, s.format)).raw();
+    }
+  }
+
+  // The common cases of quantize() and sqrt() of hls/fixed.h, resolved for the step's shapes:
+  // quantize dropping 1..62 fraction bits or exactly shifting left within 64 bits (as Fixed's
+  // own fast path), sqrt with a radicand below 2^63 and no shift of the root.
+  static void resolve_fast_path(Step& s) {
+    s.lo = s.format.min_raw(), s.hi = s.format.max_raw();
+    if (s.op == TraceOp::Quantize) {
+      s.shift = s.operand_shape.frac - s.format.frac;
+      s.fast = s.shift > 0 ? s.shift < 63 : s.operand_shape.width - s.shift <= 63;
+      if (s.shift > 0 && s.fast && s.format.quantization == Quantization::RoundHalfUp) s.half = int64_t{1} << (s.shift - 1);
+      return;
+    }
+    const fixed_detail::SqrtScaling scaling = fixed_detail::sqrt_scaling(s.operand_shape.frac, s.format.frac);
+    s.shift = scaling.right > 0 ? -std::min(scaling.right, 63) : scaling.left;
+    s.fast = scaling.root_shift == 0 && (scaling.right > 0 || s.operand_shape.width + scaling.left <= 63);
+  }
+
   struct Port {
     std::string name;
     Shape shape;
