@@ -1,10 +1,13 @@
 // The kernels instantiated with hls::Traced record their datapath; replaying the record with
-// hls::Fixed must give the kernels' own Fixed results bit for bit on random inputs.
+// hls::Fixed, or running it compiled (hls::TraceProgram, sss::TracedAccumulator), must give the
+// kernels' own Fixed results bit for bit, saturation counts included.
 #include "hls/kernels/accumulator.h"
 #include "hls/kernels/rd_rom.h"
 #include "hls/kernels/sampler.h"
 #include "hls/trace.h"
+#include "hls/trace_program.h"
 #include "host/profile.h"
+#include "host/traced_accumulator.h"
 
 #include <catch2/catch.hpp>
 
@@ -83,7 +86,7 @@ TEST_CASE("trace: the recorded accumulator step replays bit for bit (every Rd ma
   }
 }
 
-TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) replays bit for bit", "[trace]") {
+TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) replays bit for bit, also compiled", "[trace]") {
   const auto profile = load_profile("default");
   const SamplerFormats& f = profile->formats.sampler;
   auto configure = [&](auto zero) {
@@ -118,6 +121,16 @@ TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) rep
     e.r.output("e_r"), e.g.output("e_g"), e.b.output("e_b");
   }
   const SamplerConfig<Fixed> config = configure(Fixed());
+  // The same record compiled, on batches of lanes (the last one partly filled).
+  const TraceProgram program(graph, 64);
+  TraceProgram::Registers registers = program.registers();
+  std::vector<Rgb<Fixed>> expected;
+  auto run_batch = [&] {
+    program.run(registers, static_cast<int>(expected.size()));
+    for (std::size_t lane = 0; lane < expected.size(); ++lane)
+      for (int c = 0; c < 3; ++c) REQUIRE(program.output(registers, c)[lane] == expected[lane][c].raw());
+    expected.clear();
+  };
   std::mt19937_64 rng(23);
   std::normal_distribution<double> gauss(0.0, 1.0);
   for (int trial = 0; trial < 3000; ++trial) {
@@ -136,7 +149,11 @@ TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) rep
     INFO("trial " << trial);
     REQUIRE(replay[0].raw() == e.r.raw());
     REQUIRE(replay[2].raw() == e.b.raw());
+    for (const auto& [name, value] : in) program.input(registers, program.input_index(name))[expected.size()] = value.raw();
+    expected.push_back(e);
+    if (expected.size() == static_cast<std::size_t>(program.lanes())) run_batch();
   }
+  run_batch();
   CHECK(graph.op_counts()[TraceOp::LogAddress] == 1);  // the rsqrt seed of the point light
 }
 
@@ -170,5 +187,118 @@ TEST_CASE("trace: the recorded output stage replays bit for bit", "[trace]") {
     REQUIRE(replay[0].raw() == l.r.raw());
     REQUIRE(replay[1].raw() == l.g.raw());
     REQUIRE(replay[2].raw() == l.b.raw());
+  }
+}
+
+namespace {
+
+// Pass 2 over `pixels`: the radiance and every counter of the profile afterwards.
+struct PassTwo {
+  std::vector<Rgb<Fixed>> radiance;
+  std::vector<uint64_t> saturations;
+};
+template <class Accumulate>
+PassTwo pass_two(sss::Profile& profile, const std::vector<PixelRecord<Fixed>>& pixels, Accumulate accumulate) {
+  profile.reset_counters();
+  Stream<PixelRecord<Fixed>> in("pixels");
+  for (const auto& p : pixels) in.write(p);
+  Stream<Rgb<Fixed>> out("l_sss");
+  accumulate(in, out);
+  PassTwo result;
+  while (!out.empty()) result.radiance.push_back(out.read());
+  for (const SaturationCounter& c : profile.counters) result.saturations.push_back(c.events);
+  return result;
+}
+
+// The compiled trace against hls::accumulator<hls::Fixed> on one configuration, bit for bit.
+void check_traced_accumulator(sss::Profile& profile, const AccumulatorFormats& f, TableMapping mapping, bool interpolate,
+                              const std::vector<PixelRecord<Fixed>>& pixels, const std::vector<AslEntry<Fixed>>& asl,
+                              bool must_saturate = false) {
+  AccumulatorConfig<Fixed> config;
+  config.formats = f;
+  config.one_minus_f0 = constant<Fixed>(0.96, f.fresnel);
+  config.channel_scale = {constant<Fixed>(0.7, f.channel_scale), constant<Fixed>(0.02, f.channel_scale),
+                          constant<Fixed>(3.5, f.channel_scale)};
+  const RdRom<Fixed> rom = decaying_rom<Fixed>(profile.formats.rd_rom, mapping, interpolate);
+  const PassTwo yardstick = pass_two(profile, pixels, [&](auto& in, auto& out) {
+    accumulator(in, out, pixels.size(), asl, rom, config, profile.lanes);
+  });
+  const sss::TracedAccumulator traced(rom, config, profile.formats.sampler.position, profile.formats.compactor.flux);
+  const PassTwo fast = pass_two(profile, pixels, [&](auto& in, auto& out) { traced.run(in, out, pixels.size(), asl); });
+  INFO("profile " << profile.name << ", mapping " << int(mapping) << (interpolate ? " interpolated" : "") << ", "
+                  << pixels.size() << " pixels, " << asl.size() << " ASL entries");
+  REQUIRE(fast.radiance.size() == pixels.size());
+  for (std::size_t p = 0; p < pixels.size(); ++p)
+    for (int c = 0; c < 3; ++c) REQUIRE(fast.radiance[p][c].raw() == yardstick.radiance[p][c].raw());
+  CHECK(fast.saturations == yardstick.saturations);
+  if (must_saturate) CHECK(profile.total_saturations() > 0);
+}
+
+const std::vector<std::pair<TableMapping, bool>> kEveryTableDesign = {
+    {TableMapping::Radius, false},        {TableMapping::Radius, true}, {TableMapping::RadiusSquared, false},
+    {TableMapping::RadiusSquared, true}, {TableMapping::LogRadiusSquared, false}};
+
+}  // namespace
+
+TEST_CASE("trace program: the traced accumulator equals hls::accumulator<hls::Fixed> on random inputs", "[trace]") {
+  for (const char* name : {"default", "wide"}) {
+    auto profile = load_profile(name);
+    const Format& position = profile->formats.accumulator.position;
+    const Format& flux = profile->formats.compactor.flux;
+    std::mt19937_64 rng(31);
+    auto random_point = [&](const Format& f) {
+      return Vec3<Fixed>{random_in(rng, f, -1.0, 1.0), random_in(rng, f, -1.0, 1.0), random_in(rng, f, -1.0, 1.0)};
+    };
+    std::vector<PixelRecord<Fixed>> pixels;  // not a multiple of the batch
+    for (int p = 0; p < 2 * sss::TracedAccumulator::kBatch + 22; ++p)
+      pixels.push_back({random_point(position), random_in(rng, profile->formats.accumulator.cos, -0.2, 1.0)});
+    std::vector<AslEntry<Fixed>> asl;
+    for (int e = 0; e < 300; ++e)
+      asl.push_back({random_point(profile->formats.sampler.position),
+                     {random_in(rng, flux, 0.0, 50.0), random_in(rng, flux, 0.0, 50.0), random_in(rng, flux, 0.0, 50.0)}});
+    for (auto [mapping, interpolate] : kEveryTableDesign) {
+      check_traced_accumulator(*profile, profile->formats.accumulator, mapping, interpolate, pixels, asl);
+      // One pixel, exactly one batch, and an empty ASL.
+      check_traced_accumulator(*profile, profile->formats.accumulator, mapping, interpolate, {pixels[0]}, asl);
+      check_traced_accumulator(*profile, profile->formats.accumulator, mapping, interpolate,
+                               {pixels.begin(), pixels.begin() + sss::TracedAccumulator::kBatch}, asl);
+      check_traced_accumulator(*profile, profile->formats.accumulator, mapping, interpolate, pixels, {});
+    }
+  }
+}
+
+TEST_CASE("trace program: the traced accumulator equals hls::accumulator<hls::Fixed> at the extremes, saturation counts included",
+          "[trace]") {
+  for (const char* name : {"default", "wide"}) {
+    auto profile = load_profile(name);
+    const Format& position = profile->formats.accumulator.position;
+    const Format& flux = profile->formats.compactor.flux;
+    // Pixels and entries at the corners of the position range (distances beyond the table, and
+    // squared distances beyond their format), and a pile of entries of the largest flux on one
+    // pixel (the sums saturate).
+    auto point = [](const Format& f, double x, double y, double z) {
+      return Vec3<Fixed>{fixed_from_double(x, f), fixed_from_double(y, f), fixed_from_double(z, f)};
+    };
+    const double top = position.max_value(), bottom = position.min_value();
+    std::vector<PixelRecord<Fixed>> pixels;
+    const Fixed cos = constant<Fixed>(1.0, profile->formats.accumulator.cos);
+    for (double x : {bottom, 0.1, top})
+      for (double y : {bottom, 0.2, top})
+        for (double z : {bottom, 0.3, top}) pixels.push_back({point(position, x, y, z), cos});
+    const Format& entry_position = profile->formats.sampler.position;
+    const Fixed most = fixed_from_double(flux.max_value(), flux), none = constant<Fixed>(0.0, flux);
+    std::vector<AslEntry<Fixed>> asl;
+    for (double x : {entry_position.min_value(), entry_position.max_value()})
+      asl.push_back({point(entry_position, x, -x, x), {most, none, most}});
+    for (int e = 0; e < 400; ++e) asl.push_back({point(entry_position, 0.1, 0.2, 0.3), {most, most, none}});
+    // The profile's formats, then a narrow wrapping sum and truncating distances.
+    AccumulatorFormats narrow = profile->formats.accumulator;
+    narrow.sum.width -= 8;
+    narrow.sum.overflow = Overflow::Wrap;
+    narrow.distance2.quantization = Quantization::Truncate;
+    for (auto [mapping, interpolate] : kEveryTableDesign) {
+      check_traced_accumulator(*profile, profile->formats.accumulator, mapping, interpolate, pixels, asl, true);
+      check_traced_accumulator(*profile, narrow, mapping, interpolate, pixels, asl, true);
+    }
   }
 }
