@@ -243,9 +243,10 @@ HLS_INLINE SqrtScaling sqrt_scaling(int from_frac, int to_frac) {
 }
 
 // The exact integer floor of the square root of n < 2^63: a double estimate, corrected until
-// root^2 <= n < (root + 1)^2 (root < 2^31.5, so root^2 fits).
+// root^2 <= n < (root + 1)^2 (root < 2^31.5, so root^2 fits). The conversions go through
+// int64_t, which x86-64 does in one instruction (unsigned ones take a branch).
 HLS_INLINE uint64_t floor_sqrt(uint64_t n) {
-  uint64_t r = static_cast<uint64_t>(std::sqrt(static_cast<double>(n)));
+  uint64_t r = static_cast<uint64_t>(static_cast<int64_t>(std::sqrt(static_cast<double>(static_cast<int64_t>(n)))));
   while (r * r > n) --r;
   while ((r + 1) * (r + 1) <= n) ++r;
   return r;

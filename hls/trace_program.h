@@ -59,6 +59,11 @@ class TraceProgram {
       if (n.op == TraceOp::RomRead)
         for (int word : n.rom) step.rom.push_back(rom_word(graph, n, word));
       if (n.op == TraceOp::Quantize || n.op == TraceOp::Sqrt) resolve_fast_path(step);
+      if (n.op == TraceOp::Mul) {
+        const Shape& x = graph.nodes[n.operands[0]].shape;
+        const Shape& y = graph.nodes[n.operands[1]].shape;
+        step.narrow_unsigned = !x.is_signed && !y.is_signed && x.width <= 32 && y.width <= 32;
+      }
       step.result = allocate(id);
       steps_.push_back(std::move(step));
     }
@@ -98,7 +103,14 @@ class TraceProgram {
         case TraceOp::Add: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) + (b[i] << sb); break;
         case TraceOp::Sub: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - (b[i] << sb); break;
         case TraceOp::Neg: for (int i = 0; i < active; ++i) out[i] = -a[i]; break;
-        case TraceOp::Mul: for (int i = 0; i < active; ++i) out[i] = a[i] * b[i]; break;
+        case TraceOp::Mul:
+          if (s.narrow_unsigned) {  // 32 x 32 -> 64 bits, which vectorises
+            for (int i = 0; i < active; ++i)
+              out[i] = static_cast<int64_t>(uint64_t{static_cast<uint32_t>(a[i])} * static_cast<uint32_t>(b[i]));
+          } else {
+            for (int i = 0; i < active; ++i) out[i] = a[i] * b[i];
+          }
+          break;
         case TraceOp::Less: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) < (b[i] << sb); break;
         case TraceOp::Select: for (int i = 0; i < active; ++i) out[i] = a[i] != 0 ? b[i] << sb : c[i] << sc; break;
         case TraceOp::Quantize:
@@ -141,6 +153,7 @@ class TraceProgram {
     bool fast = false;
     int shift = 0;
     int64_t half = 0, lo = 0, hi = 0;
+    bool narrow_unsigned = false;  // Mul: both operands unsigned and at most 32 bits wide
   };
 
   // Quantize and Sqrt: the fast path over every lane (branch-free, its constants in registers),
@@ -156,6 +169,17 @@ class TraceProgram {
         out[i] = static_cast<int64_t>(fixed_detail::floor_sqrt(shift > 0 ? x << shift : x >> -shift));
         inside &= out[i] <= hi;
       }
+    } else if (shift > 0 && !s.operand_shape.is_signed) {
+      // Non-negative values: a logical shift, and v > hi exactly when v has a bit above hi's
+      // (hi + 1 is a power of two), which vectorises.
+      const uint64_t above = ~static_cast<uint64_t>(hi);
+      uint64_t outside = 0;
+      for (int i = 0; i < active; ++i) {
+        const uint64_t value = (static_cast<uint64_t>(a[i]) + static_cast<uint64_t>(half)) >> shift;
+        out[i] = static_cast<int64_t>(value);
+        outside |= value & above;
+      }
+      inside = outside == 0;
     } else if (shift > 0) {
       for (int i = 0; i < active; ++i) {
         out[i] = (a[i] + half) >> shift;

@@ -21,7 +21,7 @@ class TracedAccumulator {
  public:
   // The pixels processed together: enough to pay for a node's dispatch, few enough that every
   // node's lanes stay in the L1 cache.
-  static constexpr int kBatch = 64;
+  static constexpr int kBatch = 256;
 
   // `entry_position` and `flux`: the formats of the ASL entries' fields.
   TracedAccumulator(const hls::RdRom<hls::Fixed>& rom, const hls::AccumulatorConfig<hls::Fixed>& config,
