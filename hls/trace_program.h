@@ -7,9 +7,11 @@
 // evaluates the graph node by node, each node a loop over a batch of lanes (as the hardware's
 // lanes take one broadcast ASL entry against P pixels). The semantics stay those of
 // hls/fixed.h: additions, products, comparisons and selects are the alignment shifts its rules
-// define, and every other operation (quantisation with its saturation counting, the floor square
-// root, addresses) calls the very hls::Fixed function on a value of the node's operand shape.
-// Outputs equal evaluate_trace()'s bit for bit and count the same saturation events.
+// define; quantisation and the square root take the common case of its rules resolved per node
+// (the same shift, rounding and range, fixed.h's own floor_sqrt) and hand any lane that leaves
+// the range to the hls::Fixed function, which saturates or wraps and counts the event; the
+// other operations (addresses, fractions) call the hls::Fixed function on every lane. Outputs
+// equal evaluate_trace()'s bit for bit and count the same saturation events.
 #pragma once
 
 #include "hls/trace.h"

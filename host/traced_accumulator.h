@@ -19,8 +19,9 @@ namespace sss {
 
 class TracedAccumulator {
  public:
-  // The pixels processed together: enough to pay for a node's dispatch, few enough that every
-  // node's lanes stay in the L1 cache.
+  // The pixels processed together: a node's dispatch is paid once for all of them, and the
+  // values of every node over the batch (under 100 kB) stay in the L2 cache. Measured faster
+  // than 64 or 128 (pass 2 hands out chunks of 256 pixels too).
   static constexpr int kBatch = 256;
 
   // `entry_position` and `flux`: the formats of the ASL entries' fields.
