@@ -68,7 +68,7 @@ expect_failure() {
 expect_failure "unknown option '--bogus'" render --bogus
 expect_failure "nonexistent.json" render --scene /nonexistent.json
 expect_failure "no_such.ply" render --mesh "$out/no_such.ply" --width 8 --height 8
-expect_failure "mode 'rtl' is not in this build" render --mode rtl
+expect_failure "unknown mode 'bogus'" render --mode bogus
 expect_failure "no such precision profile" render --mode fixed --profile nonexistent_profile
 expect_failure "needs an ASL of 4096" render --mode fixed --asl-size 4096
 expect_failure "table_size" render --table-size 0
