@@ -40,13 +40,13 @@ enum class TraceOp : uint8_t {
 struct TraceNode {
   TraceOp op;
   std::vector<int> operands;
-  Shape shape;           // the result's format (indices: width of the address, frac 0, unsigned)
-  Format format;         // Input, Quantize, Sqrt, Fraction: the target format
-  int64_t literal = 0;   // Literal: raw value
-  uint32_t limit = 0;    // LinearAddress: one past the last address
-  std::vector<int> aux;  // LogAddress, IndexAdd, Bit parameters
-  std::vector<int> rom;  // RomRead: the words (node ids), then the beyond-the-end word
-  std::string name;      // Input: the input's name
+  Shape shape = {};         // the result's format (indices: width of the address, frac 0, unsigned)
+  Format format = {};       // Input, Quantize, Sqrt, Fraction: the target format
+  int64_t literal = 0;      // Literal: raw value
+  uint32_t limit = 0;       // LinearAddress: one past the last address
+  std::vector<int> aux = {};  // LogAddress, IndexAdd, Bit parameters
+  std::vector<int> rom = {};  // RomRead: the words (node ids), then the beyond-the-end word
+  std::string name = {};      // Input: the input's name
 };
 
 struct TraceGraph {
