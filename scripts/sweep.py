@@ -1,13 +1,15 @@
 #!/usr/bin/env python3
 """Sweep the knobs that trade speed for accuracy in the C-simulation: Rd table size, address
-mapping, interpolation, STL size, ASL threshold, fixed-point profile and the fraction bits of each
-stage (profiles derived from the default one, written to DIR/profiles). Each configuration is one
+mapping, interpolation, STL size and sampling strategy, ASL threshold, fixed-point profile and the
+fraction bits of each stage (profiles derived from the default one, written to DIR/profiles); with
+--resources also the lanes, whose frame rate and resources follow from each design's report. Each configuration is one
 `sss render --compare reference`; one reference render serves them all (its cache key ignores
 the approximations). Runs in parallel, shows progress, resumes without redoing finished points.
 
 Writes DIR/results.csv, DIR/results.json and plots: DIR/error_vs_table_size.png,
-DIR/error_vs_stl_size.png, DIR/error_vs_time.png (with the Pareto front) and
-DIR/table_size_strip.png.
+DIR/error_vs_stl_size.png, DIR/error_vs_sampling.png, DIR/error_vs_time.png (with the Pareto
+front), DIR/table_size_strip.png and, with --resources, DIR/error_vs_luts.png and
+DIR/error_vs_fps.png.
 
 Usage: sweep.py SSS DIR [--quick] [--scene S] [--jobs N]
 """
@@ -27,6 +29,8 @@ import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
+import xls_flow  # noqa: E402  (the pipeline's cycle model and resources per lane count)
+
 
 def configurations(quick):
     sizes = [16, 32, 64, 128, 256, 1024, 4096] if quick else [16, 24, 32, 48, 64, 96, 128, 192, 256, 512, 1024, 2048, 4096]
@@ -38,6 +42,10 @@ def configurations(quick):
         configs.append({"mode": "float", "table_size": size, "table_mapping": "r", "interpolate": True})
     for stl in ([64, 256, 1024, 2048] if quick else [32, 64, 128, 256, 512, 1024, 2048]):
         configs.append({"mode": "float", "stl_size": stl})
+    # Sampling matters only when the mesh has more vertices than the STL holds (the default
+    # scene has 1910): at 512 entries each strategy picks a different quarter of them.
+    for sampling in (["linear", "grid"] if quick else ["linear", "random", "grid", "normal", "grid+normal"]):
+        configs.append({"mode": "float", "stl_size": 512, "sampling": sampling})
     for threshold in (0.05, 0.2, 0.5):
         configs.append({"mode": "float", "threshold": threshold})
     for profile in ("default", "wide"):
@@ -86,7 +94,7 @@ def arguments(config, out):
     if "widths" in config:
         args += ["--profile", width_profile(out, config["widths"])]
     for key, flag in (("table_size", "--table-size"), ("table_mapping", "--table-mapping"), ("stl_size", "--stl-size"),
-                      ("threshold", "--threshold"), ("profile", "--profile")):
+                      ("sampling", "--sampling"), ("threshold", "--threshold"), ("profile", "--profile")):
         if key in config:
             args += [flag, str(config[key])]
     if config.get("interpolate"):
@@ -103,8 +111,9 @@ def run(sss, out, scene, size, config):
             return config, report, True
     os.makedirs(directory, exist_ok=True)
     # One reference per STL size (the reference fills sparse meshes up to it); the other knobs
-    # share the first. Each STL size occurs once in the grid, so no two runs write one cache.
-    reference = "reference" if "stl_size" not in config else "reference_stl-%d" % config["stl_size"]
+    # share the first. Each run with an STL size has its own, so no two runs write one cache.
+    reference = "reference" if "stl_size" not in config else "reference_" + config_id(
+        {k: config[k] for k in ("stl_size", "sampling") if k in config})
     target = os.path.abspath(os.path.join(out, reference, "compare_reference"))
     os.makedirs(target, exist_ok=True)
     shared = os.path.join(directory, "compare_reference")
@@ -140,7 +149,23 @@ def synthesise(sss, out, design):
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
-    return json.load(open(report_path))["top"]["resources_xc7"]
+    return json.load(open(report_path))
+
+
+# Lane counts of the lanes knob: the default design's error with each count's resources and rate.
+LANES = (1, 2, 4, 8, 16, 32)
+
+
+def frame_rate(report, row, lanes):
+    """Cycles of the row's frame through sss_top (the flow's cycle model, with the design's unit
+    latencies) and frames per second at the design's XLS-scheduled clock: the slowest unit's
+    critical path under the delay model, not a routed FPGA clock (the sweep skips place and route)."""
+    units = report["units"]
+    latency = {name: u.get("latency_cycles") or u["stages"] + 1 for name, u in units.items()}
+    cycles = sum(xls_flow.frame_cycles(row["stl_count"], row["visible_pixels"], row["asl_count"], lanes,
+                                       report["top"]["parameters"]["slots"], latency))
+    clock_mhz = 1e6 / max(u["critical_path_ps"] or report["clock_ps"] for u in units.values())
+    return cycles, clock_mhz, clock_mhz * 1e6 / cycles
 
 
 def pareto(points):
@@ -162,6 +187,20 @@ def error_against(rows, cost, label, title, path):
     ax.plot(*zip(*pareto([(r[cost], r["sss_rel_rmse"]) for r in rows])), color="black", linewidth=1, label="Pareto front")
     ax.set(xscale="log", yscale="log", xlabel=label, ylabel="SSS term relative RMSE", title=title)
     ax.legend(fontsize=8)
+    fig.tight_layout()
+    fig.savefig(path, dpi=120)
+    plt.close(fig)
+
+
+def bars(rows, key, title, path):
+    """The SSS error of the rows that set `key`, one bar each."""
+    pts = sorted((str(r[key]), r["sss_rel_rmse"]) for r in rows if key in r)
+    if not pts:
+        return
+    fig, ax = plt.subplots(figsize=(6.4, 4.2))
+    ax.bar(range(len(pts)), [e for _, e in pts], color="tab:blue")
+    ax.set_xticks(range(len(pts)), [k for k, _ in pts], rotation=30, ha="right", fontsize=8)
+    ax.set(yscale="log", ylabel="SSS term relative RMSE vs reference", title=title)
     fig.tight_layout()
     fig.savefig(path, dpi=120)
     plt.close(fig)
@@ -196,11 +235,18 @@ def plot(rows, out):
         fig.savefig(os.path.join(out, "error_vs_stl_size.png"), dpi=120)
         plt.close(fig)
 
+    bars(rows, "sampling", "STL sampling strategy at 512 entries (float mode, 1910 vertices)",
+         os.path.join(out, "error_vs_sampling.png"))
     error_against(rows, "pass2_ms", "C-simulation pass-2 time (ms)", "Error against C-simulation time",
                   os.path.join(out, "error_vs_time.png"))
     if all("lut" in r for r in rows):
-        error_against(rows, "lut", "LUT6 of the whole pipeline (Yosys, xc7, at the profile's lanes)",
+        error_against(rows, "lut", "LUT6 of the whole pipeline (Yosys, xc7, at the row's lanes)",
                       "Error against FPGA resources", os.path.join(out, "error_vs_luts.png"))
+        # Cycles per frame: the frame rate is the clock over them. (The sweep skips place and
+        # route, and XLS's ASIC delay model says little about an FPGA's clock.)
+        error_against(rows, "frame_cycles", "cycles per frame of sss_top (fps = clock / cycles)",
+                      "Error against frame rate (lanes: the default design at 1 to %d)" % LANES[-1],
+                      os.path.join(out, "error_vs_fps.png"))
 
     widths = sorted((r["widths"], r) for r in rows if "widths" in r)
     baseline = [r for r in rows if r.get("profile") == "default" and r["mode"] == "fixed"]
@@ -268,6 +314,7 @@ def main():
                         "beauty_psnr_db": report["compare"]["beauty"]["psnr_db"],
                         "beauty_rel_rmse": report["compare"]["beauty"]["rel_rmse"],
                         "pass2_ms": report["time_ms"]["pass2"], "asl_count": report["asl_count"],
+                        "visible_pixels": report["visible_pixels"],
                         "stl_count": report["stl_count"], "saturations": report.get("saturation_total", 0)})
             rows.append(row)
             print("sweep: [%d/%d] %s: SSS rel. RMSE %.4g%s" % (done, len(configs), config_id(config), row["sss_rel_rmse"],
@@ -278,13 +325,30 @@ def main():
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs // 2)) as pool:
             resources = dict(zip(designs, pool.map(lambda d: synthesise(args.sss, args.out, d), designs.values())))
         for r in rows:
-            r.update(resources[config_id(design_of(r))])
+            report = resources[config_id(design_of(r))]
+            r.update({k: report["top"]["resources_xc7"][k] for k in ("lut", "ff", "dsp", "bram")})
+            r["lanes"] = report["lanes"]
+            r["frame_cycles"], r["clock_mhz_xls"], r["fps_at_xls_clock"] = frame_rate(report, r, report["lanes"])
+        # The lanes knob: the default configuration's image (lanes do not change a pixel), with
+        # each count's resources and rate.
+        default = next(r for r in rows if r["mode"] == "fixed" and r.get("profile") == "default")
+        report = resources[config_id(design_of(default))]
+        for lanes in LANES:
+            if lanes == report["lanes"]:
+                continue
+            row = {k: v for k, v in default.items() if k not in ("lut", "ff", "dsp", "bram")}
+            usage = xls_flow.pipeline_resources(report["units"], report["top"], "XC7K325T", lanes)
+            row.update({"lanes": lanes, "lut": usage["lut"], "ff": usage["ff"], "dsp": usage["mult"], "bram": usage["bram"]})
+            row["frame_cycles"], row["clock_mhz_xls"], row["fps_at_xls_clock"] = frame_rate(report, row, lanes)
+            rows.append(row)
     rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
-                                                                     "stl_size", "threshold", "profile", "widths")}))
+                                                                     "stl_size", "sampling", "threshold", "profile", "widths",
+                                                                     "lanes")}))
     json.dump({"scene": args.scene, "size": size, "results": rows}, open(os.path.join(args.out, "results.json"), "w"), indent=2)
-    keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "threshold", "profile", "widths", "sss_rel_rmse",
-            "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms", "asl_count", "stl_count",
-            "saturations", "lut", "ff", "dsp", "bram"]
+    keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "sampling", "threshold", "profile", "widths",
+            "lanes", "sss_rel_rmse", "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms",
+            "asl_count", "stl_count", "visible_pixels", "saturations", "lut", "ff", "dsp", "bram", "frame_cycles",
+            "clock_mhz_xls", "fps_at_xls_clock"]
     with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
         writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
         writer.writeheader()

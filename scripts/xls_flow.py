@@ -561,6 +561,31 @@ def frame_cycles(stl_count, pixels, asl_count, lanes, slots, latency):
     return pass1, pass2
 
 
+def pipeline_resources(units, top, family, lanes):
+    """The whole pipeline's resources at `lanes` lanes on a device family ("XC7K325T" or
+    "LFE5U-85F"): each lane has its own accumulator step (with its Rd ROM read) and its buffers in
+    the top; the output stage, pass 1, the ASL RAM and the control are there once. None when the
+    family's figures were not measured."""
+    if family == "LFE5U-85F":
+        get = lambda x: {"lut": x["ecp5"]["lut4"], "ff": x["ecp5"]["ff"], "mult": x["ecp5"]["mult18x18d"],
+                         "bram": x["ecp5"]["dp16kd"]}
+        glue = top["glue_model"].get("ecp5")
+        names = {"lut": "lut4", "ff": "ff", "mult": "mult18x18d", "bram": "dp16kd"}
+    else:
+        get = lambda x: {"lut": x["resources_xc7"]["lut"], "ff": x["resources_xc7"]["ff"],
+                         "mult": x["resources_xc7"]["dsp"], "bram": x["resources_xc7"]["bram"]}
+        glue = top["glue_model"].get("xc7")
+        names = {"lut": "lut", "ff": "ff", "mult": "dsp", "bram": "bram"}
+    if glue is None or (family == "LFE5U-85F" and not all(x.get("ecp5") for x in units.values())):
+        return None
+    total = {key: glue["fixed"][names[key]] + lanes * glue["per_lane"][names[key]] for key in names}
+    for name, x in units.items():
+        copies = lanes if name in LANE_UNITS else 1
+        for key, value in get(x).items():
+            total[key] += copies * value
+    return {key: int(round(v)) for key, v in total.items()}
+
+
 def frame_model(report, frame):
     """Frame time from the whole pipeline's cycle model (checked against the co-simulated frame
     of sss_top) at the slowest unit's ECP5 place-and-route fmax: the design runs on one clock."""
@@ -582,29 +607,7 @@ def frame_model(report, frame):
         check = dict(measured, modelled_cycles=modelled,
                      error_percent=round(100.0 * (modelled - measured["cycles"]) / measured["cycles"], 3))
 
-    # Resources for L lanes: each lane has its own accumulator step (with its Rd ROM read) and its
-    # buffers in the top; the output stage, pass 1 and the ASL RAM are there once.
-    def usage(family, lanes_count):
-        if family == "LFE5U-85F":
-            get = lambda x: {"lut": x["ecp5"]["lut4"], "ff": x["ecp5"]["ff"], "mult": x["ecp5"]["mult18x18d"],
-                             "bram": x["ecp5"]["dp16kd"]}
-            glue = top["glue_model"].get("ecp5")
-            names = {"lut": "lut4", "ff": "ff", "mult": "mult18x18d", "bram": "dp16kd"}
-        else:
-            get = lambda x: {"lut": x["resources_xc7"]["lut"], "ff": x["resources_xc7"]["ff"],
-                             "mult": x["resources_xc7"]["dsp"], "bram": x["resources_xc7"]["bram"]}
-            glue = top["glue_model"].get("xc7")
-            names = {"lut": "lut", "ff": "ff", "mult": "dsp", "bram": "bram"}
-        if glue is None:
-            return None
-        total = {key: glue["fixed"][names[key]] + lanes_count * glue["per_lane"][names[key]] for key in names}
-        for name, x in k.items():
-            if family == "LFE5U-85F" and not x.get("ecp5"):
-                return None
-            copies = lanes_count if name in LANE_UNITS else 1
-            for key, value in get(x).items():
-                total[key] += copies * value
-        return {key: int(round(v)) for key, v in total.items()}
+    usage = lambda family, lanes_count: pipeline_resources(k, top, family, lanes_count)
 
     def fits(family, lanes_count):
         u = usage(family, lanes_count)
