@@ -45,12 +45,7 @@ int main(int argc, char** argv) {
 
   auto* top = new TB_TOP;
   std::uniform_real_distribution<double> coin(0.0, 1.0);
-  auto tick = [&] {
-    top->clk = 1;
-    top->eval();
-    top->clk = 0;
-    top->eval();
-  };
+  auto tick = [&] { clock_cycle(*top); };
   auto reset = [&] {
     top->rst = 1;
     top->TB_PORT(TB_IN, _vld) = 0;

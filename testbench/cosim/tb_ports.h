@@ -81,6 +81,15 @@ inline std::vector<int> read_widths(std::istream& in, const char* label) {
   return widths;
 }
 
+// One rising and one falling clock edge of a Verilator model.
+template <class Model>
+void clock_cycle(Model& model) {
+  model.clk = 1;
+  model.eval();
+  model.clk = 0;
+  model.eval();
+}
+
 // The arguments both benches share: FILE P_VALID P_READY SEED RESET_CYCLE, then `extra` more.
 struct BenchArguments {
   std::ifstream file;

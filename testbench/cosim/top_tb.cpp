@@ -64,12 +64,7 @@ int main(int argc, char** argv) {
 
   auto* top = new Vsss_top;
   std::uniform_real_distribution<double> coin(0.0, 1.0);
-  auto tick = [&] {
-    top->clk = 1;
-    top->eval();
-    top->clk = 0;
-    top->eval();
-  };
+  auto tick = [&] { clock_cycle(*top); };
   std::size_t next_stl = 0, next_pixel = 0;
   bool holding_stl = false, holding_pixel = false;
   std::vector<std::vector<uint64_t>> received;
