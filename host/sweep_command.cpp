@@ -13,7 +13,7 @@ const std::vector<OptionSpec>& sweep_options() {
   static const std::vector<OptionSpec> specs = {
       {"out", "DIR", "output folder (default out/sweep)"},
       {"quick", "", "a small grid at 128x128 that finishes in minutes"},
-      {"scene", "FILE|NAME", "scene (default: default)"},
+      {"scene", "S[,S..]", "scene file or built-in name, or several separated by commas (default: default)"},
       {"jobs", "N", "configurations rendered at once (default: the cores)"},
       {"resources", "", "also synthesise each distinct design with the HLS flow (xc7 resources; cached)"},
       {"help", "", "this text"},

@@ -11,7 +11,7 @@ DIR/error_vs_stl_size.png, DIR/error_vs_sampling.png, DIR/error_vs_time.png (wit
 front), DIR/table_size_strip.png and, with --resources, DIR/error_vs_luts.png and
 DIR/error_vs_fps.png.
 
-Usage: sweep.py SSS DIR [--quick] [--scene S] [--jobs N]
+Usage: sweep.py SSS DIR [--quick] [--resources] [--scene S[,S..]] [--jobs N]  (several scenes: DIR/<scene>/ each)
 """
 import argparse
 import concurrent.futures
@@ -137,12 +137,12 @@ def design_of(config):
     return design
 
 
-def synthesise(sss, out, design):
+def synthesise(sss, out, design, scene):
     """The HLS flow without co-simulation or place and route, cached by the design's key."""
     directory = os.path.join(out, "designs", config_id(design))
     report_path = os.path.join(directory, "hls_report.json")
     if not os.path.exists(report_path):
-        command = [sss, "hls", "--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32",
+        command = [sss, "hls", "--scene", scene, "--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32",
                    "--out", directory, "--profile",
                    width_profile(out, design["widths"]) if "widths" in design else design["profile"], "--table-size", str(design["table_size"]),
                    "--table-mapping", design["table_mapping"]] + (["--interpolate"] if design["interpolate"] else [])
@@ -235,7 +235,7 @@ def plot(rows, out):
         fig.savefig(os.path.join(out, "error_vs_stl_size.png"), dpi=120)
         plt.close(fig)
 
-    bars(rows, "sampling", "STL sampling strategy at 512 entries (float mode, 1910 vertices)",
+    bars(rows, "sampling", "STL sampling strategy at 512 entries (float mode)",
          os.path.join(out, "error_vs_sampling.png"))
     error_against(rows, "pass2_ms", "C-simulation pass-2 time (ms)", "Error against C-simulation time",
                   os.path.join(out, "error_vs_time.png"))
@@ -282,32 +282,24 @@ def plot(rows, out):
         plt.close(fig)
 
 
-def main():
-    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("sss")
-    parser.add_argument("out")
-    parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--scene", default="default")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
-    parser.add_argument("--resources", action="store_true",
-                        help="also synthesise every distinct design (xc7 LUT/FF/DSP/BRAM of the whole pipeline; cached)")
-    args = parser.parse_args()
+def sweep_scene(args, scene, out):
+    """The whole grid on one scene into `out`; returns its rows."""
     size = 128 if args.quick else 256
-    os.makedirs(args.out, exist_ok=True)
+    os.makedirs(out, exist_ok=True)
     # The reference once, into the folder every run links to.
-    reference = os.path.join(args.out, "reference")
+    reference = os.path.join(out, "reference")
     if not os.path.exists(os.path.join(reference, "compare_reference", "report.json")):
-        print("sweep: rendering the reference", flush=True)
-        subprocess.run([args.sss, "render", "--scene", args.scene, "--width", str(size), "--height", str(size),
+        print("sweep: rendering the reference of %s" % scene, flush=True)
+        subprocess.run([args.sss, "render", "--scene", scene, "--width", str(size), "--height", str(size),
                         "--out", reference, "--compare", "reference"], check=True, capture_output=True)
     configs = configurations(args.quick)
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        jobs = [pool.submit(run, args.sss, args.out, args.scene, size, c) for c in configs]
+        jobs = [pool.submit(run, args.sss, out, scene, size, c) for c in configs]
         for done, job in enumerate(concurrent.futures.as_completed(jobs), 1):
             config, report, cached = job.result()
             row = dict(config)
-            row.update({"directory": os.path.join(args.out, "runs", config_id(config)),
+            row.update({"scene": scene, "directory": os.path.join(out, "runs", config_id(config)),
                         "sss_rel_rmse": report["compare"]["sss"]["rel_rmse"],
                         "sss_psnr_db": report["compare"]["sss"]["psnr_db"],
                         "sss_max_abs": report["compare"]["sss"]["max_abs"],
@@ -323,7 +315,7 @@ def main():
         designs = {config_id(design_of(r)): design_of(r) for r in rows}
         print("sweep: synthesising %d designs" % len(designs), flush=True)
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs // 2)) as pool:
-            resources = dict(zip(designs, pool.map(lambda d: synthesise(args.sss, args.out, d), designs.values())))
+            resources = dict(zip(designs, pool.map(lambda d: synthesise(args.sss, out, d, scene), designs.values())))
         for r in rows:
             report = resources[config_id(design_of(r))]
             r.update({k: report["top"]["resources_xc7"][k] for k in ("lut", "ff", "dsp", "bram")})
@@ -344,16 +336,44 @@ def main():
     rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
                                                                      "stl_size", "sampling", "threshold", "profile", "widths",
                                                                      "lanes")}))
-    json.dump({"scene": args.scene, "size": size, "results": rows}, open(os.path.join(args.out, "results.json"), "w"), indent=2)
-    keys = ["mode", "table_size", "table_mapping", "interpolate", "stl_size", "sampling", "threshold", "profile", "widths",
-            "lanes", "sss_rel_rmse", "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms",
-            "asl_count", "stl_count", "visible_pixels", "saturations", "lut", "ff", "dsp", "bram", "frame_cycles",
-            "clock_mhz_xls", "fps_at_xls_clock"]
-    with open(os.path.join(args.out, "results.csv"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=keys, extrasaction="ignore")
+    write_results(rows, out, {"scene": scene, "size": size})
+    plot(rows, out)
+    return rows
+
+
+KEYS = ["scene", "mode", "table_size", "table_mapping", "interpolate", "stl_size", "sampling", "threshold", "profile",
+        "widths", "lanes", "sss_rel_rmse", "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms",
+        "asl_count", "stl_count", "visible_pixels", "saturations", "lut", "ff", "dsp", "bram", "frame_cycles",
+        "clock_mhz_xls", "fps_at_xls_clock"]
+
+
+def write_results(rows, out, header):
+    json.dump(dict(header, results=rows), open(os.path.join(out, "results.json"), "w"), indent=2)
+    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=KEYS, extrasaction="ignore")
         writer.writeheader()
         writer.writerows(rows)
-    plot(rows, args.out)
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("sss")
+    parser.add_argument("out")
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--scene", default="default", help="a scene, or several separated by commas")
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    parser.add_argument("--resources", action="store_true",
+                        help="also synthesise every distinct design (xc7 LUT/FF/DSP/BRAM of the whole pipeline; cached)")
+    args = parser.parse_args()
+    scenes = [s for s in args.scene.split(",") if s]
+    if len(scenes) == 1:
+        sweep_scene(args, scenes[0], args.out)
+    else:  # one folder per scene, and every row in one table
+        rows = []
+        for scene in scenes:
+            rows += sweep_scene(args, scene, os.path.join(args.out, os.path.splitext(os.path.basename(scene))[0]))
+        os.makedirs(args.out, exist_ok=True)
+        write_results(rows, args.out, {"scenes": scenes})
     print("sweep: wrote %s/results.csv, results.json and the plots" % args.out)
 
 
