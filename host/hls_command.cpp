@@ -60,15 +60,20 @@ int hls_command(const std::vector<std::string>& args) {
   const int lanes = cli.get_int("lanes", profile->lanes);
   if (lanes < 1 || lanes > 4096) throw std::runtime_error("--lanes " + std::to_string(lanes) + ": expected 1 to 4096");
 
-  // The whole pipeline is co-simulated on a small frame of the same scene.
+  // The whole pipeline is co-simulated on a small frame of the same scene (its streams dumped by
+  // fixed mode; not needed without co-simulation).
   const int cosim_width = cli.get_int("cosim-width", 64);
   if (cosim_width < 1 || cosim_width > 4096) throw std::runtime_error("--cosim-width " + std::to_string(cosim_width) + ": expected 1 to 4096");
   Scene small = scene;
   small.camera.width = cosim_width;
   small.camera.height = std::max(1, static_cast<int>(std::lround(double(scene.camera.height) * cosim_width / scene.camera.width)));
-  const FrameInputs small_inputs = prepare_frame(small);
-  std::filesystem::create_directories(out);
-  const Frame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
+  nlohmann::json top_frame = {{"width", small.camera.width}, {"height", small.camera.height}};
+  if (!cli.has("no-cosim")) {
+    const FrameInputs small_inputs = prepare_frame(small);
+    std::filesystem::create_directories(out);
+    const Frame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
+    top_frame.update({{"visible_pixels", small_inputs.pixels.size()}, {"fixed_ms", small_frame.total_ms}});
+  }
 
   const FrameInputs inputs = prepare_frame(scene);
   const FrameWork work = fixed_point_frame_work(inputs, *profile);
@@ -84,9 +89,7 @@ int hls_command(const std::vector<std::string>& args) {
                                      {"lights", scene.lights.size()}, {"visible_pixels", work.visible_pixels},
                                      {"stl_count", work.stl_count}, {"asl_count", work.asl_count},
                                      {"csim_float_ms", floating.total_ms}};
-  run_hls_flow(out, inputs, *profile, settings, frame_info,
-               {{"width", small.camera.width}, {"height", small.camera.height}, {"visible_pixels", small_inputs.pixels.size()},
-                {"fixed_ms", small_frame.total_ms}});
+  run_hls_flow(out, inputs, *profile, settings, frame_info, top_frame);
   return 0;
 }
 

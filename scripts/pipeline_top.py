@@ -102,11 +102,10 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
         raise ValueError("pipeline top: lanes %d, slots %d, ASL capacity %d of depth %d" % (lanes, slots, asl_capacity, asl_depth))
     ins = {n: u["inputs"] for n, u in units.items()}
     outs = {n: u["outputs"] for n, u in units.items()}
-    width_of = lambda fields: dict(fields)
     sampler_in, compactor_in = ins["sampler"], ins["compactor"]
     visibility = [f for f in sampler_in if f[0].startswith("visibility")]
-    stl = [(n, width_of(sampler_in + compactor_in)[n]) for n in STL_FIELDS] + visibility
-    pixel = [(n, width_of(ins["accumulator_distance"] + ins["accumulator_output"])[n]) for n in PIXEL_FIELDS]
+    stl = [(n, dict(sampler_in + compactor_in)[n]) for n in STL_FIELDS] + visibility
+    pixel = [(n, dict(ins["accumulator_distance"] + ins["accumulator_output"])[n]) for n in PIXEL_FIELDS]
     position = [f for f in stl if f[0] in ("x", "y", "z")]
     flux = [f for f in outs["compactor"] if f[0].startswith("flux")]
     asl_word = position + flux
@@ -169,7 +168,7 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
     w("  wire [%d:0] pending_head;" % (total(pending) - 1))
     w("  wire [%d:0] position_head;" % (total(position) - 1))
     w("  wire stl_more = state == PASS1 && stl_accepted != stl_count;")
-    w("  assign sampler_in = %s;" % pack(sampler_in, stl_f, width_of(stl), "sampler"))
+    w("  assign sampler_in = %s;" % pack(sampler_in, stl_f, dict(stl), "sampler"))
     w("  assign sampler_in_vld = stl_more && stl_in_vld && !pending_full;")
     w("  assign stl_in_rdy = stl_more && sampler_in_rdy && !pending_full;")
     w("  wire stl_fire = stl_in_vld && stl_in_rdy;")
@@ -179,7 +178,7 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
     unit_wires("compactor", "compactor")
     sources = dict(slices("pending_head", pending))
     sources.update(slices("sampler_out", outs["sampler"]))
-    widths = width_of(pending + outs["sampler"])
+    widths = dict(pending + outs["sampler"])
     w("  assign compactor_in = %s;" % pack(compactor_in, sources, widths, "compactor"))
     w("  assign compactor_in_vld = sampler_out_vld && !position_full;")
     w("  assign sampler_out_rdy = compactor_in_rdy && !position_full;")
@@ -244,8 +243,7 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
         w("  wire [%d:0] %sslot_position = %sposition[slot];" % (total(pixel_position) - 1, p, p))
         sources = dict(slices(p + "slot_position", pixel_position))
         sources.update({"ex": entry_f["x"], "ey": entry_f["y"], "ez": entry_f["z"]})
-        widths = {"x": dict(pixel)["x"], "y": dict(pixel)["y"], "z": dict(pixel)["z"],
-                  "ex": dict(asl_word)["x"], "ey": dict(asl_word)["y"], "ez": dict(asl_word)["z"]}
+        widths = dict(pixel_position + [("e" + name, width) for name, width in position])
         w("  assign %saccumulator_distance_in = %s;" % (p, pack(ins["accumulator_distance"], sources, widths, "accumulator_distance")))
         w("  assign %saccumulator_distance_in_vld = state == ACCUMULATE && !lane_taken[%d] && %scredit != 0;" % (p, lane, p))
         w("  wire %sissue = %saccumulator_distance_in_vld && %saccumulator_distance_in_rdy;" % (p, p, p))
@@ -253,7 +251,7 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
         # The units of the chain, output to input by field name.
         for upstream, downstream in zip(LANE_CHAIN[:2], LANE_CHAIN[1:3]):
             w("  assign %s%s_in = %s;" % (p, downstream, pack(ins[downstream], slices(p + upstream + "_out", outs[upstream]),
-                                                             width_of(outs[upstream]), downstream)))
+                                                             dict(outs[upstream]), downstream)))
             w("  assign %s%s_in_vld = %s%s_out_vld;" % (p, downstream, p, upstream))
             w("  assign %s%s_out_rdy = %s%s_in_rdy;" % (p, upstream, p, downstream))
         # The MAC: B of the slot (zero for the group's first entry), the entry's flux (carried in
@@ -271,7 +269,7 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
         sources = dict(slices(p + "b_in", b_fields))
         sources.update(slices(p + "flux_head", flux))
         sources.update(slices(p + "rd_rom_table_out", outs["rd_rom_table"]))
-        widths = width_of(b_fields + flux + outs["rd_rom_table"])
+        widths = dict(b_fields + flux + outs["rd_rom_table"])
         w("  assign %saccumulator_mac_in = %s;" % (p, pack(ins["accumulator_mac"], sources, widths, "accumulator_mac")))
         w("  assign %saccumulator_mac_in_vld = %srd_rom_table_out_vld;" % (p, p))
         w("  assign %srd_rom_table_out_rdy = %saccumulator_mac_in_rdy;" % (p, p))
@@ -301,7 +299,7 @@ def generate_top(units, lanes, slots, asl_depth, asl_capacity, fifo_log2_depth):
     w("  wire [%d:0] out_b = kept == 0 ? %d'd0 : lane_b[out_lane];" % (total(b_fields) - 1, total(b_fields)))
     sources = dict(slices("out_b", b_fields))
     sources["cos_phi"] = "cos_phi[out_index[%d:0]]" % (index_bits - 1)
-    widths = width_of(b_fields + pixel)
+    widths = dict(b_fields + pixel)
     w("  assign output_in = %s;" % pack(ins["accumulator_output"], sources, widths, "accumulator_output"))
     w("  assign output_in_vld = state == OUTPUT && out_index != group_size;")
     w("  wire output_fire = output_in_vld && output_in_rdy;")

@@ -27,10 +27,7 @@ using namespace tb;
 int main(int argc, char** argv) {
   BenchArguments args;
   parse_bench_arguments(argc, argv, 0, "VECTORS P_VALID P_READY SEED RESET_CYCLE", args);
-  std::ifstream& file = args.file;
-  const double p_valid = args.p_valid, p_ready = args.p_ready;
-  std::mt19937_64& rng = args.rng;
-  const long reset_cycle = args.reset_cycle;
+  auto& [file, p_valid, p_ready, rng, reset_cycle] = args;
   const std::vector<int> in_widths = read_widths(file, "inputs"), out_widths = read_widths(file, "outputs");
   std::vector<std::vector<uint64_t>> inputs, expected;
   for (std::string line; std::getline(file, line);) {

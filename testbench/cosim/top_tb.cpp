@@ -42,10 +42,7 @@ std::vector<std::vector<uint64_t>> read_rows(std::istream& in, long count, std::
 int main(int argc, char** argv) {
   BenchArguments args;
   parse_bench_arguments(argc, argv, 1, "FRAME P_VALID P_READY SEED RESET_CYCLE OUTPUT", args);
-  std::ifstream& file = args.file;
-  const double p_valid = args.p_valid, p_ready = args.p_ready;
-  std::mt19937_64& rng = args.rng;
-  const long reset_cycle = args.reset_cycle;
+  auto& [file, p_valid, p_ready, rng, reset_cycle] = args;
   const std::string output_path = argv[6];
   const std::vector<int> stl_widths = read_widths(file, "stl"), pixel_widths = read_widths(file, "pixel"),
                          out_widths = read_widths(file, "out");
