@@ -8,6 +8,8 @@
 #include "host/sampling.h"
 #include "host/scene.h"
 
+#include <nlohmann/json.hpp>
+
 #include <memory>
 #include <string>
 #include <vector>
@@ -29,6 +31,8 @@ FrameInputs prepare_frame(const Scene& scene);
 // The subsurface term L_sss (eq. (1)) for each pixel record, and what it cost.
 struct SubsurfaceResult {
   std::vector<glm::vec3> radiance;  // one per FrameInputs::pixels entry
+  std::vector<glm::vec3> radiance_error;  // reference mode: the estimated error of each radiance
+  nlohmann::json reference;               // reference mode: resolution, work, estimated error
   int stl_count = 0;
   int asl_count = 0;
   int asl_overflow = 0;

@@ -91,6 +91,11 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
     frame.surface.pixels[pixel] = surface[p];
     frame.beauty.pixels[pixel] = surface[p] + frame.sss.radiance[p];  // Fig. 5: surface + subsurface
   }
+  if (!frame.sss.radiance_error.empty()) {
+    frame.subsurface_error = Image(camera.width, camera.height);
+    for (std::size_t p = 0; p < inputs.pixels.size(); ++p)
+      frame.subsurface_error.pixels[inputs.pixels[p].pixel] = frame.sss.radiance_error[p];
+  }
   frame.shade_ms = std::chrono::duration<double, std::milli>(clock::now() - shade_start).count();
   frame.total_ms = std::chrono::duration<double, std::milli>(clock::now() - start).count();
   return frame;
@@ -102,6 +107,7 @@ void write_frame_images(const Frame& frame, const std::string& dir, float exposu
   write_exr(frame.beauty, dir + "/beauty.exr");
   write_exr(frame.subsurface, dir + "/sss.exr");
   write_png(frame.surface, dir + "/surface.png", exposure);
+  if (!frame.sss.radiance_error.empty()) write_exr(frame.subsurface_error, dir + "/sss_error.exr");
 }
 
 nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const Profile* profile) {
@@ -138,6 +144,7 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
   if (frame.mode != Mode::Reference && scene.algorithm.table_mapping == hls::TableMapping::LogRadiusSquared)
     report["rd_table"]["log_bins_per_octave"] = 1 << log_mantissa_bits(scene.algorithm);
   if (frame.mode == Mode::Rtl) report["rtl"] = frame.rtl;
+  if (frame.mode == Mode::Reference) report["reference"] = frame.sss.reference;
   if ((frame.mode == Mode::Fixed || frame.mode == Mode::Rtl) && profile) {
     report["profile"] = {{"name", profile->name}, {"path", profile->path}, {"lanes", profile->lanes}};
     report["saturation"] = profile->saturation_report();

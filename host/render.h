@@ -25,6 +25,7 @@ std::string mode_name(Mode mode);
 struct Frame {
   Mode mode = Mode::Float;
   Image beauty, subsurface, surface;
+  Image subsurface_error;  // reference mode: the estimated error bound of `subsurface`
   SubsurfaceResult sss;
   nlohmann::json rtl;  // rtl mode: the whole-pipeline co-simulation of the frame
   double shade_ms = 0.0, total_ms = 0.0;
@@ -39,7 +40,8 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = null
 // Refuses a scene that needs more than the profile's hardware has (capacities, lights).
 void check_scene_fits(const Scene& scene, const Profile& profile);
 
-// beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), surface.png.
+// beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), surface.png; in reference
+// mode also sss_error.exr (the estimated error bound of sss.exr).
 void write_frame_images(const Frame& frame, const std::string& dir, float exposure);
 
 // The report fields of README.md "report.json".

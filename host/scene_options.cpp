@@ -24,6 +24,7 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"table-mapping", "NAME", "Rd table address: r (paper) | r2 | log_r2"},
       {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
+      {"reference-tolerance", "T", "reference mode: bound on its error relative to the SSS term (default 0.002)"},
   };
   specs.insert(specs.end() - 1, shared.begin(), shared.end());  // keep --help last
   return specs;
@@ -76,12 +77,14 @@ Scene scene_from_options(const CommandLine& cli) {
   if (const auto mapping = cli.get("table-mapping")) root["algorithm"]["table_mapping"] = *mapping;
   if (cli.has("interpolate")) root["algorithm"]["table_interpolation"] = true;
   if (cli.has("threshold")) root["algorithm"]["threshold"] = cli.get_double("threshold", 0.0);
+  if (cli.has("reference-tolerance"))
+    root["algorithm"]["reference_tolerance"] = cli.get_double("reference-tolerance", 0.0);
   return parse_scene(source);
 }
 
 std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
   // FNV-1a over the effective scene JSON, the mode and the profile. The reference ignores the
-  // paper's approximations (table, threshold, ASL, sampling strategy), so its key does too: one
+  // paper's approximations (table, threshold, STL and ASL, sampling), so its key does too: one
   // cached reference serves a whole sweep over them.
   std::string text = scene.source_text;
   if (mode == Mode::Reference) {  // (the JSON was produced by parse_scene, so it parses)
@@ -90,7 +93,7 @@ std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
       nlohmann::json& a = root["algorithm"];
       for (const char* approximation : {"table_size", "table_range_mm", "table_mapping", "table_interpolation",
                                         "table_log_mantissa_bits", "threshold", "asl_capacity", "sampling", "grid_cells",
-                                        "normal_bins"})
+                                        "normal_bins", "stl_capacity", "seed", "virtual_points"})
         a.erase(approximation);
       if (a.empty()) root.erase("algorithm");  // as if none of them had been given
     }
