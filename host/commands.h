@@ -15,5 +15,6 @@ int bench_command(const std::vector<std::string>& args);
 int hls_command(const std::vector<std::string>& args);
 int sweep_command(const std::vector<std::string>& args);
 int fit_command(const std::vector<std::string>& args);
+int compare_command(const std::vector<std::string>& args);
 
 }  // namespace sss

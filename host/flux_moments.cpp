@@ -15,20 +15,18 @@ FluxMoments triangle_moments(const std::array<glm::dvec3, 3>& corners_mm,
   }
   // E = sum_k b_k E_k and y - centre = sum_j b_j u_j, so each moment is a sum of integrals of
   // products of barycentric coordinates: of b_k, A/3; of b_k b_j, A (1 + [k=j]) / 12; of b_k b_i b_j,
-  // A/10 if all equal, A/30 if two are, A/60 if none.
-  auto triple = [&](int k, int i, int j) {
-    const int equal = (k == i) + (k == j) + (i == j);
-    return area_mm2 * (equal == 3 ? 1.0 / 10.0 : equal == 1 ? 1.0 / 30.0 : 1.0 / 60.0);
-  };
+  // A/60 (1 + [i=j] + [k=i] + [k=j] + 2 [k=i=j]). With sum_j u_j = 0 about the centroid these give
+  //   first = A/12 sum_k E_k u_k,  second = A/60 (sum_k E_k S + 2 sum_k E_k u_k u_k^T),
+  // S = sum_j u_j u_j^T.
+  glm::dmat3 spread(0.0);
+  for (int k = 0; k < 3; ++k) spread += glm::outerProduct(u[k], u[k]);
   for (int c = 0; c < 3; ++c) {
-    for (int k = 0; k < 3; ++k) {
-      const double e = corner_irradiance[k][c];
-      m.flux[c] += e * area_mm2 / 3.0;
-      for (int j = 0; j < 3; ++j) {
-        m.first[c] += e * area_mm2 * (k == j ? 2.0 : 1.0) / 12.0 * u[j];
-        for (int i = 0; i < 3; ++i) m.second[c] += e * triple(k, i, j) * glm::outerProduct(u[i], u[j]);
-      }
-    }
+    const double e0 = corner_irradiance[0][c], e1 = corner_irradiance[1][c], e2 = corner_irradiance[2][c];
+    m.flux[c] = area_mm2 * (e0 + e1 + e2) / 3.0;
+    m.first[c] = area_mm2 / 12.0 * (e0 * u[0] + e1 * u[1] + e2 * u[2]);
+    m.second[c] = area_mm2 / 60.0 *
+                  ((e0 + e1 + e2) * spread + 2.0 * (e0 * glm::outerProduct(u[0], u[0]) + e1 * glm::outerProduct(u[1], u[1]) +
+                                                   e2 * glm::outerProduct(u[2], u[2])));
   }
   return m;
 }

@@ -40,7 +40,7 @@ uint32_t FluxTree::build(uint32_t first, uint32_t count) {
     const FluxPatch& p = patches_[i];
     for (const glm::dvec3& c : p.corners) node.lo = glm::min(node.lo, c), node.hi = glm::max(node.hi, c);
     centre_lo = glm::min(centre_lo, p.moments.centre), centre_hi = glm::max(centre_hi, p.moments.centre);
-    node.flux_error += p.flux_error;
+    node.flux_error_squared += p.flux_error * p.flux_error;
   }
   const uint32_t index = static_cast<uint32_t>(nodes_.size());
   nodes_.push_back(node);

@@ -15,7 +15,7 @@ namespace sss {
 struct FluxNode {
   glm::dvec3 lo{0.0}, hi{0.0};  // bounding box of its patches
   FluxMoments moments;
-  glm::dvec3 flux_error{0.0};   // sum of its patches' flux_error
+  glm::dvec3 flux_error_squared{0.0};  // sum of its patches' flux_error^2
   uint32_t first = 0;           // leaf: first patch; inner: left child
   uint32_t second = 0;          // inner: right child
   uint32_t count = 0;           // leaf: number of patches; inner: 0

@@ -18,7 +18,8 @@ constexpr const char* kUsage =
     "           Verilator co-simulation against the C-simulation\n"
     "  cosim    the same flow (its co-simulation report is DIR/cosim_report.json)\n"
     "  sweep    error and C-simulation time over the speed/accuracy knobs, with plots\n"
-    "  fit      derive the smallest hardware (precision profile, sizes) that meets an error bound on a scene\n";
+    "  fit      derive the smallest hardware (precision profile, sizes) that meets an error bound on a scene\n"
+    "  compare  error metrics of one EXR image against another\n";
 
 }  // namespace
 
@@ -35,6 +36,7 @@ int main(int argc, char** argv) {
     if (args[0] == "hls" || args[0] == "cosim") return sss::hls_command(rest);
     if (args[0] == "sweep") return sss::sweep_command(rest);
     if (args[0] == "fit") return sss::fit_command(rest);
+    if (args[0] == "compare") return sss::compare_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {

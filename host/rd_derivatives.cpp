@@ -1,6 +1,7 @@
 #include "host/rd_derivatives.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 
@@ -80,7 +81,17 @@ RdEnvelope::RdEnvelope(const DipoleChannel& channel, double r_max_mm) {
 
 std::size_t RdEnvelope::bin(double r_mm) const {
   if (!(r_mm >= r0_)) return 0;
-  const double position = std::floor(std::log2(r_mm / r0_) * kBinsPerOctave) + 1.0;
+  // log2 by exponent and mantissa: r / r0 = m 2^e with 2m in [1, 2); the mantissa's bin by a
+  // binary search of the bin edges 2^(i / bins per octave), cheaper than std::log2.
+  static const std::array<double, kBinsPerOctave> edges = [] {
+    std::array<double, kBinsPerOctave> e{};
+    for (int i = 0; i < kBinsPerOctave; ++i) e[i] = std::exp2(double(i) / kBinsPerOctave);
+    return e;
+  }();
+  int exponent = 0;
+  const double mantissa = 2.0 * std::frexp(r_mm / r0_, &exponent);
+  const auto within = std::upper_bound(edges.begin(), edges.end(), mantissa) - edges.begin() - 1;
+  const double position = double(exponent - 1) * kBinsPerOctave + double(within) + 1.0;
   return static_cast<std::size_t>(std::min(position, static_cast<double>(value_.size() - 1)));
 }
 

@@ -2,6 +2,7 @@
 
 #include "hls/kernels/records.h"
 #include "host/flux_tree.h"
+#include "host/metrics.h"
 #include "host/parallel.h"
 #include "host/rd_derivatives.h"
 #include "host/surface_patches.h"
@@ -66,22 +67,24 @@ struct Piece {
   std::array<glm::dvec3, 3> corners;
   std::array<glm::dvec3, 3> irradiance;  // the patch's linear model at the corners
   double area_mm2;
-  glm::dvec3 flux_error;
+  glm::dvec3 flux_error;  // the patch's, times the piece's share of its area
   FluxMoments moments;
+  uint32_t patch;
 };
 
 struct Candidate {
   double key;           // the largest weighted error bound over the channels: the next to refine
   glm::dvec3 estimate;  // of its share of B
   glm::dvec3 error;     // bound of |share - estimate|, given the irradiance model
-  glm::dvec3 irradiance_error;  // its flux error times the largest Rd it can see: the model's part
+  glm::dvec3 rd_at_centre;  // Rd(d), for the irradiance model's part of the error
   bool is_piece;
   uint32_t index;       // into the tree's nodes, or the pixel's pieces
   bool operator<(const Candidate& other) const { return key < other.key; }
 };
 
 struct PixelIntegral {
-  glm::dvec3 b{0.0}, error{0.0};
+  glm::dvec3 b{0.0};
+  glm::dvec3 quadrature_error{0.0}, irradiance_error{0.0};  // estimated, of B
   std::size_t refinements = 0;
   bool capped = false;
 };
@@ -137,7 +140,7 @@ class SurfaceIntegrator {
         } else {
           for (uint32_t i = node.first; i < node.first + node.count; ++i) {
             const FluxPatch& p = tree_.patches()[i];
-            push(piece_candidate(x, {p.corners, p.corner_irradiance, p.area_mm2, p.flux_error, p.moments}));
+            push(piece_candidate(x, {p.corners, p.corner_irradiance, p.area_mm2, p.flux_error, p.moments, i}));
           }
         }
         continue;
@@ -155,20 +158,39 @@ class SurfaceIntegrator {
             std::pair{std::array{pm[0], p[1], pm[1]}, std::array{em[0], e[1], em[1]}},
             std::pair{std::array{pm[2], pm[1], p[2]}, std::array{em[2], em[1], e[2]}},
             std::pair{std::array{pm[1], pm[2], pm[0]}, std::array{em[1], em[2], em[0]}}})
-        push(piece_candidate(x, {corners, irradiance, area, flux_error, triangle_moments(corners, irradiance, area)}));
+        push(piece_candidate(x, {corners, irradiance, area, flux_error, triangle_moments(corners, irradiance, area),
+                                 piece.patch}));
     }
-    // Sum the parts afresh rather than trust the running totals' cancellations.
+    // Sum the parts afresh rather than trust the running totals' cancellations. The irradiance
+    // model's error: each patch's flux error (its linear model against E at its centroid) seen
+    // through Rd, summed in quadrature over patches (their errors are independent: occlusion rays
+    // near a terminator or a shadow edge, curvature) and linearly over the pieces of one patch.
+    glm::dvec3 irradiance_squared(0.0);
+    per_patch_.clear();
     for (const Candidate& c : heap_) {
       result.b += c.estimate;
-      result.error += c.error + c.irradiance_error;
+      result.quadrature_error += c.error;
+      if (!c.is_piece) {
+        irradiance_squared += tree_.nodes()[c.index].flux_error_squared * c.rd_at_centre * c.rd_at_centre;
+      } else {
+        per_patch_.push_back({pieces_[c.index].patch, pieces_[c.index].flux_error * c.rd_at_centre});
+      }
     }
+    std::sort(per_patch_.begin(), per_patch_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+    for (std::size_t i = 0; i < per_patch_.size();) {
+      glm::dvec3 sum(0.0);
+      const uint32_t patch = per_patch_[i].first;
+      for (; i < per_patch_.size() && per_patch_[i].first == patch; ++i) sum += per_patch_[i].second;
+      irradiance_squared += sum * sum;
+    }
+    result.irradiance_error = glm::sqrt(irradiance_squared);
     return result;
   }
 
  private:
   static constexpr std::size_t kMaxRefinements = std::size_t(1) << 18;
 
-  Candidate expanded(glm::dvec3 x, const FluxMoments& m, glm::dvec3 flux_error, double near_mm) const {
+  Candidate expanded(glm::dvec3 x, const FluxMoments& m, double near_mm) const {
     Candidate c{};
     const glm::dvec3 offset = x - m.centre;
     const double d = glm::length(offset);
@@ -181,7 +203,7 @@ class SurfaceIntegrator {
       c.estimate[k] = m.flux[k] * f.f - f.d1 * glm::dot(r, m.first[k]) +
                       0.5 * (f.d2 * radial + tangential_curvature * (trace - radial));
       c.error[k] = m.radius * trace * envelopes_[k].third(near_mm) / 6.0;
-      c.irradiance_error[k] = flux_error[k] * envelopes_[k].value(near_mm);
+      c.rd_at_centre[k] = f.f;
       c.key = std::max(c.key, c.error[k] / scale_[k]);
     }
     return c;
@@ -189,7 +211,7 @@ class SurfaceIntegrator {
 
   Candidate node_candidate(glm::dvec3 x, uint32_t index) const {
     const FluxNode& n = tree_.nodes()[index];
-    Candidate c = expanded(x, n.moments, n.flux_error, box_distance(x, n.lo, n.hi));
+    Candidate c = expanded(x, n.moments, box_distance(x, n.lo, n.hi));
     c.is_piece = false;
     c.index = index;
     return c;
@@ -197,7 +219,7 @@ class SurfaceIntegrator {
 
   Candidate piece_candidate(glm::dvec3 x, const Piece& piece) {
     const auto& p = piece.corners;
-    Candidate c = expanded(x, piece.moments, piece.flux_error, triangle_distance(x, p[0], p[1], p[2]));
+    Candidate c = expanded(x, piece.moments, triangle_distance(x, p[0], p[1], p[2]));
     c.is_piece = true;
     c.index = static_cast<uint32_t>(pieces_.size());
     pieces_.push_back(piece);
@@ -211,28 +233,23 @@ class SurfaceIntegrator {
   glm::dvec3 scale_;
   std::vector<Piece> pieces_;
   std::vector<Candidate> heap_;
+  std::vector<std::pair<uint32_t, glm::dvec3>> per_patch_;
 };
 
-// The irradiance model's resolution: patches of twice the shortest mean free path at the default
-// tolerance, finer as sqrt(tolerance), but no more than about kMaxPatches over the surface.
-constexpr double kDefaultTolerance = 0.002;
+// The irradiance model's resolution: patches of 4.5 times the shortest mean free path at the
+// default tolerance, finer as sqrt(tolerance) (the linear model's error is second order in the
+// edge), but no more than about kMaxPatches over the surface.
+constexpr double kDefaultTolerance = 0.01;
 constexpr double kMaxPatches = 4e6;
 
 double patch_edge_mm(const Scene& scene, const Mesh& mesh, double tolerance) {
   double mean_free_path = INFINITY;
   for (int c = 0; c < 3; ++c)
     mean_free_path = std::min(mean_free_path, 1.0 / (scene.material.sigma_s_prime[c] + scene.material.sigma_a[c]));
-  const double edge = 2.0 * mean_free_path * std::sqrt(tolerance / kDefaultTolerance);
+  const double edge = 4.5 * mean_free_path * std::sqrt(tolerance / kDefaultTolerance);
   // A patch of edge h has about 0.43 h^2 of area.
   const double area_mm2 = surface_area(mesh) * scene.mm_per_unit * scene.mm_per_unit;
   return std::max(edge, std::sqrt(area_mm2 / (0.43 * kMaxPatches)));
-}
-
-double percentile(std::vector<double> values, double p) {
-  if (values.empty()) return 0.0;
-  const std::size_t k = std::min(values.size() - 1, static_cast<std::size_t>(p * (values.size() - 1) + 0.5));
-  std::nth_element(values.begin(), values.begin() + k, values.end());
-  return values[k];
 }
 
 }  // namespace
@@ -263,7 +280,7 @@ SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
     scale[c] = std::max(stats.max_irradiance[c] * dipole_reflectance_within(channels[c], INFINITY), 1e-300);
   result.radiance.resize(frame.pixels.size());
   result.radiance_error.resize(frame.pixels.size());
-  std::vector<glm::dvec3> b(frame.pixels.size()), b_error(frame.pixels.size());
+  std::vector<glm::dvec3> b(frame.pixels.size()), quadrature(frame.pixels.size()), irradiance(frame.pixels.size());
   std::vector<std::size_t> refinements(frame.pixels.size());
   std::vector<char> capped(frame.pixels.size());
   Progress progress("reference pass 2", frame.pixels.size());
@@ -274,11 +291,12 @@ SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
       const double cos_phi = glm::dot(glm::dvec3(frame.pixels[p].normal), glm::dvec3(frame.pixels[p].view));
       const double ft_over_pi = reference_fresnel_transmittance(scene.material.eta, cos_phi) / std::numbers::pi;
       b[p] = integral.b;
-      b_error[p] = integral.error;
+      quadrature[p] = integral.quadrature_error;
+      irradiance[p] = integral.irradiance_error;
       refinements[p] = integral.refinements;
       capped[p] = integral.capped;
       result.radiance[p] = glm::vec3(integral.b * ft_over_pi);
-      result.radiance_error[p] = glm::vec3(integral.error * ft_over_pi);
+      result.radiance_error[p] = glm::vec3((integral.quadrature_error + integral.irradiance_error) * ft_over_pi);
     }
   }, &progress);
   result.pass2_ms = std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - t0).count();
@@ -286,12 +304,16 @@ SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
   // The estimated relative error of B over the pixels whose B is above 1 % of the frame's peak.
   glm::dvec3 peak(0.0);
   for (const glm::dvec3& v : b) peak = glm::max(peak, v);
-  std::vector<double> relative;
+  std::vector<double> relative, relative_quadrature, relative_irradiance;
   double refinement_sum = 0.0;
   for (std::size_t p = 0; p < b.size(); ++p) {
     refinement_sum += static_cast<double>(refinements[p]);
     for (int c = 0; c < 3; ++c)
-      if (b[p][c] > 0.01 * peak[c]) relative.push_back(b_error[p][c] / b[p][c]);
+      if (b[p][c] > 0.01 * peak[c]) {
+        relative.push_back((quadrature[p][c] + irradiance[p][c]) / b[p][c]);
+        relative_quadrature.push_back(quadrature[p][c] / b[p][c]);
+        relative_irradiance.push_back(irradiance[p][c] / b[p][c]);
+      }
   }
   result.stl_count = result.asl_count = static_cast<int>(tree.patches().size());
   result.sampling = "surface patches";
@@ -303,8 +325,10 @@ SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
       {"irradiance_points", stats.irradiance_points},
       {"mean_refinements_per_pixel", b.empty() ? 0.0 : refinement_sum / static_cast<double>(b.size())},
       {"pixels_at_refinement_cap", std::count(capped.begin(), capped.end(), 1)},
-      {"estimated_rel_error", {{"p50", percentile(relative, 0.5)}, {"p99", percentile(relative, 0.99)},
-                               {"max", relative.empty() ? 0.0 : *std::max_element(relative.begin(), relative.end())}}},
+      {"estimated_rel_error", {{"p50", quantile(relative, 0.5)}, {"p99", quantile(relative, 0.99)},
+                               {"max", relative.empty() ? 0.0 : *std::max_element(relative.begin(), relative.end())},
+                               {"quadrature_p99", quantile(relative_quadrature, 0.99)},
+                               {"irradiance_p99", quantile(relative_irradiance, 0.99)}}},
   };
   return result;
 }

@@ -45,7 +45,7 @@ struct AlgorithmParams {
   hls::TableMapping table_mapping = hls::TableMapping::Radius;  // "r", "r2", "log_r2"
   bool table_interpolation = false;
   int table_log_mantissa_bits = -1;  // log_r2: 2^m bins per octave; -1: automatic (16 octaves)
-  double reference_tolerance = 0.002;  // the reference's bound on its quadrature error, relative to B
+  double reference_tolerance = 0.01;  // the reference's bound on its quadrature error, relative to B
 };
 
 struct Shape {

@@ -24,7 +24,7 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"table-mapping", "NAME", "Rd table address: r (paper) | r2 | log_r2"},
       {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
-      {"reference-tolerance", "T", "reference mode: bound on its error relative to the SSS term (default 0.002)"},
+      {"reference-tolerance", "T", "reference mode: bound on its error relative to the SSS term (default 0.01)"},
   };
   specs.insert(specs.end() - 1, shared.begin(), shared.end());  // keep --help last
   return specs;

@@ -39,19 +39,36 @@ struct TriangleContext {
 
   glm::dvec3 position(glm::dvec3 b) const { return b.x * vertices[0] + b.y * vertices[1] + b.z * vertices[2]; }
 
+  // Where an occlusion ray starts for the point b: lifted off the flat face towards the smooth
+  // surface the vertex normals describe (Hanika, "Hacking the shadow terminator", Ray Tracing
+  // Gems II, ch. 4: the point projected onto each vertex's tangent plane where it lies below it,
+  // blended barycentrically). From the flat face itself, points that the shading normal turns
+  // towards a light near the terminator would be shadowed by the neighbouring faces: noise in
+  // E that no resolution removes.
+  glm::dvec3 ray_origin(glm::dvec3 b) const {
+    const glm::dvec3 x = position(b);
+    glm::dvec3 lifted(0.0);
+    for (int k = 0; k < 3; ++k) {
+      const double below = std::min(glm::dot(x - vertices[k], normals[k]), 0.0);
+      lifted += b[k] * (x - below * normals[k]);
+    }
+    return lifted;
+  }
+
   // Eq. (3) at a point of the triangle: the interpolated shading normal (as the primary rays use),
-  // every light that it faces and that an occlusion ray from the point reaches.
+  // every light that it faces and that an occlusion ray reaches.
   glm::dvec3 irradiance(glm::dvec3 b) const {
     const glm::dvec3 x = position(b);
     glm::dvec3 normal = b.x * normals[0] + b.y * normals[1] + b.z * normals[2];
     normal = glm::length(normal) > 0.0 ? glm::normalize(normal) : geometric_normal;
-    // The ray leaves on the side the shading normal points to, off the flat face itself.
+    // The ray leaves on the side the shading normal points to.
     const glm::dvec3 offset_normal = glm::dot(geometric_normal, normal) >= 0.0 ? geometric_normal : -geometric_normal;
+    const glm::vec3 origin(ray_origin(b));
     glm::dvec3 e(0.0);
     for (const Light& light : scene.lights) {
       const glm::dvec3 lit = unoccluded_irradiance(scene, light, x, normal);
       if (lit == glm::dvec3(0.0)) continue;
-      if (rays.light_visible(glm::vec3(x), glm::vec3(offset_normal), light)) e += lit;
+      if (rays.light_visible(origin, glm::vec3(offset_normal), light)) e += lit;
     }
     return e;
   }
@@ -59,15 +76,19 @@ struct TriangleContext {
 
 // The linear model of E over a patch from E at its three interior points q_k (barycentric 2/3 at
 // corner k, 1/6 at the others, the degree-2 exact rule): a linear function with corner values v
-// has q_k = v_k / 2 + (v_0 + v_1 + v_2) / 6, so v_k = 2 q_k - (q_0 + q_1 + q_2) / 3. A channel whose
-// model would go negative somewhere (E is never negative) is modelled as its mean instead.
+// has q_k = v_k / 2 + (v_0 + v_1 + v_2) / 6, so v_k = 2 q_k - (q_0 + q_1 + q_2) / 3. Where the model
+// would go negative at a corner (E is never negative: near a terminator or a shadow edge) the
+// corners are clamped at zero and rescaled to the same mean, so the flux stays the rule's.
 std::array<glm::dvec3, 3> linear_model(const std::array<glm::dvec3, 3>& q) {
   const glm::dvec3 mean = (q[0] + q[1] + q[2]) / 3.0;
   std::array<glm::dvec3, 3> v;
   for (int k = 0; k < 3; ++k) v[k] = 2.0 * q[k] - mean;
-  for (int c = 0; c < 3; ++c)
-    if (v[0][c] < 0.0 || v[1][c] < 0.0 || v[2][c] < 0.0)
-      for (int k = 0; k < 3; ++k) v[k][c] = mean[c];
+  for (int c = 0; c < 3; ++c) {
+    if (v[0][c] >= 0.0 && v[1][c] >= 0.0 && v[2][c] >= 0.0) continue;
+    double clamped_mean = 0.0;
+    for (int k = 0; k < 3; ++k) clamped_mean += std::max(v[k][c], 0.0) / 3.0;
+    for (int k = 0; k < 3; ++k) v[k][c] = clamped_mean > 0.0 ? std::max(v[k][c], 0.0) * mean[c] / clamped_mean : mean[c];
+  }
   return v;
 }
 
@@ -78,18 +99,23 @@ double barycentric_area(const Barycentric& b) {
 }
 
 void refine(const TriangleContext& t, const Barycentric& b, int depth, const PatchSettings& settings,
-            const glm::dvec3& threshold, std::vector<SurfacePatch>& out, std::size_t& points) {
+            const glm::dvec3& irradiance_bound, std::vector<SurfacePatch>& out, std::size_t& points) {
   const glm::dvec3 centroid = (b[0] + b[1] + b[2]) / 3.0;
   std::array<glm::dvec3, 3> q;
   for (int k = 0; k < 3; ++k) q[k] = t.irradiance((4.0 * b[k] + b[(k + 1) % 3] + b[(k + 2) % 3]) / 6.0);
   const glm::dvec3 at_centroid = t.irradiance(centroid);
   points += 4;
-  const glm::dvec3 miss = glm::abs(at_centroid - (q[0] + q[1] + q[2]) / 3.0);
-  if (depth < settings.max_depth && (miss.x > threshold.x || miss.y > threshold.y || miss.z > threshold.z)) {
+  // Refined where the model misses E by more than a fraction of the local irradiance, or of a
+  // hundredth of the largest where the patch is dark: near a terminator E is small but its kink
+  // is all of it.
+  const glm::dvec3 mean = (q[0] + q[1] + q[2]) / 3.0;
+  const glm::dvec3 miss = glm::abs(at_centroid - mean);
+  const glm::dvec3 allowed = settings.refine_fraction * glm::max(glm::max(mean, at_centroid), 0.01 * irradiance_bound);
+  if (depth < settings.max_depth && (miss.x > allowed.x || miss.y > allowed.y || miss.z > allowed.z)) {
     const glm::dvec3 m01 = 0.5 * (b[0] + b[1]), m12 = 0.5 * (b[1] + b[2]), m20 = 0.5 * (b[2] + b[0]);
     for (const Barycentric& child : {Barycentric{b[0], m01, m20}, Barycentric{m01, b[1], m12},
                                      Barycentric{m20, m12, b[2]}, Barycentric{m12, m20, m01}})
-      refine(t, child, depth + 1, settings, threshold, out, points);
+      refine(t, child, depth + 1, settings, irradiance_bound, out, points);
     return;
   }
   SurfacePatch patch;
@@ -121,7 +147,7 @@ glm::dvec3 irradiance_bound(const Scene& scene, const Mesh& mesh) {
 
 std::vector<SurfacePatch> surface_patches(const Scene& scene, const Mesh& mesh, const RayScene& rays,
                                           const PatchSettings& settings, PatchStats* stats) {
-  const glm::dvec3 threshold = settings.refine_fraction * irradiance_bound(scene, mesh);
+  const glm::dvec3 bound = irradiance_bound(scene, mesh);
   std::vector<std::vector<SurfacePatch>> per_triangle(mesh.triangles.size());
   std::vector<std::size_t> base(mesh.triangles.size(), 0), points(mesh.triangles.size(), 0);
   Progress progress("reference irradiance", mesh.triangles.size());
@@ -144,9 +170,9 @@ std::vector<SurfacePatch> surface_patches(const Scene& scene, const Mesh& mesh, 
       auto grid = [n](int a, int b) { return glm::dvec3(double(n - a - b) / n, double(a) / n, double(b) / n); };
       for (int a = 0; a < n; ++a)
         for (int b = 0; a + b < n; ++b) {
-          refine(t, {grid(a, b), grid(a + 1, b), grid(a, b + 1)}, 0, settings, threshold, per_triangle[i], points[i]);
+          refine(t, {grid(a, b), grid(a + 1, b), grid(a, b + 1)}, 0, settings, bound, per_triangle[i], points[i]);
           if (a + b + 1 < n)
-            refine(t, {grid(a + 1, b), grid(a + 1, b + 1), grid(a, b + 1)}, 0, settings, threshold, per_triangle[i], points[i]);
+            refine(t, {grid(a + 1, b), grid(a + 1, b + 1), grid(a, b + 1)}, 0, settings, bound, per_triangle[i], points[i]);
         }
       base[i] = static_cast<std::size_t>(n) * n;
     }

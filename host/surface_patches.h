@@ -34,7 +34,7 @@ struct SurfacePatch {
 struct PatchSettings {
   double edge_mm = 1.0;             // longest edge of the first cut
   int max_depth = 3;                // further halvings where the linear model misses E
-  double refine_fraction = 0.004;   // ... by more than this fraction of the largest E (per channel)
+  double refine_fraction = 0.02;    // ... by more than this fraction of the local E (per channel)
 };
 
 struct PatchStats {

@@ -111,6 +111,38 @@ TEST_CASE("reference: a large slab lit head-on gives Ft(1)^2 I Rd_total / pi at 
     }
     CHECK(checked >= 3 * pixels * pixels / 2);
     WARN(slab.material << " " << slab.resolution << ": worst " << worst << " over " << checked << " ms " << frame.total_ms);
+    (void)red;
     // Its own error estimate is honest here too: the deviation from the closed form is within it.
+  }
+}
+
+TEST_CASE("reference: halving the tolerance moves no pixel by more than the error it reported", "[reference]") {
+  // A bulb of skin under two lights (a terminator on each side) and a marble sphere lit from the side.
+  for (const std::string name : {"default", "sphere"}) {
+    auto at = [&](double tolerance) {
+      return render_builtin(name, Mode::Reference, [tolerance](nlohmann::json& root) {
+        root["camera"]["width"] = 40;
+        root["camera"]["height"] = 40;
+        root["algorithm"]["reference_tolerance"] = tolerance;
+      });
+    };
+    const Frame coarse = at(0.01), fine = at(0.005);
+    REQUIRE(coarse.subsurface_error.pixels.size() == coarse.subsurface.pixels.size());
+    double largest_ratio = 0.0;
+    for (std::size_t i = 0; i < coarse.subsurface.pixels.size(); ++i)
+      for (int c = 0; c < 3; ++c) {
+        const double moved = std::abs(coarse.subsurface.pixels[i][c] - fine.subsurface.pixels[i][c]);
+        const double reported = coarse.subsurface_error.pixels[i][c];
+        INFO(name << " pixel " << i << " channel " << c << ": moved " << moved << ", reported " << reported);
+        // (float images: a rounding step of the larger value is allowed on top)
+        CHECK(moved <= reported + 1e-6 * coarse.subsurface.pixels[i][c]);
+        if (reported > 0.0) largest_ratio = std::max(largest_ratio, moved / reported);
+      }
+    WARN(name << ": largest moved / reported " << largest_ratio);
+    // The finer run reports less.
+    double coarse_sum = 0.0, fine_sum = 0.0;
+    for (std::size_t i = 0; i < coarse.subsurface.pixels.size(); ++i)
+      for (int c = 0; c < 3; ++c) coarse_sum += coarse.subsurface_error.pixels[i][c], fine_sum += fine.subsurface_error.pixels[i][c];
+    CHECK(fine_sum < coarse_sum);
   }
 }
