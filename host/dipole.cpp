@@ -1,5 +1,7 @@
 #include "host/dipole.h"
 
+#include "host/parallel.h"
+
 #include <algorithm>
 #include <cmath>
 #include <numbers>
@@ -51,23 +53,50 @@ constexpr std::array<double, 8> kGaussWeights = {0.1012285362903763, 0.222381034
                                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
                                                  0.2223810344533745, 0.1012285362903763};
 
-// Integral of 2 pi r Rd(r) over [r0, r1], split into pieces no longer than a quarter of z_r
-// (the width of the peak at r = 0) so that 8 nodes per piece resolve it.
-double annulus_reflectance(const DipoleChannel& channel, double r0, double r1) {
-  const int pieces = std::clamp(static_cast<int>(std::ceil((r1 - r0) / (0.25 * channel.z_r))), 1, 256);
-  const double piece = (r1 - r0) / pieces;
+// Integral of weight(r) g(r) over [r0, r1] by 8-point Gauss-Legendre over pieces no longer than
+// `piece_length(r)` at their start.
+template <class Length, class Integrand>
+double integrate_pieces(double r0, double r1, const Length& piece_length, const Integrand& g) {
   double sum = 0.0;
-  for (int p = 0; p < pieces; ++p) {
-    const double mid = r0 + (p + 0.5) * piece;
+  for (double a = r0; a < r1;) {
+    const double b = std::min(r1, a + piece_length(a));
     for (std::size_t k = 0; k < kGaussNodes.size(); ++k) {
-      const double r = mid + 0.5 * piece * kGaussNodes[k];
-      sum += kGaussWeights[k] * 0.5 * piece * 2.0 * std::numbers::pi * r * dipole_rd(channel, r);
+      const double r = 0.5 * (a + b) + 0.5 * (b - a) * kGaussNodes[k];
+      sum += kGaussWeights[k] * 0.5 * (b - a) * g(r);
     }
+    if (!(b > a)) break;  // r1 - a below the resolution of a
+    a = b;
   }
   return sum;
 }
 
+// I0(x) e^-x: libstdc++'s Bessel function while I0 is finite, then its asymptotic series.
+double scaled_bessel_i0(double x) {
+  if (x < 500.0) return std::cyl_bessel_i(0.0, x) * std::exp(-x);
+  return (1.0 + 1.0 / (8.0 * x) + 9.0 / (128.0 * x * x)) / std::sqrt(2.0 * std::numbers::pi * x);
+}
+
+// Integral of 2 pi r Rd(r) (or Rd_sigma) over [r0, r1], in pieces no longer than a quarter of z_r
+// (the width of the peak at r = 0) or of r, and, with a footprint, half its sigma.
+double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double r0, double r1) {
+  const double limit = sigma_mm > 0.0 ? 0.5 * sigma_mm : INFINITY;
+  auto length = [&](double r) { return std::min(limit, 0.25 * std::max(channel.z_r, r)); };
+  return integrate_pieces(r0, r1, length, [&](double r) {
+    return 2.0 * std::numbers::pi * r * (sigma_mm > 0.0 ? footprint_rd(channel, sigma_mm, r) : dipole_rd(channel, r));
+  });
+}
+
 }  // namespace
+
+double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) {
+  // The Gaussian kernel is below e^-32 of its peak beyond 8 sigma.
+  const double s2 = sigma_mm * sigma_mm;
+  auto length = [&](double rho) { return std::min(0.5 * sigma_mm, 0.25 * std::max(channel.z_r, rho)); };
+  return integrate_pieces(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
+    return dipole_rd(channel, rho) * rho / s2 * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
+           scaled_bessel_i0(r_mm * rho / s2);
+  });
+}
 
 double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm) {
   return 0.5 * channel.alpha_prime *
@@ -120,7 +149,7 @@ std::vector<double> bin_edges(int size, double r_max_mm, hls::TableMapping mappi
 }  // namespace
 
 RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
-                       int log_mantissa_bits) {
+                       int log_mantissa_bits, double footprint_sigma_mm) {
   if (size < 1) throw std::runtime_error("Rd table size must be at least 1, got " + std::to_string(size));
   if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
     throw std::runtime_error("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
@@ -135,15 +164,22 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
   table.mapping = mapping;
   table.interpolate = interpolate;
   table.log_mantissa_bits = log_mantissa_bits;
+  table.footprint_sigma_mm = footprint_sigma_mm;
+  if (!(footprint_sigma_mm >= 0.0) || !std::isfinite(footprint_sigma_mm))
+    throw std::runtime_error("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
   table.edges_mm = bin_edges(size, r_max_mm, mapping, log_mantissa_bits);
   table.entries.resize(size);
   const std::array<DipoleChannel, 3> channels = dipole_channels(material);
-  for (int i = 0; i < size; ++i) {
-    const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
-    const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
-    for (int c = 0; c < 3; ++c)
-      table.entries[i][c] = interpolate ? dipole_rd(channels[c], r0) : annulus_reflectance(channels[c], r0, r1) / annulus_area;
-  }
+  const double sigma = footprint_sigma_mm;
+  parallel_for(static_cast<std::size_t>(size), 16, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
+      const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
+      for (int c = 0; c < 3; ++c)
+        table.entries[i][c] = interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0) : dipole_rd(channels[c], r0))
+                                          : annulus_reflectance(channels[c], sigma, r0, r1) / annulus_area;
+    }
+  });
   return table;
 }
 

@@ -54,18 +54,28 @@ double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm)
 // Smallest radius (mm) that keeps `fraction` of the total diffuse reflectance in every channel.
 double dipole_energy_radius(const Material& material, double fraction);
 
+// Rd seen through the footprint of a sample that stands for an area: Rd convolved with a
+// normalised 2-D Gaussian of standard deviation sigma,
+//   Rd_sigma(r) = integral over rho of Rd(rho) (rho / sigma^2) e^(-(r - rho)^2 / (2 sigma^2)) I0e(r rho / sigma^2),
+// I0e(x) = I0(x) e^-x (the Gaussian's angular integral in polar coordinates about x_in). It keeps
+// Rd's energy (the Gaussian has unit mass) and, with sigma = half the sample spacing, the
+// footprints of a square grid nearly sum to one, so a uniformly lit plane sampled at a spacing
+// coarser than the mean free path comes out flat instead of a dot per sample.
+double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm);
+
 // The Rd table: `size` bins in r, by the address mapping of the Rd ROM (hls/kernels/rd_rom.h):
 // equal steps of r (Radius), of r^2 (RadiusSquared), or 2^m bins per octave of r^2 / r_max^2
 // (LogRadiusSquared, size = octaves * 2^m, the first bin reaching down to r = 0). Each word is,
 // per channel, the mean of Rd over its annulus weighted by area (2 pi r dr), computed by
-// Gauss-Legendre quadrature of dipole_rd, so the table conserves the reflected energy inside
-// r_max whatever its size; with interpolation it is instead Rd at the bin's lower edge.
-// r >= r_max reads as zero.
+// Gauss-Legendre quadrature of dipole_rd (or of footprint_rd when footprint_sigma_mm > 0), so the
+// table conserves the reflected energy inside r_max whatever its size; with interpolation it is
+// instead Rd at the bin's lower edge. r >= r_max reads as zero.
 struct RdTable {
   double r_max_mm = 0.0;
   hls::TableMapping mapping = hls::TableMapping::Radius;
   bool interpolate = false;
   int log_mantissa_bits = 6;
+  double footprint_sigma_mm = 0.0;  // 0: point samples (the paper's Rd)
   std::vector<double> edges_mm;  // size + 1 bin edges, from 0 to r_max
   std::vector<std::array<double, 3>> entries;
 
@@ -75,6 +85,6 @@ struct RdTable {
 
 RdTable build_rd_table(const Material& material, int size, double r_max_mm,
                        hls::TableMapping mapping = hls::TableMapping::Radius, bool interpolate = false,
-                       int log_mantissa_bits = 6);
+                       int log_mantissa_bits = 6, double footprint_sigma_mm = 0.0);
 
 }  // namespace sss

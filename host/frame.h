@@ -41,6 +41,7 @@ struct SubsurfaceResult {
   int grid_cells = 0;
   int table_size = 0;
   double table_range_mm = 0.0;
+  double footprint_sigma_mm = 0.0;  // of the table's footprint (0: point samples)
   double pass1_ms = 0.0, pass2_ms = 0.0;
 };
 

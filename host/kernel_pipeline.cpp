@@ -55,11 +55,20 @@ KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, c
   return k;
 }
 
+double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
+  if (scene.algorithm.footprint == SampleFootprint::Point || samples.areas.empty()) return 0.0;
+  double total = 0.0;
+  for (double a : samples.areas) total += a;
+  return 0.5 * std::sqrt(total / static_cast<double>(samples.areas.size())) * scene.mm_per_unit;
+}
+
 KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats) {
   const AlgorithmParams& params = frame.scene.algorithm;
-  KernelFrame prepared{sample_surface(frame, build_sample_set(frame.mesh, params)),
+  SampledSurface surface = sample_surface(frame, build_sample_set(frame.mesh, params));
+  const double sigma = footprint_sigma_mm(frame.scene, surface.samples);
+  KernelFrame prepared{std::move(surface),
                        build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
-                                      params.table_mapping, params.table_interpolation, log_mantissa_bits(params)),
+                                      params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma),
                        {}};
   prepared.scales = kernel_scales(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
   return prepared;

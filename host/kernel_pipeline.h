@@ -51,6 +51,10 @@ struct KernelFrame {
 };
 KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats);
 
+// The footprint's sigma for a frame's samples: half the mean spacing sqrt(mean area), in mm; 0 for
+// point samples.
+double footprint_sigma_mm(const Scene& scene, const SampleSet& samples);
+
 // Rd evaluated directly instead of read from the table (float only), with the same lookup(r^2)
 // and the same normalisation as the ROM's words.
 struct AnalyticRd {
@@ -259,6 +263,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   result.grid_cells = surface.samples.grid_cells;
   result.table_size = setup.rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
   result.table_range_mm = table.r_max_mm;
+  result.footprint_sigma_mm = table.footprint_sigma_mm;
   return result;
 }
 

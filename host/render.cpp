@@ -130,9 +130,11 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
       {"sampling", {{"strategy", frame.sss.sampling}, {"grid_cells", frame.sss.grid_cells},
                     {"virtual_points", frame.sss.virtual_points}, {"stl_capacity", scene.algorithm.stl_capacity},
                     {"asl_capacity", scene.algorithm.asl_capacity}, {"threshold", scene.algorithm.threshold}}},
-      {"rd_table", frame.mode != Mode::Float
+      {"rd_table", frame.mode == Mode::Reference || frame.mode == Mode::FloatAnalytic
                        ? nlohmann::json{{"analytic", true}}
-                       : nlohmann::json{{"size", frame.sss.table_size}, {"range_mm", frame.sss.table_range_mm}}},
+                       : nlohmann::json{{"size", frame.sss.table_size}, {"range_mm", frame.sss.table_range_mm},
+                                        {"footprint", {{"shape", footprint_name(scene.algorithm.footprint)},
+                                                       {"sigma_mm", frame.sss.footprint_sigma_mm}}}}},
       {"visible_pixels", inputs.pixels.size()},
       {"time_ms", {{"load", inputs.load_ms}, {"bvh", inputs.bvh_ms}, {"primary_rays", inputs.primary_ms},
                    {"pass1", frame.sss.pass1_ms}, {"pass2", frame.sss.pass2_ms}, {"shade", frame.shade_ms},

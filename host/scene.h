@@ -31,6 +31,10 @@ struct Camera {
 
 enum class SamplingStrategy { Auto, Linear, Random, Grid, Normal, GridNormal };
 
+// What one STL sample's Rd stands for: the paper's point (Rd at one point), or the area it
+// represents, as a Gaussian of sigma = half the mean sample spacing (host/dipole.h footprint_rd).
+enum class SampleFootprint { Point, Gaussian };
+
 struct AlgorithmParams {
   int stl_capacity = 2048;
   SamplingStrategy strategy = SamplingStrategy::Auto;
@@ -45,6 +49,7 @@ struct AlgorithmParams {
   hls::TableMapping table_mapping = hls::TableMapping::Radius;  // "r", "r2", "log_r2"
   bool table_interpolation = false;
   int table_log_mantissa_bits = -1;  // log_r2: 2^m bins per octave; -1: automatic (16 octaves)
+  SampleFootprint footprint = SampleFootprint::Gaussian;
   double reference_tolerance = 0.01;  // the reference's bound on its quadrature error, relative to B
 };
 
@@ -101,5 +106,7 @@ hls::TableMapping parse_table_mapping(const std::string& name);
 int log_mantissa_bits(const AlgorithmParams& params);
 std::string table_mapping_name(hls::TableMapping mapping);
 std::string strategy_name(SamplingStrategy strategy);
+SampleFootprint parse_footprint(const std::string& name);
+std::string footprint_name(SampleFootprint footprint);
 
 }  // namespace sss
