@@ -98,6 +98,22 @@ double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) 
   });
 }
 
+double dipole_transfer(const DipoleChannel& channel, double k_per_mm) {
+  const double q = std::sqrt(channel.sigma_tr * channel.sigma_tr + k_per_mm * k_per_mm);
+  return 0.5 * channel.alpha_prime * (std::exp(-channel.z_r * q) + std::exp(-channel.z_v * q));
+}
+
+double footprint_sigma_for_spacing(const Material& material, double spacing_mm, double ripple) {
+  if (!(spacing_mm > 0.0)) return 0.0;
+  const double k = 2.0 * std::numbers::pi / spacing_mm;
+  double sigma = 0.0;
+  for (const DipoleChannel& channel : dipole_channels(material)) {
+    const double point_ripple = 4.0 * dipole_transfer(channel, k) / dipole_transfer(channel, 0.0);
+    if (point_ripple > ripple) sigma = std::max(sigma, std::sqrt(2.0 * std::log(point_ripple / ripple)) / k);
+  }
+  return sigma;
+}
+
 double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm) {
   return 0.5 * channel.alpha_prime *
          (pole_within(channel.z_r, channel.sigma_tr, radius_mm) + pole_within(channel.z_v, channel.sigma_tr, radius_mm));

@@ -63,6 +63,19 @@ double dipole_energy_radius(const Material& material, double fraction);
 // coarser than the mean free path comes out flat instead of a dot per sample.
 double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm);
 
+// The 2-D Fourier transform of Rd over the plane at angular frequency k (mm^-1), in closed form:
+// each pole z (s d + 1) e^(-s d) / d^3 = -d/dz (e^(-s d) / d), and e^(-s d) / d transforms to
+// 2 pi e^(-z q) / q with q = sqrt(s^2 + k^2), so Rd^(k) = alpha'/2 (e^(-z_r q) + e^(-z_v q)); at k = 0
+// the total diffuse reflectance.
+double dipole_transfer(const DipoleChannel& channel, double k_per_mm);
+
+// The smallest footprint sigma (mm) for samples `spacing_mm` apart: point samples on a grid of
+// spacing s show a ripple ("a dot per sample") of about 4 Rd^(2 pi / s) / Rd^(0) (the first ring
+// of the grid's reciprocal lattice), and a Gaussian footprint multiplies it by
+// e^(-sigma^2 (2 pi / s)^2 / 2); sigma is the least that brings it below `ripple` in every channel
+// (0 when point samples already do), since every bit of it also blurs the image.
+double footprint_sigma_for_spacing(const Material& material, double spacing_mm, double ripple);
+
 // The Rd table: `size` bins in r, by the address mapping of the Rd ROM (hls/kernels/rd_rom.h):
 // equal steps of r (Radius), of r^2 (RadiusSquared), or 2^m bins per octave of r^2 / r_max^2
 // (LogRadiusSquared, size = octaves * 2^m, the first bin reaching down to r = 0). Each word is,

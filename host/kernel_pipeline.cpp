@@ -55,11 +55,15 @@ KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, c
   return k;
 }
 
-double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
-  if (scene.algorithm.footprint == SampleFootprint::Point || samples.areas.empty()) return 0.0;
+double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples) {
   double total = 0.0;
   for (double a : samples.areas) total += a;
-  return 0.5 * std::sqrt(total / static_cast<double>(samples.areas.size())) * scene.mm_per_unit;
+  return samples.areas.empty() ? 0.0 : std::sqrt(total / static_cast<double>(samples.areas.size())) * scene.mm_per_unit;
+}
+
+double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
+  if (scene.algorithm.footprint == SampleFootprint::Point) return 0.0;
+  return footprint_sigma_for_spacing(scene.material, mean_sample_spacing_mm(scene, samples), kFootprintRipple);
 }
 
 KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats) {

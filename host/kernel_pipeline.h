@@ -51,8 +51,13 @@ struct KernelFrame {
 };
 KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats);
 
-// The footprint's sigma for a frame's samples: half the mean spacing sqrt(mean area), in mm; 0 for
-// point samples.
+// sqrt of the samples' mean area, in mm.
+double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples);
+
+// The ripple a footprint may leave (host/dipole.h footprint_sigma_for_spacing).
+constexpr double kFootprintRipple = 0.01;
+
+// The footprint's sigma for a frame's samples at their mean spacing, in mm; 0 for point samples.
 double footprint_sigma_mm(const Scene& scene, const SampleSet& samples);
 
 // Rd evaluated directly instead of read from the table (float only), with the same lookup(r^2)

@@ -54,29 +54,143 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
   return points;
 }
 
-AreaElements vertex_elements(const Mesh& mesh) {
-  return {mesh.positions, mesh.normals, vertex_areas(mesh)};
+// About `per_sample` elements for each of `samples` samples, deterministically: every triangle cut
+// into n^2 equal sub-triangles (n from its longest edge), one element at each centroid with its
+// exact area. Random elements would give each sample's area a Monte-Carlo error of
+// 1/sqrt(elements per sample) (35 % at 8), which shows as blotches in the subsurface term.
+AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_sample) {
+  const double total = surface_area(mesh);
+  AreaElements elements;
+  if (!(total > 0.0) || samples == 0) return elements;
+  // An equilateral element of edge h has 0.43 h^2 of area.
+  const double edge = std::sqrt(total / (static_cast<double>(samples) * per_sample) / 0.43);
+  for (const glm::uvec3& tri : mesh.triangles) {
+    const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
+    const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
+    const double area = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+    if (!(area > 0.0)) continue;
+    const double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+    const int cuts = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
+    const glm::vec3 geometric = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+    auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
+      const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
+      elements.positions.push_back(w * p[0] + u * p[1] + v * p[2]);
+      const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
+      elements.normals.push_back(glm::length(normal) > 0.0f ? glm::normalize(normal) : geometric);
+      elements.areas.push_back(area / (cuts * cuts));
+    };
+    for (int i = 0; i < cuts; ++i)
+      for (int j = 0; i + j < cuts; ++j) {
+        add((i + 1.0 / 3.0) / cuts, (j + 1.0 / 3.0) / cuts);                          // upward
+        if (i + j + 1 < cuts) add((i + 2.0 / 3.0) / cuts, (j + 2.0 / 3.0) / cuts);    // downward
+      }
+  }
+  return elements;
 }
 
-// Gives each element's area to the nearest sample whose normal is within 90 degrees of the
-// element's (so that area does not leak through a thin wall), or the nearest one at all.
-std::vector<double> nearest_sample_areas(const AreaElements& elements, const std::vector<glm::vec3>& positions,
-                                         const std::vector<glm::vec3>& normals) {
+// A uniform grid over the samples, for nearest-sample queries.
+class SampleGrid {
+ public:
+  SampleGrid(const std::vector<glm::vec3>& positions, float cell) : positions_(positions) {
+    lo_ = glm::vec3(std::numeric_limits<float>::max());
+    glm::vec3 hi(-std::numeric_limits<float>::max());
+    for (glm::vec3 p : positions) lo_ = glm::min(lo_, p), hi = glm::max(hi, p);
+    cell_ = std::max(cell, 1e-30f);
+    dims_ = glm::clamp(glm::ivec3(glm::floor((hi - lo_) / cell_)) + 1, glm::ivec3(1), glm::ivec3(1024));
+    const glm::vec3 per_cell = (hi - lo_) / glm::vec3(dims_);
+    cell_ = std::max(cell_, std::max({per_cell.x, per_cell.y, per_cell.z}) * 1.0001f);
+    start_.assign(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z + 1, 0);
+    for (glm::vec3 p : positions) ++start_[index(coordinates(p)) + 1];
+    for (std::size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
+    members_.resize(positions.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t s = 0; s < positions.size(); ++s) members_[fill[index(coordinates(positions[s]))]++] = static_cast<int>(s);
+  }
+
+  // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
+  // closer one can remain.
+  template <class Accept>
+  int nearest(glm::vec3 x, const Accept& accept) const {
+    const glm::ivec3 centre = coordinates(x);
+    float best = std::numeric_limits<float>::max();
+    int found = -1;
+    const int rings = std::max({dims_.x, dims_.y, dims_.z});
+    for (int ring = 0; ring <= rings; ++ring) {
+      // Every sample in ring r is at least (r - 1) cells away (x may lie anywhere in its cell).
+      const float reach = std::max(ring - 1, 0) * cell_;
+      if (found >= 0 && reach * reach > best) break;
+      for (int z = centre.z - ring; z <= centre.z + ring; ++z)
+        for (int y = centre.y - ring; y <= centre.y + ring; ++y)
+          for (int x0 = centre.x - ring; x0 <= centre.x + ring; ++x0) {
+            if (std::max({std::abs(x0 - centre.x), std::abs(y - centre.y), std::abs(z - centre.z)}) != ring) continue;
+            if (x0 < 0 || y < 0 || z < 0 || x0 >= dims_.x || y >= dims_.y || z >= dims_.z) continue;
+            const std::size_t i = index({x0, y, z});
+            for (int k = start_[i]; k < start_[i + 1]; ++k) {
+              const int s = members_[k];
+              const glm::vec3 d = positions_[s] - x;
+              const float d2 = glm::dot(d, d);
+              if (d2 < best && accept(s)) best = d2, found = s;
+            }
+          }
+    }
+    return found;
+  }
+
+ private:
+  glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
+  std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
+  const std::vector<glm::vec3>& positions_;
+  glm::vec3 lo_;
+  float cell_;
+  glm::ivec3 dims_;
+  std::vector<int> start_, members_;
+};
+
+// Each element's sample: the nearest whose normal is within 90 degrees of the element's (so that
+// area does not leak through a thin wall), or the nearest one at all.
+std::vector<int> nearest_samples(const AreaElements& elements, const std::vector<glm::vec3>& positions,
+                                 const std::vector<glm::vec3>& normals, double spacing) {
   std::vector<int> owner(elements.positions.size(), 0);
-  parallel_for(elements.positions.size(), 256, [&](std::size_t begin, std::size_t end) {
+  const SampleGrid grid(positions, static_cast<float>(spacing));
+  parallel_for(elements.positions.size(), 1024, [&](std::size_t begin, std::size_t end) {
     for (std::size_t e = begin; e < end; ++e) {
-      float best_agreeing = std::numeric_limits<float>::max(), best_any = best_agreeing;
-      int agreeing = -1, any = 0;
-      for (std::size_t s = 0; s < positions.size(); ++s) {
-        const glm::vec3 d = positions[s] - elements.positions[e];
-        const float d2 = glm::dot(d, d);
-        if (d2 < best_any) best_any = d2, any = static_cast<int>(s);
-        if (d2 < best_agreeing && glm::dot(normals[s], elements.normals[e]) > 0.0f)
-          best_agreeing = d2, agreeing = static_cast<int>(s);
-      }
-      owner[e] = agreeing >= 0 ? agreeing : any;
+      const glm::vec3 normal = elements.normals[e];
+      const int agreeing = grid.nearest(elements.positions[e], [&](int s) { return glm::dot(normals[s], normal) > 0.0f; });
+      owner[e] = agreeing >= 0 ? agreeing : grid.nearest(elements.positions[e], [](int) { return true; });
     }
   });
+  return owner;
+}
+
+// The areas of a set of samples of the mesh: dense subdivided elements, each to its nearest
+// sample. Each of `relaxation_steps` first moves every sample to the element of its cell nearest to
+// the cell's centroid (Lloyd's relaxation, on the surface) and measures the cells again: a sample
+// off the centre of the area it stands for puts that area's light off by as much, which shows as
+// a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it).
+std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals,
+                                 int relaxation_steps) {
+  constexpr int kElementsPerSample = 64;
+  const double spacing = std::sqrt(surface_area(mesh) / std::max<std::size_t>(positions.size(), 1));
+  const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
+  std::vector<int> owner = nearest_samples(elements, positions, normals, spacing);
+  for (int step = 0; step < relaxation_steps; ++step) {
+    std::vector<glm::dvec3> weighted(positions.size(), glm::dvec3(0.0));
+    std::vector<double> area(positions.size(), 0.0);
+    for (std::size_t e = 0; e < owner.size(); ++e) {
+      weighted[owner[e]] += elements.areas[e] * glm::dvec3(elements.positions[e]);
+      area[owner[e]] += elements.areas[e];
+    }
+    std::vector<float> closest(positions.size(), std::numeric_limits<float>::max());
+    std::vector<glm::vec3> moved = positions, moved_normals = normals;
+    for (std::size_t e = 0; e < owner.size(); ++e) {
+      const int s = owner[e];
+      const glm::vec3 d = elements.positions[e] - glm::vec3(weighted[s] / area[s]);
+      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), moved[s] = elements.positions[e], moved_normals[s] = elements.normals[e];
+    }
+    positions = std::move(moved);
+    normals = std::move(moved_normals);
+    owner = nearest_samples(elements, positions, normals, spacing);
+  }
   std::vector<double> areas(positions.size(), 0.0);
   for (std::size_t e = 0; e < owner.size(); ++e) areas[owner[e]] += elements.areas[e];
   return areas;
@@ -177,9 +291,8 @@ SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed) {
   set.normals.insert(set.normals.end(), virtual_points.normals.begin(), virtual_points.normals.end());
   set.virtual_points = static_cast<int>(virtual_points.positions.size());
   // The vertices' own one-thirds are lumps too coarse for a sparse mesh: measure the areas with a
-  // dense area-distributed set of elements instead.
-  set.areas = nearest_sample_areas(surface_points(mesh, 8 * static_cast<int>(set.positions.size()), seed + 1),
-                                   set.positions, set.normals);
+  // dense set of elements instead.
+  set.areas = sample_areas(mesh, set.positions, set.normals, 0);
   return set;
 }
 
@@ -222,7 +335,7 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
     set.positions.push_back(mesh.positions[v]);
     set.normals.push_back(mesh.normals[v]);
   }
-  set.areas = nearest_sample_areas(vertex_elements(mesh), set.positions, set.normals);
+  set.areas = sample_areas(mesh, set.positions, set.normals, params.relaxation_steps);
   return set;
 }
 

@@ -27,9 +27,11 @@ struct SampleSet {
 //   strategies - grid (N cells per axis), normal (2 k^2 latitude-longitude bins), grid+normal -
 //   which pick round-robin from the groups (seeded random order inside each group);
 // - auto: grid with the largest N whose non-empty cells fit in the capacity (the paper's choice).
-// Areas: every element of the surface (vertex one-thirds, or for virtual points a dense
-// area-distributed set of surface points) goes to the nearest chosen point whose normal agrees,
-// so the areas sum to the surface area whatever the count.
+// Subsampled sets are then relaxed (params.relaxation_steps of Lloyd's algorithm on the surface):
+// each sample moves to the centre of the area it stands for.
+// Areas: every element of a dense deterministic subdivision of the surface (about 64 per sample)
+// goes to the nearest chosen point whose normal agrees, so the areas sum to the surface area
+// whatever the count, without the noise of a few random or vertex elements per sample.
 SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params);
 
 // Every vertex with its own one-third area (the reference's sampling); for meshes with fewer

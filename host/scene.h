@@ -32,7 +32,8 @@ struct Camera {
 enum class SamplingStrategy { Auto, Linear, Random, Grid, Normal, GridNormal };
 
 // What one STL sample's Rd stands for: the paper's point (Rd at one point), or the area it
-// represents, as a Gaussian of sigma = half the mean sample spacing (host/dipole.h footprint_rd).
+// represents, as a Gaussian just wide enough that the samples' spacing leaves no ripple through
+// Rd (host/dipole.h footprint_sigma_for_spacing, footprint_rd).
 enum class SampleFootprint { Point, Gaussian };
 
 struct AlgorithmParams {
@@ -42,6 +43,7 @@ struct AlgorithmParams {
   int normal_bins = 8;   // Normal / GridNormal: 2 k^2 latitude-longitude bins (8, 32, ...)
   uint64_t seed = 1;     // Random and the in-group choices
   bool virtual_points = true;  // fill the STL with area-distributed surface points on sparse meshes
+  int relaxation_steps = 3;    // subsampled meshes: Lloyd steps centring each sample on its area
   int asl_capacity = 2048;
   double threshold = 0.0;     // ASL keeps samples whose irradiance exceeds this (any channel)
   int table_size = 1024;

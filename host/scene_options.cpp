@@ -23,6 +23,7 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"table-range", "MM", "Rd table range in mm (default: automatic)"},
       {"table-mapping", "NAME", "Rd table address: r (paper) | r2 | log_r2"},
       {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
+      {"relax", "N", "Lloyd steps centring each STL sample on its area when the mesh is subsampled (default 3)"},
       {"footprint", "NAME", "what a sample's Rd stands for: gaussian (its area, default) | point (the paper's)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
       {"reference-tolerance", "T", "reference mode: bound on its error relative to the SSS term (default 0.01)"},
@@ -77,6 +78,7 @@ Scene scene_from_options(const CommandLine& cli) {
   if (cli.has("table-range")) root["algorithm"]["table_range_mm"] = cli.get_double("table-range", 0.0);
   if (const auto mapping = cli.get("table-mapping")) root["algorithm"]["table_mapping"] = *mapping;
   if (cli.has("interpolate")) root["algorithm"]["table_interpolation"] = true;
+  if (cli.has("relax")) root["algorithm"]["relaxation_steps"] = cli.get_int("relax", 0);
   if (const auto footprint = cli.get("footprint")) root["algorithm"]["footprint"] = *footprint;
   if (cli.has("threshold")) root["algorithm"]["threshold"] = cli.get_double("threshold", 0.0);
   if (cli.has("reference-tolerance"))
@@ -95,7 +97,8 @@ std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
       nlohmann::json& a = root["algorithm"];
       for (const char* approximation : {"table_size", "table_range_mm", "table_mapping", "table_interpolation",
                                         "table_log_mantissa_bits", "threshold", "asl_capacity", "sampling", "grid_cells",
-                                        "normal_bins", "stl_capacity", "seed", "virtual_points", "footprint"})
+                                        "normal_bins", "stl_capacity", "seed", "virtual_points", "footprint",
+                                        "relaxation_steps"})
         a.erase(approximation);
       if (a.empty()) root.erase("algorithm");  // as if none of them had been given
     }

@@ -88,13 +88,16 @@ TEST_CASE("render: scaling the scene by k and the coefficients by 1/k leaves the
 
 TEST_CASE("render: the table costs almost no accuracy at 1024 entries and clearly more below 100 (paper Fig. 4)",
           "[render]") {
+  // Against Rd evaluated directly on the same samples (float-analytic, point footprint): what the
+  // table alone costs, apart from the sampling error that the converged reference also sees.
   auto with_table = [](int size) {
     return [size](nlohmann::json& root) {
       small_image(root, 96);
       root["algorithm"]["table_size"] = size;
+      root["algorithm"]["footprint"] = "point";
     };
   };
-  const Frame reference = render_builtin("default", Mode::Reference, with_table(1024));
+  const Frame reference = render_builtin("default", Mode::FloatAnalytic, with_table(1024));
   auto error = [&](int size) {
     return image_error(render_builtin("default", Mode::Float, with_table(size)).subsurface, reference.subsurface).rel_rmse;
   };
