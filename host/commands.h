@@ -16,5 +16,6 @@ int hls_command(const std::vector<std::string>& args);
 int sweep_command(const std::vector<std::string>& args);
 int fit_command(const std::vector<std::string>& args);
 int compare_command(const std::vector<std::string>& args);
+int accuracy_command(const std::vector<std::string>& args);
 
 }  // namespace sss

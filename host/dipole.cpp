@@ -114,6 +114,22 @@ double footprint_sigma_for_spacing(const Material& material, double spacing_mm, 
   return sigma;
 }
 
+double needed_sample_spacing_mm(const Material& material, double ripple) {
+  auto point_ripple = [&](double spacing) {
+    double worst = 0.0;
+    for (const DipoleChannel& channel : dipole_channels(material))
+      worst = std::max(worst, 4.0 * dipole_transfer(channel, 2.0 * std::numbers::pi / spacing) / dipole_transfer(channel, 0.0));
+    return worst;
+  };
+  // The ripple grows with the spacing: bisect on a log scale.
+  double lo = 1e-9, hi = 1e9;
+  for (int i = 0; i < 200 && hi / lo > 1.0 + 1e-9; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (point_ripple(mid) <= ripple ? lo : hi) = mid;
+  }
+  return lo;
+}
+
 double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm) {
   return 0.5 * channel.alpha_prime *
          (pole_within(channel.z_r, channel.sigma_tr, radius_mm) + pole_within(channel.z_v, channel.sigma_tr, radius_mm));

@@ -76,6 +76,11 @@ double dipole_transfer(const DipoleChannel& channel, double k_per_mm);
 // (0 when point samples already do), since every bit of it also blurs the image.
 double footprint_sigma_for_spacing(const Material& material, double spacing_mm, double ripple);
 
+// The largest spacing (mm) at which point samples leave a ripple below `ripple` in every channel:
+// the spacing the material needs for the paper's algorithm without a footprint (about the
+// shortest z_r = mean free path 1 / sigma_t' for a 1 % ripple).
+double needed_sample_spacing_mm(const Material& material, double ripple);
+
 // The Rd table: `size` bins in r, by the address mapping of the Rd ROM (hls/kernels/rd_rom.h):
 // equal steps of r (Radius), of r^2 (RadiusSquared), or 2^m bins per octave of r^2 / r_max^2
 // (LogRadiusSquared, size = octaves * 2^m, the first bin reaching down to r = 0). Each word is,

@@ -42,6 +42,7 @@ struct SubsurfaceResult {
   int table_size = 0;
   double table_range_mm = 0.0;
   double footprint_sigma_mm = 0.0;  // of the table's footprint (0: point samples)
+  double mean_sample_spacing_mm = 0.0;  // sqrt of the STL's mean area
   double pass1_ms = 0.0, pass2_ms = 0.0;
 };
 

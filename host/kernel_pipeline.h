@@ -269,6 +269,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   result.table_size = setup.rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
   result.table_range_mm = table.r_max_mm;
   result.footprint_sigma_mm = table.footprint_sigma_mm;
+  result.mean_sample_spacing_mm = mean_sample_spacing_mm(scene, surface.samples);
   return result;
 }
 

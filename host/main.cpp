@@ -19,7 +19,8 @@ constexpr const char* kUsage =
     "  cosim    the same flow (its co-simulation report is DIR/cosim_report.json)\n"
     "  sweep    error and C-simulation time over the speed/accuracy knobs, with plots\n"
     "  fit      derive the smallest hardware (precision profile, sizes) that meets an error bound on a scene\n"
-    "  compare  error metrics of one EXR image against another\n";
+    "  compare  error metrics of one EXR image against another\n"
+    "  accuracy the reference against closed forms, and float mode's error for each sample representation\n";
 
 }  // namespace
 
@@ -37,6 +38,7 @@ int main(int argc, char** argv) {
     if (args[0] == "sweep") return sss::sweep_command(rest);
     if (args[0] == "fit") return sss::fit_command(rest);
     if (args[0] == "compare") return sss::compare_command(rest);
+    if (args[0] == "accuracy") return sss::accuracy_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
   } catch (const std::exception& e) {

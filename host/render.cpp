@@ -8,6 +8,8 @@
 #include <unistd.h>
 
 #include <chrono>
+#include <cmath>
+#include <cstdio>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -47,6 +49,14 @@ void check_scene_fits(const Scene& scene, const Profile& profile) {
     refuse("a light count", static_cast<long long>(scene.lights.size()), profile.max_lights);
 }
 
+nlohmann::json sample_spacing_report(const FrameInputs& inputs, const SubsurfaceResult& sss) {
+  const double needed = needed_sample_spacing_mm(inputs.scene.material, kFootprintRipple);
+  const double area_mm2 = surface_area(inputs.mesh) * inputs.scene.mm_per_unit * inputs.scene.mm_per_unit;
+  const double samples_needed = std::ceil(area_mm2 / (needed * needed));
+  return {{"mean_mm", sss.mean_sample_spacing_mm}, {"needed_mm", needed}, {"samples_needed", samples_needed},
+          {"reached", sss.mean_sample_spacing_mm <= needed}};
+}
+
 Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const std::string& golden_vectors_dir) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
@@ -79,6 +89,17 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
       break;
   }
 
+  if (mode != Mode::Reference) {
+    const nlohmann::json spacing = sample_spacing_report(inputs, frame.sss);
+    if (!spacing["reached"].get<bool>())
+      std::fprintf(stderr,
+                   "warning: the STL's %d samples are %.3g mm apart; %s needs %.3g mm for point samples (about %.0f "
+                   "samples)%s\n",
+                   frame.sss.stl_count, frame.sss.mean_sample_spacing_mm, inputs.scene.material.name.c_str(),
+                   spacing["needed_mm"].get<double>(), spacing["samples_needed"].get<double>(),
+                   frame.sss.footprint_sigma_mm > 0.0 ? "; the Gaussian footprint stands in, blurring the SSS term"
+                                                       : "; expect a dot per sample");
+  }
   const auto shade_start = clock::now();
   const std::vector<glm::vec3> surface = surface_radiance(inputs.pixels, inputs.scene, *inputs.rays);
   const Camera& camera = inputs.scene.camera;
@@ -145,6 +166,7 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
                                {"interpolation", scene.algorithm.table_interpolation}});
   if (frame.mode != Mode::Reference && scene.algorithm.table_mapping == hls::TableMapping::LogRadiusSquared)
     report["rd_table"]["log_bins_per_octave"] = 1 << log_mantissa_bits(scene.algorithm);
+  if (frame.mode != Mode::Reference) report["sampling"]["spacing"] = sample_spacing_report(inputs, frame.sss);
   if (frame.mode == Mode::Rtl) report["rtl"] = frame.rtl;
   if (frame.mode == Mode::Reference) report["reference"] = frame.sss.reference;
   if ((frame.mode == Mode::Fixed || frame.mode == Mode::Rtl) && profile) {

@@ -37,6 +37,10 @@ struct Frame {
 Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = nullptr,
                    const std::string& golden_vectors_dir = "");
 
+// The STL's mean spacing against the one the material needs for point samples
+// (host/dipole.h needed_sample_spacing_mm): {mean_mm, needed_mm, samples_needed, reached}.
+nlohmann::json sample_spacing_report(const FrameInputs& inputs, const SubsurfaceResult& sss);
+
 // Refuses a scene that needs more than the profile's hardware has (capacities, lights).
 void check_scene_fits(const Scene& scene, const Profile& profile);
 
