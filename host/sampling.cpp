@@ -166,9 +166,10 @@ std::vector<int> nearest_samples(const AreaElements& elements, const std::vector
 // sample. Each of `relaxation_steps` first moves every sample to the element of its cell nearest to
 // the cell's centroid (Lloyd's relaxation, on the surface) and measures the cells again: a sample
 // off the centre of the area it stands for puts that area's light off by as much, which shows as
-// a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it).
+// a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
+// the samples from `first_movable` on move.
 std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals,
-                                 int relaxation_steps) {
+                                 int relaxation_steps, std::size_t first_movable = 0) {
   constexpr int kElementsPerSample = 64;
   const double spacing = std::sqrt(surface_area(mesh) / std::max<std::size_t>(positions.size(), 1));
   const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
@@ -184,6 +185,7 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
     std::vector<glm::vec3> moved = positions, moved_normals = normals;
     for (std::size_t e = 0; e < owner.size(); ++e) {
       const int s = owner[e];
+      if (static_cast<std::size_t>(s) < first_movable) continue;
       const glm::vec3 d = elements.positions[e] - glm::vec3(weighted[s] / area[s]);
       if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), moved[s] = elements.positions[e], moved_normals[s] = elements.normals[e];
     }
@@ -276,7 +278,7 @@ int normal_bin(glm::vec3 normal, int k) {
   return i * 2 * k + j;
 }
 
-SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed) {
+SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps) {
   SampleSet set;
   set.strategy = "all";
   set.positions = mesh.positions;
@@ -291,8 +293,9 @@ SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed) {
   set.normals.insert(set.normals.end(), virtual_points.normals.begin(), virtual_points.normals.end());
   set.virtual_points = static_cast<int>(virtual_points.positions.size());
   // The vertices' own one-thirds are lumps too coarse for a sparse mesh: measure the areas with a
-  // dense set of elements instead.
-  set.areas = sample_areas(mesh, set.positions, set.normals, 0);
+  // dense set of elements instead. The virtual points, placed at random, are relaxed into the
+  // gaps between the vertices (which stay where they are).
+  set.areas = sample_areas(mesh, set.positions, set.normals, relaxation_steps, mesh.positions.size());
   return set;
 }
 
@@ -300,7 +303,10 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
   const int capacity = params.stl_capacity;
   const int vertex_count = static_cast<int>(mesh.positions.size());
   if (vertex_count <= capacity) {
-    SampleSet set = all_vertices(mesh, params.virtual_points ? capacity : 0, params.seed);
+    // Virtual points only where they at least double the samples: a few dropped among the vertices
+    // break their regular spacing and show as spots (docs/accuracy.md).
+    const bool sparse = 2 * vertex_count <= capacity;
+    SampleSet set = all_vertices(mesh, params.virtual_points && sparse ? capacity : 0, params.seed, params.relaxation_steps);
     set.strategy = set.virtual_points > 0 ? "all+virtual" : "all";
     return set;
   }

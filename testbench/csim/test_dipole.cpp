@@ -1,5 +1,6 @@
 // The dipole and its table against Jensen et al. 2001's closed forms.
 #include "host/dipole.h"
+#include "jensen_closed_forms.h"
 
 #include <catch2/catch.hpp>
 
@@ -7,21 +8,12 @@
 #include <numbers>
 
 using namespace sss;
+using sss::test::jensen_total_reflectance;
 
 namespace {
 
 const char* kPresets[] = {"apple", "chicken1", "chicken2", "cream", "ketchup", "marble",
                           "potato", "skimmilk", "skin1", "skin2", "spectralon", "wholemilk"};
-
-// Total diffuse reflectance, Jensen 2001 (section 4, the integral of Rd over the plane), written
-// here from the paper independently of host/dipole.cpp.
-double jensen_total_reflectance(double sigma_s_prime, double sigma_a, double eta) {
-  const double alpha = sigma_s_prime / (sigma_s_prime + sigma_a);
-  const double fdr = -1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta;
-  const double a = (1.0 + fdr) / (1.0 - fdr);
-  const double s = std::sqrt(3.0 * (1.0 - alpha));
-  return 0.5 * alpha * (1.0 + std::exp(-4.0 / 3.0 * a * s)) * std::exp(-s);
-}
 
 double table_reflectance(const RdTable& table, int channel) {
   double sum = 0.0;

@@ -1,6 +1,7 @@
 // The converged reference against closed forms and physical laws, never against its own output:
 // a large flat slab lit head-on (Jensen 2001's total diffuse reflectance), convergence under a
 // tighter tolerance, scale invariance, and independence from the mesh's vertex density.
+#include "jensen_closed_forms.h"
 #include "test_support.h"
 
 #include "host/metrics.h"
@@ -15,32 +16,12 @@ using namespace sss::test;
 
 namespace {
 
-// Jensen et al. 2001, written here from the paper rather than taken from host/dipole.h.
 struct Coefficients {
   double sigma_s_prime, sigma_a, eta;
 };
-double fresnel_diffuse(double eta) { return -1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta; }
-double boundary_a(double eta) { return (1.0 + fresnel_diffuse(eta)) / (1.0 - fresnel_diffuse(eta)); }
-
-// Total diffuse reflectance of a semi-infinite medium (Jensen 2001, eq. (5) of the dipole
-// section): Rd = alpha'/2 (1 + exp(-4/3 A sqrt(3 (1 - alpha')))) exp(-sqrt(3 (1 - alpha'))).
-double total_diffuse_reflectance(const Coefficients& m) {
-  const double alpha = m.sigma_s_prime / (m.sigma_s_prime + m.sigma_a);
-  const double s = std::sqrt(3.0 * (1.0 - alpha));
-  return 0.5 * alpha * (1.0 + std::exp(-4.0 / 3.0 * boundary_a(m.eta) * s)) * std::exp(-s);
-}
-
-// The part of it that comes from within a disk of radius R around x_out: each pole's term
-// z (s d + 1) e^(-s d) / d^3 has 2 pi r dr antiderivative -e^(-s d) z / d in d = sqrt(r^2 + z^2).
+double total_diffuse_reflectance(const Coefficients& m) { return jensen_total_reflectance(m.sigma_s_prime, m.sigma_a, m.eta); }
 double reflectance_within(const Coefficients& m, double radius) {
-  const double sigma_t = m.sigma_s_prime + m.sigma_a, alpha = m.sigma_s_prime / sigma_t;
-  const double sigma_tr = std::sqrt(3.0 * m.sigma_a * sigma_t), z_r = 1.0 / sigma_t;
-  const double z_v = z_r * (1.0 + 4.0 / 3.0 * boundary_a(m.eta));
-  auto pole = [&](double z) {
-    const double d = std::hypot(radius, z);
-    return std::exp(-sigma_tr * z) - z * std::exp(-sigma_tr * d) / d;
-  };
-  return 0.5 * alpha * (pole(z_r) + pole(z_v));
+  return jensen_reflectance_within(m.sigma_s_prime, m.sigma_a, m.eta, radius);
 }
 
 double schlick_transmittance_normal(double eta) { return 1.0 - std::pow((eta - 1.0) / (eta + 1.0), 2.0); }
@@ -72,17 +53,15 @@ TEST_CASE("reference: a large slab lit head-on gives Ft(1)^2 I Rd_total / pi at 
   // Lit face at z = +thickness/2, seen head-on. B lies between the disk inside the face (the
   // reflectance within the distance to the nearest edge) and the whole plane; the back and the
   // sides are unlit. The pixels checked tightly are those where the two differ by < 0.1 %.
-  const std::vector<std::pair<Coefficients, Slab>> cases = {
-      {{2.19, 0.0021, 1.5}, {"marble", 100.0, 440, 12.0}},   // cells 0.23 mm: finer than the mean free path (0.46 mm)
-      {{2.19, 0.0021, 1.5}, {"marble", 100.0, 55, 12.0}},    // cells 1.8 mm: 4x coarser
-      {{0.74, 0.032, 1.3}, {"skin1", 60.0, 92, 10.0}},       // 0.65 mm against 1.30 mm
-      {{0.74, 0.032, 1.3}, {"skin1", 60.0, 12, 10.0}},       // 5.2 mm: 4x coarser
-      {{0.70, 0.0014, 1.3}, {"skimmilk", 220.0, 300, 20.0}}, // 0.73 mm against 1.43 mm
-      {{0.70, 0.0014, 1.3}, {"skimmilk", 220.0, 39, 20.0}},  // 5.6 mm: 4x coarser
+  const std::vector<Slab> cases = {
+      {"marble", 100.0, 440, 12.0},   // cells 0.23 mm: finer than the mean free path (0.46 mm)
+      {"marble", 100.0, 55, 12.0},    // cells 1.8 mm: 4x coarser
+      {"skin1", 60.0, 92, 10.0},      // 0.65 mm against 1.30 mm
+      {"skin1", 60.0, 12, 10.0},      // 5.2 mm: 4x coarser
+      {"skimmilk", 220.0, 300, 20.0}, // 0.73 mm against 1.43 mm
+      {"skimmilk", 220.0, 39, 20.0},  // 5.6 mm: 4x coarser
   };
-  const Material preset_check = material_preset("marble");
-  REQUIRE(preset_check.sigma_s_prime[0] == Approx(2.19));
-  for (const auto& [red, slab] : cases) {
+  for (const Slab& slab : cases) {
     const Material m = material_preset(slab.material);
     const int pixels = 12;
     const Frame frame = render_builtin("slab", Mode::Reference, slab_scene(slab, pixels));
@@ -110,9 +89,8 @@ TEST_CASE("reference: a large slab lit head-on gives Ft(1)^2 I Rd_total / pi at 
         }
     }
     CHECK(checked >= 3 * pixels * pixels / 2);
-    WARN(slab.material << " " << slab.resolution << ": worst " << worst << " over " << checked << " ms " << frame.total_ms);
-    (void)red;
     // Its own error estimate is honest here too: the deviation from the closed form is within it.
+    CHECK(worst <= frame.sss.reference["estimated_rel_error"]["p50"].get<double>());
   }
 }
 
@@ -138,7 +116,7 @@ TEST_CASE("reference: halving the tolerance moves no pixel by more than the erro
         CHECK(moved <= reported + 1e-6 * coarse.subsurface.pixels[i][c]);
         if (reported > 0.0) largest_ratio = std::max(largest_ratio, moved / reported);
       }
-    WARN(name << ": largest moved / reported " << largest_ratio);
+    INFO(name << ": largest moved / reported " << largest_ratio);
     // The finer run reports less.
     double coarse_sum = 0.0, fine_sum = 0.0;
     for (std::size_t i = 0; i < coarse.subsurface.pixels.size(); ++i)

@@ -1,0 +1,109 @@
+// The sample footprint (host/dipole.h footprint_rd, dipole_transfer, footprint_sigma_for_spacing)
+// against closed forms and the physics it claims: energy kept, the dipole's Fourier transform
+// against a numerical Hankel transform, and a uniformly lit plane sampled on a square grid coming
+// out flat with the footprint and dotted without it.
+#include "host/dipole.h"
+#include "jensen_closed_forms.h"
+
+#include <catch2/catch.hpp>
+
+#include <cmath>
+#include <numbers>
+
+using namespace sss;
+
+namespace {
+
+// Integral of f over [a, b] by the composite Simpson rule with n (even) intervals.
+template <class F>
+double simpson(const F& f, double a, double b, int n) {
+  const double h = (b - a) / n;
+  double sum = f(a) + f(b);
+  for (int i = 1; i < n; ++i) sum += f(a + i * h) * (i % 2 ? 4.0 : 2.0);
+  return sum * h / 3.0;
+}
+
+}  // namespace
+
+TEST_CASE("footprint: Rd convolved with the Gaussian keeps the total diffuse reflectance", "[footprint]") {
+  for (const char* name : {"marble", "skin1", "skimmilk"}) {
+    const Material m = material_preset(name);
+    for (int c = 0; c < 3; ++c) {
+      const DipoleChannel channel = dipole_channel(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
+      const double total = sss::test::jensen_total_reflectance(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
+      for (double sigma : {0.1 * channel.z_r, channel.z_r, 5.0 * channel.z_r}) {
+        // Out to where what is left of Rd is below 1e-6 of the total (plus the footprint's reach).
+        double radius = 1.0;
+        while (total - sss::test::jensen_reflectance_within(m.sigma_s_prime[c], m.sigma_a[c], m.eta, radius) > 1e-6 * total)
+          radius *= 1.5;
+        radius += 8.0 * sigma;
+        // In u = sqrt(r): the peak near r = 0 gets the nodes it needs.
+        const double integral = simpson(
+            [&](double u) { return 2.0 * u * 2.0 * std::numbers::pi * u * u * footprint_rd(channel, sigma, u * u); }, 0.0,
+            std::sqrt(radius), 4000);
+        INFO(name << " channel " << c << " sigma " << sigma);
+        CHECK(integral == Approx(total).epsilon(2e-4));
+      }
+    }
+  }
+}
+
+TEST_CASE("footprint: a vanishing footprint is Rd itself", "[footprint]") {
+  const Material m = material_preset("skin1");
+  const DipoleChannel channel = dipole_channel(m.sigma_s_prime[1], m.sigma_a[1], m.eta);
+  for (double r : {0.0, channel.z_r, 5.0 * channel.z_r})
+    CHECK(footprint_rd(channel, 1e-3 * channel.z_r, r) == Approx(dipole_rd(channel, r)).epsilon(1e-3));
+}
+
+TEST_CASE("footprint: the dipole's transfer function equals a numerical Hankel transform of Rd", "[footprint]") {
+  // Rd^(k) = 2 pi integral of r J0(k r) Rd(r) dr, evaluated here with the Bessel function.
+  const Material m = material_preset("marble");
+  const DipoleChannel channel = dipole_channel(m.sigma_s_prime[2], m.sigma_a[2], m.eta);
+  for (double k : {0.0, 0.5 / channel.z_r, 2.0 / channel.z_r}) {
+    const double hankel = simpson(
+        [&](double u) {
+          const double r = u * u;
+          return 2.0 * u * 2.0 * std::numbers::pi * r * std::cyl_bessel_j(0.0, k * r) * dipole_rd(channel, r);
+        },
+        0.0, std::sqrt(4000.0 * channel.z_r), 200000);
+    INFO("k = " << k);
+    CHECK(dipole_transfer(channel, k) == Approx(hankel).epsilon(1e-4));
+  }
+}
+
+TEST_CASE("footprint: a uniformly lit plane sampled on a square grid 4x coarser than the mean free path comes out "
+          "flat with the footprint, dotted without",
+          "[footprint]") {
+  const Material m = material_preset("marble");
+  const double spacing = 4.0 / (m.sigma_s_prime[0] + m.sigma_a[0]);
+  const double sigma = footprint_sigma_for_spacing(m, spacing, 0.01);
+  REQUIRE(sigma > 0.0);
+  for (int c = 0; c < 3; ++c) {
+    const DipoleChannel channel = dipole_channel(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
+    const double total = sss::test::jensen_total_reflectance(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
+    // B(x) = sum over the grid of E * area * Rd(|x - x_ij|), E = 1, area = spacing^2, out to 60 mm.
+    const int reach = static_cast<int>(60.0 / spacing);
+    auto b = [&](double x, double y, bool footprint) {
+      double sum = 0.0;
+      for (int i = -reach; i <= reach; ++i)
+        for (int j = -reach; j <= reach; ++j) {
+          const double r = std::hypot(x - i * spacing, y - j * spacing);
+          sum += spacing * spacing * (footprint ? footprint_rd(channel, sigma, r) : dipole_rd(channel, r));
+        }
+      return sum;
+    };
+    double point_lo = INFINITY, point_hi = 0.0, footprint_lo = INFINITY, footprint_hi = 0.0;
+    for (double fx : {0.0, 0.25, 0.5})
+      for (double fy : {0.0, 0.25, 0.5}) {  // on a sample, between two, at a cell's centre
+        const double point = b(fx * spacing, fy * spacing, false) / total, smooth = b(fx * spacing, fy * spacing, true) / total;
+        point_lo = std::min(point_lo, point), point_hi = std::max(point_hi, point);
+        footprint_lo = std::min(footprint_lo, smooth), footprint_hi = std::max(footprint_hi, smooth);
+      }
+    INFO("channel " << c << ": point " << point_lo << ".." << point_hi << ", footprint " << footprint_lo << ".." << footprint_hi);
+    CHECK(point_hi - point_lo > 0.2);  // a dot per sample
+    // The sigma was chosen for a 1 % ripple from the first ring of the grid's reciprocal lattice;
+    // the next rings add a little.
+    CHECK(footprint_lo > 0.985);
+    CHECK(footprint_hi < 1.015);
+  }
+}
