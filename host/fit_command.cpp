@@ -162,7 +162,31 @@ int fit_command(const std::vector<std::string>& args) {
   note("scene '" + scene.name + "', bound " + metric + " <= " + std::to_string(bound) + "; float mode reaches " +
        std::to_string(float_error));
 
-  const SceneBounds bounds = scene_bounds(inputs, floating.sss.radiance);
+  // The STL from the spacing the material needs (README "Sample spacing"): where fewer samples than
+  // the scene's capacity reach it, and float mode with them keeps within a quarter of the margin,
+  // the STL shrinks to them.
+  Frame sized = floating;
+  {
+    const nlohmann::json spacing = sample_spacing_report(inputs, floating.sss);
+    const int needed = static_cast<int>(std::min(spacing["samples_needed"].get<double>(), 1e9));
+    const double stl_budget = float_error + 0.25 * (bound - float_error);
+    if (needed < original.stl_capacity) {
+      inputs.scene.algorithm.stl_capacity = std::max(needed, 1);
+      Frame fewer = render_frame(inputs, Mode::Float);
+      const double e = measured(metric, fewer, reference);
+      note("STL: " + scene.material.name + " needs samples " + std::to_string(spacing["needed_mm"].get<double>()) +
+           " mm apart, " + std::to_string(needed) + " of them; float error with them " + std::to_string(e) +
+           (e <= stl_budget ? " <= " : " > ") + std::to_string(stl_budget));
+      if (e <= stl_budget) sized = std::move(fewer);
+      else inputs.scene.algorithm.stl_capacity = original.stl_capacity;
+    } else {
+      note("STL: " + scene.material.name + " needs samples " + std::to_string(spacing["needed_mm"].get<double>()) +
+           " mm apart, " + std::to_string(needed) + " of them; the capacity " + std::to_string(original.stl_capacity) +
+           " cannot reach it (" + std::to_string(floating.sss.mean_sample_spacing_mm) +
+           " mm): the footprint stands in, the float error above includes it");
+    }
+  }
+  const SceneBounds bounds = scene_bounds(inputs, sized.sss.radiance);
   FitSizes sizes;
   sizes.interpolate = original.table_interpolation;
   sizes.asl_depth = 1 << static_cast<int>(std::ceil(std::log2(std::max(bounds.lit_count, 1))));
@@ -210,7 +234,7 @@ int fit_command(const std::vector<std::string>& args) {
     write_json(partial + "/profile.json", profile);
     auto loaded = load_profile(partial + "/profile.json");
     inputs.scene.algorithm.asl_capacity = std::min(original.asl_capacity, sizes.asl_depth);
-    inputs.scene.algorithm.stl_capacity = std::min(original.stl_capacity, bounds.stl_count);
+    inputs.scene.algorithm.stl_capacity = bounds.stl_count;
     fitted = render_frame(inputs, Mode::Fixed, loaded.get());
     error = measured(metric, *fitted, reference);
     const json saturation = loaded->saturation_report();
