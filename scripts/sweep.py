@@ -110,11 +110,9 @@ def run(sss, out, scene, size, config):
         if "compare" in report:
             return config, report, True
     os.makedirs(directory, exist_ok=True)
-    # One reference per STL size (the reference fills sparse meshes up to it); the other knobs
-    # share the first. Each run with an STL size has its own, so no two runs write one cache.
-    reference = "reference" if "stl_size" not in config else "reference_" + config_id(
-        {k: config[k] for k in ("stl_size", "sampling") if k in config})
-    target = os.path.abspath(os.path.join(out, reference, "compare_reference"))
+    # One reference for every run: it does not depend on any knob (not even the STL), and main()
+    # renders it before the runs start, so they only read it.
+    target = os.path.abspath(os.path.join(out, "reference", "compare_reference"))
     os.makedirs(target, exist_ok=True)
     shared = os.path.join(directory, "compare_reference")
     if not os.path.exists(shared):
