@@ -22,7 +22,32 @@ assert c["mode"] == "reference" and c["cached"] is False
 for part in ["beauty", "sss"]:
     for k in ["rmse", "rel_rmse", "psnr_db", "max_abs"]:
         assert k in c[part], (part, k)
+    for k in ["p50", "p99", "max", "values"]:
+        assert k in c[part]["rel_error"], (part, k)
+    assert c[part]["rel_error"]["p50"] <= c[part]["rel_error"]["p99"] <= c[part]["rel_error"]["max"]
 assert r["width"] == 48 and r["mode"] == "float"
+s = r["sampling"]["spacing"]
+assert s["mean_mm"] > 0 and s["needed_mm"] > 0 and s["reached"] == (s["mean_mm"] <= s["needed_mm"])
+assert r["rd_table"]["footprint"]["shape"] == "gaussian" and r["rd_table"]["footprint"]["sigma_mm"] >= 0
+PY
+# The reference reports its resolution and estimated error, and writes the error image.
+[ -s "$out/a/compare_reference/sss_error.exr" ] || { echo "missing compare_reference/sss_error.exr"; exit 1; }
+/usr/bin/python3 - "$out/a/compare_reference/report.json" <<'PY'
+import json, sys
+ref = json.load(open(sys.argv[1]))["reference"]
+assert ref["tolerance"] == 0.01 and ref["patches"] > 0 and ref["pixels_at_refinement_cap"] == 0, ref
+assert 0 <= ref["estimated_rel_error"]["p50"] <= ref["estimated_rel_error"]["max"], ref
+PY
+# sss compare: an image against itself has no error; against the reference, what render said.
+"$sss" compare --test "$out/a/sss.exr" --reference "$out/a/sss.exr" --json "$out/self.json" >/dev/null
+"$sss" compare --test "$out/a/sss.exr" --reference "$out/a/compare_reference/sss.exr" --json "$out/vs.json" \
+  --diff "$out/vs.png" >/dev/null
+[ -s "$out/vs.png" ] || { echo "sss compare wrote no --diff image"; exit 1; }
+/usr/bin/python3 - "$out/self.json" "$out/vs.json" "$out/a/report.json" <<'PY'
+import json, sys
+same, vs, report = (json.load(open(p)) for p in sys.argv[1:])
+assert same["rmse"] == 0 and same["rel_error"]["max"] == 0, same
+assert abs(vs["rel_rmse"] - report["compare"]["sss"]["rel_rmse"]) <= 1e-9 * max(vs["rel_rmse"], 1e-30), (vs, report["compare"])
 PY
 # Fixed mode reports its profile and the saturation counts of every kernel.
 "$sss" render --mode fixed --width 32 --height 32 --out "$out/f" >/dev/null 2>&1
@@ -75,4 +100,9 @@ expect_failure "table_size" render --table-size 0
 expect_failure "needs a value" render --width
 expect_failure "unknown command" frobnicate
 expect_failure "needs --mode fixed" render --dump-vectors "$out/x"
+expect_failure "unknown sample footprint 'blob'" render --footprint blob
+expect_failure "reference_tolerance" render --mode reference --reference-tolerance 0
+expect_failure "relaxation_steps" render --relax 100
+if "$sss" compare --test "$out/missing.exr" --reference "$out/a/sss.exr" >"$out/log" 2>&1; then echo "compare accepted a missing image"; exit 1; fi
+grep -q "missing.exr" "$out/log" || { echo "compare's message lacks the missing file:"; cat "$out/log"; exit 1; }
 echo "check_render: all checks passed"
