@@ -5,6 +5,8 @@ fraction bits of each stage (profiles derived from the default one, written to D
 --resources also the lanes, whose frame rate and resources follow from each design's report. Each configuration is one
 `sss render --compare reference`; one reference render serves them all (its cache key ignores
 the approximations). Runs in parallel, shows progress, resumes without redoing finished points.
+Each row has the SSS term's relative RMSE and per-pixel relative error percentiles and the beauty
+image's mean FLIP against the reference.
 
 Writes DIR/results.csv, DIR/results.json and plots: DIR/error_vs_table_size.png,
 DIR/error_vs_stl_size.png, DIR/error_vs_sampling.png, DIR/error_vs_time.png (with the Pareto
@@ -28,6 +30,7 @@ matplotlib.use("Agg")
 import matplotlib.image as mpimg  # noqa: E402
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import flip_evaluator  # noqa: E402
 
 import xls_flow  # noqa: E402  (the pipeline's cycle model and resources per lane count)
 
@@ -123,6 +126,14 @@ def run(sss, out, scene, size, config):
     if done.returncode != 0:
         raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
     return config, json.load(open(report_path)), False
+
+
+def beauty_flip(directory):
+    """Mean FLIP (NVIDIA's perceptual difference, PyPI flip-evaluator) of the run's beauty image
+    against the reference's, both as a person sees them (the 8-bit sRGB PNGs)."""
+    _, mean, _ = flip_evaluator.evaluate(os.path.join(directory, "compare_reference", "beauty.png"),
+                                         os.path.join(directory, "beauty.png"), "LDR")
+    return float(mean)
 
 
 def design_of(config):
@@ -303,6 +314,10 @@ def sweep_scene(args, scene, out):
                         "sss_max_abs": report["compare"]["sss"]["max_abs"],
                         "beauty_psnr_db": report["compare"]["beauty"]["psnr_db"],
                         "beauty_rel_rmse": report["compare"]["beauty"]["rel_rmse"],
+                        "sss_rel_p50": report["compare"]["sss"]["rel_error"]["p50"],
+                        "sss_rel_p99": report["compare"]["sss"]["rel_error"]["p99"],
+                        "sss_rel_max": report["compare"]["sss"]["rel_error"]["max"],
+                        "beauty_flip": beauty_flip(os.path.join(out, "runs", config_id(config))),
                         "pass2_ms": report["time_ms"]["pass2"], "asl_count": report["asl_count"],
                         "visible_pixels": report["visible_pixels"],
                         "stl_count": report["stl_count"], "saturations": report.get("saturation_total", 0)})
@@ -340,7 +355,8 @@ def sweep_scene(args, scene, out):
 
 
 KEYS = ["scene", "mode", "table_size", "table_mapping", "interpolate", "stl_size", "sampling", "threshold", "profile",
-        "widths", "lanes", "sss_rel_rmse", "sss_psnr_db", "sss_max_abs", "beauty_psnr_db", "beauty_rel_rmse", "pass2_ms",
+        "widths", "lanes", "sss_rel_rmse", "sss_psnr_db", "sss_max_abs", "sss_rel_p50", "sss_rel_p99", "sss_rel_max",
+        "beauty_psnr_db", "beauty_rel_rmse", "beauty_flip", "pass2_ms",
         "asl_count", "stl_count", "visible_pixels", "saturations", "lut", "ff", "dsp", "bram", "frame_cycles",
         "clock_mhz_xls", "fps_at_xls_clock"]
 

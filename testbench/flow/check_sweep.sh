@@ -21,6 +21,13 @@ assert table[16] > table[128] > table[1024] > table[4096], table
 stl = {r["stl_size"]: r["sss_rel_rmse"] for r in rows if "stl_size" in r}
 assert stl[64] > stl[256] > stl[2048], stl
 assert {r["sampling"] for r in rows if "sampling" in r} == {"linear", "grid"}, rows
+# The structured-error metrics: percentiles ordered, FLIP within [0, 1] and worse for the far worse
+# sampling (linear: every k-th vertex in file order).
+for r in rows:
+    assert 0 <= r["sss_rel_p50"] <= r["sss_rel_p99"] <= r["sss_rel_max"], r
+    assert 0 <= r["beauty_flip"] <= 1, r
+sampling = {r["sampling"]: r for r in rows if "sampling" in r}
+assert sampling["linear"]["beauty_flip"] > sampling["grid"]["beauty_flip"], sampling
 assert second.count("(cached)") == len(rows), "the second run rendered again"
 print("check_sweep: all checks passed")
 PY
