@@ -67,8 +67,9 @@ int bench_command(const std::vector<std::string>& args) {
   std::string speed =
       "| scene | vertices | visible px | STL | ASL | reference | float-analytic | float | table speed-up | "
       "float total |";
-  std::string accuracy = "| scene | mode | SSS PSNR dB vs float | SSS rel. RMSE vs reference | SSS PSNR dB vs reference | "
-                         "beauty PSNR dB vs reference | saturations |\n|---|---|---|---|---|---|---|\n";
+  std::string accuracy = "| scene | mode | SSS PSNR dB vs float | SSS rel. RMSE vs reference | SSS per-pixel p99 vs reference | "
+                         "SSS PSNR dB vs reference | beauty PSNR dB vs reference | saturations |\n"
+                         "|---|---|---|---|---|---|---|---|\n";
   for (const auto& profile : profiles) speed += " fixed (" + profile->name + ") | fixed/float |";
   speed += "\n|---|---|---|---|---|---|---|---|---|---|";
   for (std::size_t i = 0; i < profiles.size(); ++i) speed += "---|---|";
@@ -99,9 +100,9 @@ int bench_command(const std::vector<std::string>& args) {
       const ImageError vs_float = image_error(frame.subsurface, floating.subsurface);
       const ImageError sss = image_error(frame.subsurface, reference.subsurface);
       const ImageError beauty = image_error(frame.beauty, reference.beauty);
-      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | %s | %s | %s |\n", scene.name.c_str(), mode.c_str(),
-                    mode == "float" ? "-" : psnr_text(vs_float).c_str(), sss.rel_rmse, psnr_text(sss).c_str(),
-                    psnr_text(beauty).c_str(), saturations.c_str());
+      std::snprintf(line, sizeof line, "| %s | %s | %s | %.4f | %.2f %% | %s | %s | %s |\n", scene.name.c_str(),
+                    mode.c_str(), mode == "float" ? "-" : psnr_text(vs_float).c_str(), sss.rel_rmse, 100.0 * sss.rel_p99,
+                    psnr_text(sss).c_str(), psnr_text(beauty).c_str(), saturations.c_str());
       accuracy += line;
       return nlohmann::json{{"vs_float", {{"sss", to_json(vs_float)}}},
                             {"vs_reference", {{"sss", to_json(sss)}, {"beauty", to_json(beauty)}}}};
@@ -126,7 +127,8 @@ int bench_command(const std::vector<std::string>& args) {
   write_text_file(out + "/bench.json", results.dump(2) + "\n");
   const std::string markdown =
       "# sss bench\n\nAll modes on the same inputs, one after the other in one run. Pass-2 times (the accumulator); "
-      "reference = double, analytic Rd, every vertex; float-analytic = the paper's algorithm in float with Rd "
+      "reference = double, analytic Rd, the surface integral converged independently of the samples; "
+      "float-analytic = the paper's algorithm in float with Rd "
       "evaluated directly; float = the same with the Rd table (table speed-up = float-analytic / float, the paper's "
       "Table 1 reports about 12x); fixed = the bit-accurate kernels with a precision profile.\n\n## Time (pass 2)\n\n" +
       speed + "\n## Accuracy\n\n" + accuracy;

@@ -3,7 +3,7 @@
 # exactly the images of render --mode fixed (idiff with zero tolerance on the subsurface term and
 # the beauty image), and the bench found no word differing from the C-simulation: a 64x64 frame,
 # an ASL over capacity (survivors dropped and counted) and an empty ASL (every sample below the
-# threshold).
+# threshold), and a frame whose table holds the samples' footprint.
 set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
@@ -26,3 +26,8 @@ PY
 check frame64 --width 64 --height 64
 check asl_overflow --width 24 --height 24 --asl-size 256
 check empty_asl --width 16 --height 16 --threshold 1e9
+# The marble sphere's samples are farther apart than marble needs: its table holds Rd through the
+# samples' Gaussian footprint, and the RTL reads the same words.
+check footprint --scene sphere --width 24 --height 24
+/usr/bin/python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['rd_table']['footprint']['sigma_mm'] > 0" \
+  "$out/footprint/fixed/report.json"
