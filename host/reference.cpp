@@ -320,6 +320,7 @@ SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
   result.reference = {
       {"tolerance", tolerance},
       {"patch_edge_mm", stats.edge_mm},
+      {"base_patches", stats.base_patches},
       {"patches", stats.patches},
       {"lit_patches", tree.patches().size()},
       {"irradiance_points", stats.irradiance_points},
