@@ -840,4 +840,15 @@ void transform_mesh(Mesh& mesh, const glm::mat4& transform) {
     for (glm::uvec3& t : mesh.triangles) std::swap(t[1], t[2]);
 }
 
+glm::dvec3 smooth_surface_point(const std::array<glm::dvec3, 3>& vertices, const std::array<glm::dvec3, 3>& normals,
+                                glm::dvec3 b) {
+  const glm::dvec3 x = b.x * vertices[0] + b.y * vertices[1] + b.z * vertices[2];
+  glm::dvec3 lifted(0.0);
+  for (int k = 0; k < 3; ++k) {
+    const double below = std::min(glm::dot(x - vertices[k], normals[k]), 0.0);
+    lifted += b[k] * (x - below * normals[k]);
+  }
+  return lifted;
+}
+
 }  // namespace sss

@@ -4,6 +4,8 @@
 
 #include <glm/glm.hpp>
 
+#include <array>
+
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -39,6 +41,15 @@ std::vector<glm::vec3> area_weighted_normals(const Mesh& mesh);
 std::vector<double> vertex_areas(const Mesh& mesh);
 
 double surface_area(const Mesh& mesh);
+
+// The point with barycentric coordinates b of a triangle, lifted off the flat face towards the
+// smooth surface its vertex normals describe (Hanika, "Hacking the shadow terminator", Ray
+// Tracing Gems II, ch. 4: the point projected onto each vertex's tangent plane where it lies below
+// it, blended barycentrically). An occlusion ray from the flat face itself, at a point that the
+// shading normal turns towards a light near the terminator, would be shadowed by the
+// neighbouring faces.
+glm::dvec3 smooth_surface_point(const std::array<glm::dvec3, 3>& vertices, const std::array<glm::dvec3, 3>& normals,
+                                glm::dvec3 b);
 
 // Applies a 4x4 affine transform to positions and (inverse-transpose) to normals.
 void transform_mesh(Mesh& mesh, const glm::mat4& transform);

@@ -311,31 +311,38 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
     return set;
   }
   SampleSet set;
-  std::vector<int> picked;
   SamplingStrategy strategy = params.strategy == SamplingStrategy::Auto ? SamplingStrategy::Grid : params.strategy;
   set.strategy = strategy_name(strategy);
-  if (strategy == SamplingStrategy::Linear) {
-    picked.resize(capacity);
-    std::iota(picked.begin(), picked.end(), 0);
+  // The candidates: vertices on the surface. A vertex on no face (a zero normal; the Stanford
+  // bunny has some) stands for no area, and a grid cell that picked it would have no sample of its
+  // own: a hole in the STL that its neighbours cover unevenly.
+  std::vector<int> candidates;
+  for (int v = 0; v < vertex_count; ++v)
+    if (glm::dot(mesh.normals[v], mesh.normals[v]) > 0.0f) candidates.push_back(v);
+  const int count = static_cast<int>(candidates.size());
+  std::vector<int> picked;
+  if (count <= capacity) {
+    picked = candidates;
+  } else if (strategy == SamplingStrategy::Linear) {
+    picked.assign(candidates.begin(), candidates.begin() + capacity);
   } else if (strategy == SamplingStrategy::Random) {
-    std::vector<int> all(vertex_count);
-    std::iota(all.begin(), all.end(), 0);
     std::mt19937_64 rng(params.seed);
-    for (int i = 0; i < capacity; ++i) std::swap(all[i], all[i + std::uniform_int_distribution<int>(0, vertex_count - 1 - i)(rng)]);
-    picked.assign(all.begin(), all.begin() + capacity);
+    for (int i = 0; i < capacity; ++i)
+      std::swap(candidates[i], candidates[i + std::uniform_int_distribution<int>(0, count - 1 - i)(rng)]);
+    picked.assign(candidates.begin(), candidates.begin() + capacity);
   } else {
-    std::vector<long long> group_of(vertex_count, 0);
+    std::vector<long long> group_of(count, 0);
     const bool by_position = strategy != SamplingStrategy::Normal;
     const bool by_normal = strategy != SamplingStrategy::Grid;
     const int k = by_normal ? normal_k(params.normal_bins) : 1;
     if (by_position) {
       set.grid_cells = params.grid_cells > 0 ? params.grid_cells : largest_fitting_grid(mesh, capacity);
       const Grid grid = make_grid(mesh, set.grid_cells);
-      for (int v = 0; v < vertex_count; ++v) group_of[v] = grid.index(mesh.positions[v]);
+      for (int i = 0; i < count; ++i) group_of[i] = grid.index(mesh.positions[candidates[i]]);
     }
     if (by_normal)
-      for (int v = 0; v < vertex_count; ++v) group_of[v] = group_of[v] * (2 * k * k) + normal_bin(mesh.normals[v], k);
-    picked = pick_from_groups(group_of, capacity, params.seed, set.groups);
+      for (int i = 0; i < count; ++i) group_of[i] = group_of[i] * (2 * k * k) + normal_bin(mesh.normals[candidates[i]], k);
+    for (int i : pick_from_groups(group_of, capacity, params.seed, set.groups)) picked.push_back(candidates[i]);
   }
   for (int v : picked) {
     set.positions.push_back(mesh.positions[v]);

@@ -39,22 +39,6 @@ struct TriangleContext {
 
   glm::dvec3 position(glm::dvec3 b) const { return b.x * vertices[0] + b.y * vertices[1] + b.z * vertices[2]; }
 
-  // Where an occlusion ray starts for the point b: lifted off the flat face towards the smooth
-  // surface the vertex normals describe (Hanika, "Hacking the shadow terminator", Ray Tracing
-  // Gems II, ch. 4: the point projected onto each vertex's tangent plane where it lies below it,
-  // blended barycentrically). From the flat face itself, points that the shading normal turns
-  // towards a light near the terminator would be shadowed by the neighbouring faces: noise in
-  // E that no resolution removes.
-  glm::dvec3 ray_origin(glm::dvec3 b) const {
-    const glm::dvec3 x = position(b);
-    glm::dvec3 lifted(0.0);
-    for (int k = 0; k < 3; ++k) {
-      const double below = std::min(glm::dot(x - vertices[k], normals[k]), 0.0);
-      lifted += b[k] * (x - below * normals[k]);
-    }
-    return lifted;
-  }
-
   // Eq. (3) at a point of the triangle: the interpolated shading normal (as the primary rays use),
   // every light that it faces and that an occlusion ray reaches.
   glm::dvec3 irradiance(glm::dvec3 b) const {
@@ -63,7 +47,9 @@ struct TriangleContext {
     normal = glm::length(normal) > 0.0 ? glm::normalize(normal) : geometric_normal;
     // The ray leaves on the side the shading normal points to.
     const glm::dvec3 offset_normal = glm::dot(geometric_normal, normal) >= 0.0 ? geometric_normal : -geometric_normal;
-    const glm::vec3 origin(ray_origin(b));
+    // Rays from the flat face near a terminator would be shadowed by the neighbouring faces: noise
+    // in E that no resolution removes.
+    const glm::vec3 origin(smooth_surface_point(vertices, normals, b));
     glm::dvec3 e(0.0);
     for (const Light& light : scene.lights) {
       const glm::dvec3 lit = unoccluded_irradiance(scene, light, x, normal);
