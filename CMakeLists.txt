@@ -63,6 +63,8 @@ set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)
 add_test(NAME rtl_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_rtl.sh $<TARGET_FILE:sss>)
 set_tests_properties(rtl_render PROPERTIES TIMEOUT 1200)
 add_test(NAME sweep_quick COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_sweep.sh $<TARGET_FILE:sss>)
+# `sss accuracy` at a small size: the reference and the footprint against the slab's closed form.
+add_test(NAME accuracy_small COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_accuracy.sh $<TARGET_FILE:sss>)
 # `sss fit`: the fitted profile of the default scene and of the bunny meets its bound and is smaller
 # than the generic one. The HLS results are cached in the build tree, by design hash, across runs.
 add_test(NAME fit_default COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_fit.sh $<TARGET_FILE:sss> default 0.01
