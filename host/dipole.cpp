@@ -53,7 +53,7 @@ constexpr std::array<double, 8> kGaussWeights = {0.1012285362903763, 0.222381034
                                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
                                                  0.2223810344533745, 0.1012285362903763};
 
-// Integral of weight(r) g(r) over [r0, r1] by 8-point Gauss-Legendre over pieces no longer than
+// Integral of g(r) over [r0, r1] by 8-point Gauss-Legendre over pieces no longer than
 // `piece_length(r)` at their start.
 template <class Length, class Integrand>
 double integrate_pieces(double r0, double r1, const Length& piece_length, const Integrand& g) {
@@ -76,11 +76,20 @@ double scaled_bessel_i0(double x) {
   return (1.0 + 1.0 / (8.0 * x) + 9.0 / (128.0 * x * x)) / std::sqrt(2.0 * std::numbers::pi * x);
 }
 
-// Integral of 2 pi r Rd(r) (or Rd_sigma) over [r0, r1], in pieces no longer than a quarter of z_r
-// (the width of the peak at r = 0) or of r, and, with a footprint, half its sigma.
+// Pieces that 8 nodes resolve: no longer than a quarter of z_r (the width of Rd's peak at r = 0)
+// or of r, and, with a footprint, than half its sigma (the Gaussian's width).
+double resolving_piece(const DipoleChannel& channel, double sigma_mm, double r) {
+  return std::min(sigma_mm > 0.0 ? 0.5 * sigma_mm : INFINITY, 0.25 * std::max(channel.z_r, r));
+}
+
+// The ripple point samples `spacing` apart leave through Rd (footprint_sigma_for_spacing).
+double point_ripple(const DipoleChannel& channel, double spacing_mm) {
+  return 4.0 * dipole_transfer(channel, 2.0 * std::numbers::pi / spacing_mm) / dipole_transfer(channel, 0.0);
+}
+
+// Integral of 2 pi r Rd(r) (or Rd_sigma) over [r0, r1].
 double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double r0, double r1) {
-  const double limit = sigma_mm > 0.0 ? 0.5 * sigma_mm : INFINITY;
-  auto length = [&](double r) { return std::min(limit, 0.25 * std::max(channel.z_r, r)); };
+  auto length = [&](double r) { return resolving_piece(channel, sigma_mm, r); };
   return integrate_pieces(r0, r1, length, [&](double r) {
     return 2.0 * std::numbers::pi * r * (sigma_mm > 0.0 ? footprint_rd(channel, sigma_mm, r) : dipole_rd(channel, r));
   });
@@ -91,7 +100,7 @@ double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double
 double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) {
   // The Gaussian kernel is below e^-32 of its peak beyond 8 sigma.
   const double s2 = sigma_mm * sigma_mm;
-  auto length = [&](double rho) { return std::min(0.5 * sigma_mm, 0.25 * std::max(channel.z_r, rho)); };
+  auto length = [&](double rho) { return resolving_piece(channel, sigma_mm, rho); };
   return integrate_pieces(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
     return dipole_rd(channel, rho) * rho / s2 * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
            scaled_bessel_i0(r_mm * rho / s2);
@@ -108,24 +117,24 @@ double footprint_sigma_for_spacing(const Material& material, double spacing_mm, 
   const double k = 2.0 * std::numbers::pi / spacing_mm;
   double sigma = 0.0;
   for (const DipoleChannel& channel : dipole_channels(material)) {
-    const double point_ripple = 4.0 * dipole_transfer(channel, k) / dipole_transfer(channel, 0.0);
-    if (point_ripple > ripple) sigma = std::max(sigma, std::sqrt(2.0 * std::log(point_ripple / ripple)) / k);
+    const double points = point_ripple(channel, spacing_mm);
+    if (points > ripple) sigma = std::max(sigma, std::sqrt(2.0 * std::log(points / ripple)) / k);
   }
   return sigma;
 }
 
 double needed_sample_spacing_mm(const Material& material, double ripple) {
-  auto point_ripple = [&](double spacing) {
+  const std::array<DipoleChannel, 3> channels = dipole_channels(material);
+  auto worst_ripple = [&](double spacing) {
     double worst = 0.0;
-    for (const DipoleChannel& channel : dipole_channels(material))
-      worst = std::max(worst, 4.0 * dipole_transfer(channel, 2.0 * std::numbers::pi / spacing) / dipole_transfer(channel, 0.0));
+    for (const DipoleChannel& channel : channels) worst = std::max(worst, point_ripple(channel, spacing));
     return worst;
   };
   // The ripple grows with the spacing: bisect on a log scale.
   double lo = 1e-9, hi = 1e9;
   for (int i = 0; i < 200 && hi / lo > 1.0 + 1e-9; ++i) {
     const double mid = std::sqrt(lo * hi);
-    (point_ripple(mid) <= ripple ? lo : hi) = mid;
+    (worst_ripple(mid) <= ripple ? lo : hi) = mid;
   }
   return lo;
 }

@@ -167,7 +167,7 @@ int fit_command(const std::vector<std::string>& args) {
   // the STL shrinks to them.
   Frame sized = floating;
   {
-    const nlohmann::json spacing = sample_spacing_report(inputs, floating.sss);
+    const nlohmann::json& spacing = floating.sample_spacing;
     const int needed = static_cast<int>(std::min(spacing["samples_needed"].get<double>(), 1e9));
     const double stl_budget = float_error + 0.25 * (bound - float_error);
     if (needed < original.stl_capacity) {

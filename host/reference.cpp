@@ -62,13 +62,10 @@ double box_distance(glm::dvec3 x, glm::dvec3 lo, glm::dvec3 hi) {
   return glm::length(glm::max(glm::dvec3(0.0), glm::max(lo - x, x - hi)));
 }
 
-// A piece of a patch (the patch itself, a quarter of it, a quarter of that...), in mm.
+// A piece of a patch (the patch itself, a quarter of it, a quarter of that...): the same record
+// (its flux error the patch's times the piece's share of its area), and which patch it is of.
 struct Piece {
-  std::array<glm::dvec3, 3> corners;
-  std::array<glm::dvec3, 3> irradiance;  // the patch's linear model at the corners
-  double area_mm2;
-  glm::dvec3 flux_error;  // the patch's, times the piece's share of its area
-  FluxMoments moments;
+  FluxPatch part;
   uint32_t patch;
 };
 
@@ -139,27 +136,26 @@ class SurfaceIntegrator {
           push(node_candidate(x, node.second));
         } else {
           for (uint32_t i = node.first; i < node.first + node.count; ++i) {
-            const FluxPatch& p = tree_.patches()[i];
-            push(piece_candidate(x, {p.corners, p.corner_irradiance, p.area_mm2, p.flux_error, p.moments, i}));
+            push(piece_candidate(x, {tree_.patches()[i], i}));
           }
         }
         continue;
       }
       const Piece piece = pieces_[top.index];  // a copy: pushing may move the pool
       auto mid = [](const glm::dvec3& a, const glm::dvec3& b) { return 0.5 * (a + b); };
-      const auto& p = piece.corners;
-      const auto& e = piece.irradiance;
+      const auto& p = piece.part.corners;
+      const auto& e = piece.part.corner_irradiance;
       const std::array<glm::dvec3, 3> pm = {mid(p[0], p[1]), mid(p[1], p[2]), mid(p[2], p[0])};
       const std::array<glm::dvec3, 3> em = {mid(e[0], e[1]), mid(e[1], e[2]), mid(e[2], e[0])};
-      const double area = 0.25 * piece.area_mm2;
-      const glm::dvec3 flux_error = 0.25 * piece.flux_error;
+      const double area = 0.25 * piece.part.area_mm2;
+      const glm::dvec3 flux_error = 0.25 * piece.part.flux_error;
       for (const auto& [corners, irradiance] :
            {std::pair{std::array{p[0], pm[0], pm[2]}, std::array{e[0], em[0], em[2]}},
             std::pair{std::array{pm[0], p[1], pm[1]}, std::array{em[0], e[1], em[1]}},
             std::pair{std::array{pm[2], pm[1], p[2]}, std::array{em[2], em[1], e[2]}},
             std::pair{std::array{pm[1], pm[2], pm[0]}, std::array{em[1], em[2], em[0]}}})
-        push(piece_candidate(x, {corners, irradiance, area, flux_error, triangle_moments(corners, irradiance, area),
-                                 piece.patch}));
+        push(piece_candidate(
+            x, {{corners, irradiance, area, flux_error, triangle_moments(corners, irradiance, area)}, piece.patch}));
     }
     // Sum the parts afresh rather than trust the running totals' cancellations. The irradiance
     // model's error: each patch's flux error (its linear model against E at its centroid) seen
@@ -173,7 +169,7 @@ class SurfaceIntegrator {
       if (!c.is_piece) {
         irradiance_squared += tree_.nodes()[c.index].flux_error_squared * c.rd_at_centre * c.rd_at_centre;
       } else {
-        per_patch_.push_back({pieces_[c.index].patch, pieces_[c.index].flux_error * c.rd_at_centre});
+        per_patch_.push_back({pieces_[c.index].patch, pieces_[c.index].part.flux_error * c.rd_at_centre});
       }
     }
     std::sort(per_patch_.begin(), per_patch_.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
@@ -218,8 +214,8 @@ class SurfaceIntegrator {
   }
 
   Candidate piece_candidate(glm::dvec3 x, const Piece& piece) {
-    const auto& p = piece.corners;
-    Candidate c = expanded(x, piece.moments, triangle_distance(x, p[0], p[1], p[2]));
+    const auto& p = piece.part.corners;
+    Candidate c = expanded(x, piece.part.moments, triangle_distance(x, p[0], p[1], p[2]));
     c.is_piece = true;
     c.index = static_cast<uint32_t>(pieces_.size());
     pieces_.push_back(piece);

@@ -90,7 +90,8 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
   }
 
   if (mode != Mode::Reference) {
-    const nlohmann::json spacing = sample_spacing_report(inputs, frame.sss);
+    frame.sample_spacing = sample_spacing_report(inputs, frame.sss);
+    const nlohmann::json& spacing = frame.sample_spacing;
     if (!spacing["reached"].get<bool>())
       std::fprintf(stderr,
                    "warning: the STL's %d samples are %.3g mm apart; %s needs %.3g mm for point samples (about %.0f "
@@ -166,7 +167,7 @@ nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const
                                {"interpolation", scene.algorithm.table_interpolation}});
   if (frame.mode != Mode::Reference && scene.algorithm.table_mapping == hls::TableMapping::LogRadiusSquared)
     report["rd_table"]["log_bins_per_octave"] = 1 << log_mantissa_bits(scene.algorithm);
-  if (frame.mode != Mode::Reference) report["sampling"]["spacing"] = sample_spacing_report(inputs, frame.sss);
+  if (frame.mode != Mode::Reference) report["sampling"]["spacing"] = frame.sample_spacing;
   if (frame.mode == Mode::Rtl) report["rtl"] = frame.rtl;
   if (frame.mode == Mode::Reference) report["reference"] = frame.sss.reference;
   if ((frame.mode == Mode::Fixed || frame.mode == Mode::Rtl) && profile) {

@@ -28,6 +28,7 @@ struct Frame {
   Image subsurface_error;  // reference mode: the estimated error bound of `subsurface`
   SubsurfaceResult sss;
   nlohmann::json rtl;  // rtl mode: the whole-pipeline co-simulation of the frame
+  nlohmann::json sample_spacing;  // the kernel modes: sample_spacing_report of the frame
   double shade_ms = 0.0, total_ms = 0.0;
 };
 

@@ -7,7 +7,6 @@
 #include <limits>
 #include <map>
 #include <numbers>
-#include <numeric>
 #include <random>
 #include <stdexcept>
 

@@ -43,7 +43,7 @@ struct AlgorithmParams {
   int normal_bins = 8;   // Normal / GridNormal: 2 k^2 latitude-longitude bins (8, 32, ...)
   uint64_t seed = 1;     // Random and the in-group choices
   bool virtual_points = true;  // fill the STL with area-distributed surface points on sparse meshes
-  int relaxation_steps = 3;    // subsampled meshes: Lloyd steps centring each sample on its area
+  int relaxation_steps = 3;    // Lloyd steps centring each subsampled or virtual sample on its area
   int asl_capacity = 2048;
   double threshold = 0.0;     // ASL keeps samples whose irradiance exceeds this (any channel)
   int table_size = 1024;

@@ -234,7 +234,8 @@ def plot(rows, out):
     fig.savefig(os.path.join(out, "error_vs_table_size.png"), dpi=120)
     plt.close(fig)
 
-    stl = sorted((r["stl_size"], r["sss_rel_rmse"]) for r in rows if "stl_size" in r)
+    # (the sampling strategies' rows also have an STL size: they are another plot)
+    stl = sorted((r["stl_size"], r["sss_rel_rmse"]) for r in rows if "stl_size" in r and "sampling" not in r)
     if stl:
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
         ax.plot(*zip(*stl), marker="o")
@@ -258,7 +259,9 @@ def plot(rows, out):
                       os.path.join(out, "error_vs_fps.png"))
 
     widths = sorted((r["widths"], r) for r in rows if "widths" in r)
-    baseline = [r for r in rows if r.get("profile") == "default" and r["mode"] == "fixed"]
+    # The default profile at the same lanes as the variants (the lanes knob adds rows of it).
+    baseline = [r for r in rows if r.get("profile") == "default" and r["mode"] == "fixed"
+                and (not widths or r.get("lanes") == widths[0][1].get("lanes"))]
     if widths and baseline:
         fig, ax = plt.subplots(figsize=(6.4, 4.2))
         labels = [w for w, _ in widths]
@@ -269,8 +272,10 @@ def plot(rows, out):
                 ax.text(i, r["sss_rel_rmse"], "%+d LUT" % (r["lut"] - baseline[0]["lut"]), ha="center", va="bottom",
                         fontsize=7, rotation=90)
         ax.set_xticks(range(len(widths)), labels, rotation=45, ha="right", fontsize=8)
-        ax.set_ylim(top=1.12 * max(r["sss_rel_rmse"] for _, r in widths))  # room for the LUT labels
-        ax.set(yscale="log", ylabel="SSS term relative RMSE vs reference",
+        # A linear axis from zero: bars on a log axis have no base, and the differences between
+        # the variants are a small part of the error.
+        ax.set_ylim(0.0, 1.35 * max(r["sss_rel_rmse"] for _, r in widths))  # room for the LUT labels
+        ax.set(ylabel="SSS term relative RMSE vs reference",
                title="Fraction bits per stage (fixed mode, from the default profile)")
         ax.legend(fontsize=8)
         fig.tight_layout()
