@@ -85,7 +85,7 @@ double barycentric_area(const Barycentric& b) {
 }
 
 void refine(const TriangleContext& t, const Barycentric& b, int depth, const PatchSettings& settings,
-            const glm::dvec3& irradiance_bound, std::vector<SurfacePatch>& out, std::size_t& points) {
+            const glm::dvec3& largest_irradiance, std::vector<SurfacePatch>& out, std::size_t& points) {
   const glm::dvec3 centroid = (b[0] + b[1] + b[2]) / 3.0;
   std::array<glm::dvec3, 3> q;
   for (int k = 0; k < 3; ++k) q[k] = t.irradiance((4.0 * b[k] + b[(k + 1) % 3] + b[(k + 2) % 3]) / 6.0);
@@ -96,12 +96,12 @@ void refine(const TriangleContext& t, const Barycentric& b, int depth, const Pat
   // is all of it.
   const glm::dvec3 mean = (q[0] + q[1] + q[2]) / 3.0;
   const glm::dvec3 miss = glm::abs(at_centroid - mean);
-  const glm::dvec3 allowed = settings.refine_fraction * glm::max(glm::max(mean, at_centroid), 0.01 * irradiance_bound);
+  const glm::dvec3 allowed = settings.refine_fraction * glm::max(glm::max(mean, at_centroid), 0.01 * largest_irradiance);
   if (depth < settings.max_depth && (miss.x > allowed.x || miss.y > allowed.y || miss.z > allowed.z)) {
     const glm::dvec3 m01 = 0.5 * (b[0] + b[1]), m12 = 0.5 * (b[1] + b[2]), m20 = 0.5 * (b[2] + b[0]);
     for (const Barycentric& child : {Barycentric{b[0], m01, m20}, Barycentric{m01, b[1], m12},
                                      Barycentric{m20, m12, b[2]}, Barycentric{m12, m20, m01}})
-      refine(t, child, depth + 1, settings, irradiance_bound, out, points);
+      refine(t, child, depth + 1, settings, largest_irradiance, out, points);
     return;
   }
   SurfacePatch patch;
