@@ -32,15 +32,32 @@ add_library(hls INTERFACE)
 target_include_directories(hls INTERFACE ${CMAKE_SOURCE_DIR})
 target_link_libraries(hls INTERFACE glm::glm)
 
-# The host: meshes, scene, Embree, sampling, dipole, the two passes, images.
-file(GLOB HOST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/*.cpp)
-list(REMOVE_ITEM HOST_SOURCES ${CMAKE_SOURCE_DIR}/host/main.cpp)
-add_library(host STATIC ${HOST_SOURCES})
-target_include_directories(host PUBLIC ${CMAKE_SOURCE_DIR})
-target_link_libraries(host PUBLIC hls embree oiio glm::glm
-                      nlohmann_json::nlohmann_json Threads::Threads)
+# The host, one library per layer (docs/architecture.md); each links only the layers below it, and
+# cmake/check_layers.cmake fails the build when a file includes a header of a layer above its own.
+set(HOST_LAYERS support scene physics accel flow render cli)
+set(LAYER_BELOW "")
+string(REPLACE ";" "," HOST_LAYER_LIST "${HOST_LAYERS}")  # a list argument of one word
+foreach(layer IN LISTS HOST_LAYERS)
+  file(GLOB LAYER_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/host/${layer}/*.cpp ${CMAKE_SOURCE_DIR}/host/${layer}/*.h)
+  list(FILTER LAYER_SOURCES EXCLUDE REGEX "/main\\.cpp$")
+  add_library(sss_${layer} STATIC ${LAYER_SOURCES})
+  target_include_directories(sss_${layer} PUBLIC ${CMAKE_SOURCE_DIR})
+  target_link_libraries(sss_${layer} PUBLIC hls ${LAYER_BELOW})
+  add_custom_command(OUTPUT ${CMAKE_BINARY_DIR}/layers/${layer}.checked
+                     COMMAND ${CMAKE_COMMAND} -DLAYER=${layer} -DLAYERS=${HOST_LAYER_LIST} -DSOURCE_DIR=${CMAKE_SOURCE_DIR}
+                             -DSTAMP=${CMAKE_BINARY_DIR}/layers/${layer}.checked -P ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+                     DEPENDS ${LAYER_SOURCES} ${CMAKE_SOURCE_DIR}/cmake/check_layers.cmake
+                     COMMENT "Checking the includes of host/${layer}")
+  add_custom_target(sss_${layer}_layer_check DEPENDS ${CMAKE_BINARY_DIR}/layers/${layer}.checked)
+  add_dependencies(sss_${layer} sss_${layer}_layer_check)
+  set(LAYER_BELOW sss_${layer})
+endforeach()
+target_link_libraries(sss_support PUBLIC oiio glm::glm nlohmann_json::nlohmann_json Threads::Threads)
+target_link_libraries(sss_scene PUBLIC embree)
+add_library(host INTERFACE)
+target_link_libraries(host INTERFACE sss_cli)
 
-add_executable(sss host/main.cpp)
+add_executable(sss host/cli/main.cpp)
 target_link_libraries(sss PRIVATE host)
 
 enable_testing()

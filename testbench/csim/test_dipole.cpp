@@ -1,5 +1,5 @@
 // The dipole and its table against Jensen et al. 2001's closed forms.
-#include "host/dipole.h"
+#include "host/physics/dipole.h"
 #include "jensen_closed_forms.h"
 
 #include <catch2/catch.hpp>

@@ -2,7 +2,7 @@
 // against closed forms and the physics it claims: energy kept, the dipole's Fourier transform
 // against a numerical Hankel transform, and a uniformly lit plane sampled on a square grid coming
 // out flat with the footprint and dotted without it.
-#include "host/dipole.h"
+#include "host/physics/dipole.h"
 #include "jensen_closed_forms.h"
 
 #include <catch2/catch.hpp>

@@ -1,6 +1,6 @@
 // Schlick's Fresnel transmittance: limits, and the kernel against the reference's own version.
 #include "hls/kernels/fresnel.h"
-#include "host/reference.h"
+#include "host/physics/reference.h"
 
 #include <catch2/catch.hpp>
 

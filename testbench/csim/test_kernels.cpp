@@ -6,9 +6,9 @@
 #include "hls/kernels/accumulator.h"
 #include "hls/kernels/compactor.h"
 #include "hls/kernels/sampler.h"
-#include "host/kernel_pipeline.h"
-#include "host/metrics.h"
-#include "host/profile.h"
+#include "host/accel/kernel_pipeline.h"
+#include "host/support/metrics.h"
+#include "host/accel/profile.h"
 
 #include <catch2/catch.hpp>
 

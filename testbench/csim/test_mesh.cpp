@@ -1,7 +1,7 @@
 // Tests for host/mesh: PLY (ascii, both binary byte orders) and OBJ loading, error reporting,
 // normals, areas and transforms. Every test file is written here, byte by byte for the binary
 // ones, so the expected values come from the geometry and not from the loader.
-#include "host/mesh.h"
+#include "host/scene/mesh.h"
 
 #include <catch2/catch.hpp>
 #include <glm/gtc/matrix_transform.hpp>

@@ -1,5 +1,5 @@
 // The error metrics on images with a known planted error.
-#include "host/metrics.h"
+#include "host/support/metrics.h"
 
 #include <catch2/catch.hpp>
 

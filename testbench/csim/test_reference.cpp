@@ -4,7 +4,7 @@
 #include "jensen_closed_forms.h"
 #include "test_support.h"
 
-#include "host/metrics.h"
+#include "host/support/metrics.h"
 
 #include <catch2/catch.hpp>
 

@@ -3,8 +3,8 @@
 
 #include "hls/kernels/compactor.h"
 #include "hls/kernels/sampler.h"
-#include "host/metrics.h"
-#include "host/ray_scene.h"
+#include "host/support/metrics.h"
+#include "host/scene/ray_scene.h"
 
 #include <catch2/catch.hpp>
 

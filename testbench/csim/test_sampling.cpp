@@ -1,6 +1,6 @@
 // The STL strategies: capacities, area weights that sum to the surface area, reproducibility.
-#include "host/procedural.h"
-#include "host/sampling.h"
+#include "host/scene/procedural.h"
+#include "host/scene/sampling.h"
 
 #include <catch2/catch.hpp>
 

@@ -3,9 +3,9 @@
 // README.md, "Numerical stability", has the table of what happens in each case.
 #include "test_support.h"
 
-#include "host/metrics.h"
-#include "host/profile.h"
-#include "host/procedural.h"
+#include "host/support/metrics.h"
+#include "host/accel/profile.h"
+#include "host/scene/procedural.h"
 
 #include <catch2/catch.hpp>
 

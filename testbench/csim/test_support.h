@@ -1,8 +1,8 @@
 // Helpers shared by the C-simulation tests: render a built-in scene with edits to its JSON.
 #pragma once
 
-#include "host/render.h"
-#include "host/scene.h"
+#include "host/render/render.h"
+#include "host/scene/scene.h"
 
 #include <functional>
 #include <string>

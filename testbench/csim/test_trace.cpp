@@ -6,8 +6,8 @@
 #include "hls/kernels/sampler.h"
 #include "hls/trace.h"
 #include "hls/trace_program.h"
-#include "host/profile.h"
-#include "host/traced_accumulator.h"
+#include "host/accel/profile.h"
+#include "host/accel/traced_accumulator.h"
 
 #include <catch2/catch.hpp>
 

@@ -1,0 +1,120 @@
+#include "host/accel/kernel_pipeline.h"
+
+#include "host/accel/golden_vectors.h"
+
+#include <algorithm>
+#include <limits>
+
+namespace sss {
+
+KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
+                           const hls::Format& entry_format) {
+  const Scene& scene = frame.scene;
+  KernelScales k;
+  glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
+  for (glm::vec3 p : frame.mesh.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
+  k.center = 0.5 * (lo + hi);
+  const glm::dvec3 extent = hi - lo;
+  k.half_extent = std::max(0.5 * std::max(extent.x, std::max(extent.y, extent.z)), 1e-30);
+  k.length_mm = k.half_extent * scene.mm_per_unit;
+
+  // No sample can receive more than the sum over lights of the brightest channel, at normal
+  // incidence, at the light's distance from the nearest sample.
+  double bound = 0.0;
+  for (const Light& light : scene.lights) {
+    const double brightest = std::max(light.intensity.r, std::max(light.intensity.g, light.intensity.b));
+    if (light.type == Light::Type::Directional) {
+      bound += brightest;
+      continue;
+    }
+    double nearest = std::numeric_limits<double>::max();
+    for (glm::vec3 p : samples.positions) nearest = std::min(nearest, glm::length(glm::dvec3(light.position) - glm::dvec3(p)));
+    const double nearest_mm = std::max(nearest * scene.mm_per_unit, 1e-6 * k.length_mm);
+    bound += brightest / (nearest_mm * nearest_mm);
+  }
+  k.irradiance_scale = bound > 0.0 ? bound : 1.0;
+
+  double total_area = 0.0;
+  for (double a : samples.areas) total_area += a;
+  k.mean_area_mm2 = std::max(total_area * scene.mm_per_unit * scene.mm_per_unit / std::max<std::size_t>(samples.areas.size(), 1),
+                             1e-300);
+
+  // Each channel's table words span [0, the entry format's largest value].
+  for (int c = 0; c < 3; ++c) {
+    double largest = 0.0;
+    for (const auto& e : table.entries) largest = std::max(largest, e[c] * k.mean_area_mm2);
+    k.table_scale[c] = largest > 0.0 ? largest / entry_format.max_value() : 1.0;
+  }
+  double reflectance = 0.0;
+  for (const DipoleChannel& channel : dipole_channels(scene.material))
+    reflectance = std::max(reflectance, dipole_reflectance_within(channel, table.r_max_mm));
+  k.reflectance_bound = reflectance > 0.0 ? reflectance : 1.0;
+  // L_sss = E_scale * table_scale / pi * Ft * B' and the kernel outputs
+  // L' = B' * (table_scale / reflectance_bound) * Ft, so L' <= about 1 on any surface.
+  k.radiance_scale = k.irradiance_scale * k.reflectance_bound / std::numbers::pi;
+  return k;
+}
+
+double table_range_mm(const Scene& scene, const Mesh& mesh) {
+  if (scene.algorithm.table_range_mm > 0.0) return scene.algorithm.table_range_mm;
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (glm::vec3 p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const double extent_mm = glm::length(hi - lo) * scene.mm_per_unit;
+  const double energy_mm = dipole_energy_radius(scene.material, 0.999);
+  return std::max(std::min(energy_mm, extent_mm), 1e-9);
+}
+
+double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples) {
+  double total = 0.0;
+  for (double a : samples.areas) total += a;
+  return samples.areas.empty() ? 0.0 : std::sqrt(total / static_cast<double>(samples.areas.size())) * scene.mm_per_unit;
+}
+
+double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
+  if (scene.algorithm.footprint == SampleFootprint::Point) return 0.0;
+  return footprint_sigma_for_spacing(scene.material, mean_sample_spacing_mm(scene, samples), kFootprintRipple);
+}
+
+KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats) {
+  const AlgorithmParams& params = frame.scene.algorithm;
+  SampledSurface surface = sample_surface(frame, build_sample_set(frame.mesh, params));
+  const double sigma = footprint_sigma_mm(frame.scene, surface.samples);
+  KernelFrame prepared{std::move(surface),
+                       build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
+                                      params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma),
+                       {}};
+  prepared.scales = kernel_scales(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
+  return prepared;
+}
+
+void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& s, const nlohmann::json& notes) {
+  GoldenVectors dump(dir);
+  auto rows = [](const auto& records) {
+    std::vector<std::vector<hls::Fixed>> out;
+    for (const auto& r : records) out.push_back(fields_of(r));
+    return out;
+  };
+  const std::vector<std::string> stl_fields = {"x", "y", "z", "nx", "ny", "nz", "area"};
+  dump.write_stream("sampler_in", stl_fields, rows(s.stl));
+  dump.write_words("sampler_visibility", std::vector<uint64_t>(s.visibility.begin(), s.visibility.end()), 32);
+  dump.write_stream("sampler_out", {"x", "y", "z", "e_r", "e_g", "e_b", "area"}, rows(s.irradiance));
+  dump.write_stream("compactor_out", {"x", "y", "z", "flux_r", "flux_g", "flux_b"}, rows(s.asl));
+  dump.write_stream("rd_rom_table", {"rd_r", "rd_g", "rd_b"}, rows(s.rom.table.words()));
+  // Rd ROM lookups: the distances of the first pixels to every ASL entry, and the words read.
+  std::vector<std::vector<hls::Fixed>> rd_in, rd_out;
+  for (std::size_t p = 0; p < std::min<std::size_t>(s.pixels.size(), 16); ++p)
+    for (const auto& entry : s.asl) {
+      const hls::Vec3<hls::Fixed> d = s.pixels[p].position - entry.position;
+      const hls::Fixed distance2 = hls::quantize(hls::dot(d, d), s.accumulator_formats.distance2);
+      rd_in.push_back({distance2});
+      rd_out.push_back(fields_of(s.rom.lookup(distance2)));
+    }
+  dump.write_stream("rd_rom_in", {"distance2"}, rd_in);
+  dump.write_stream("rd_rom_out", {"rd_r", "rd_g", "rd_b"}, rd_out);
+  dump.write_stream("accumulator_in", {"x", "y", "z", "cos_phi"}, rows(s.pixels));
+  dump.write_stream("accumulator_out", {"l_r", "l_g", "l_b"}, rows(s.radiance));
+  for (auto it = notes.begin(); it != notes.end(); ++it) dump.note(it.key(), it.value());
+  dump.finish();
+}
+
+}  // namespace sss

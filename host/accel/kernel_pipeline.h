@@ -1,0 +1,282 @@
+// Drives the HLS kernels over a frame: the host side of the hardware pipeline.
+//   pass 1: STL entries + visibility -> sampler -> compactor -> ASL (a RAM)
+//   pass 2: pixel records -> accumulator lanes (ASL, Rd ROM) -> L_sss
+// Templated over the kernels' number type: float ("float" mode) or hls::Fixed ("fixed" mode).
+// The host normalises what it sends (KernelScales) so that the kernels' ranges do not depend on
+// the scene's units, and scales the kernels' output back to radiance.
+#pragma once
+
+#include "hls/kernels/accumulator.h"
+#include "hls/kernels/compactor.h"
+#include "hls/kernels/rd_rom.h"
+#include "hls/kernels/sampler.h"
+#include "host/physics/dipole.h"
+#include "host/scene/frame.h"
+#include "host/support/parallel.h"
+#include "host/accel/traced_accumulator.h"
+
+#include <chrono>
+#include <numbers>
+#include <optional>
+#include <string>
+
+namespace sss {
+
+// The registers a host programs into the pipeline for one frame, in double.
+struct KernelScales {
+  glm::dvec3 center{0.0};
+  double half_extent = 1.0;       // scene units per normalised unit of position
+  double length_mm = 1.0;         // millimetres per normalised unit of position
+  double irradiance_scale = 1.0;  // the largest irradiance any sample can receive: E = scale * E'
+  double mean_area_mm2 = 1.0;     // area = mean * area'
+  std::array<double, 3> table_scale{1.0, 1.0, 1.0};  // Rd * mean area = table_scale * word
+  double radiance_scale = 1.0;    // L_sss = radiance_scale * L'
+  double reflectance_bound = 1.0; // the largest total diffuse reflectance of the three channels
+};
+
+// The kernel's L' back to radiance (a float, as float mode computes it): the same conversion for
+// the C-simulation's words and the RTL's.
+template <class Num>
+float radiance_from_kernel(const Num& kernel_value, double radiance_scale) {
+  return static_cast<float>(static_cast<float>(kernel_value) * radiance_scale);
+}
+
+KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
+                           const hls::Format& entry_format);
+
+// Everything the host prepares for pass 1 and pass 2 of a frame.
+struct KernelFrame {
+  SampledSurface surface;
+  RdTable table;
+  KernelScales scales;
+};
+KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats);
+
+// The Rd table range for a scene: the configured one, or the radius that keeps 99.9 % of the
+// diffuse reflectance in every channel, capped by the object's bounding-box diagonal (no two
+// surface points are farther apart, so the cap loses nothing).
+double table_range_mm(const Scene& scene, const Mesh& mesh);
+
+// sqrt of the samples' mean area, in mm.
+double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples);
+
+// The ripple a footprint may leave (host/dipole.h footprint_sigma_for_spacing).
+constexpr double kFootprintRipple = 0.01;
+
+// The footprint's sigma for a frame's samples at their mean spacing, in mm; 0 for point samples.
+double footprint_sigma_mm(const Scene& scene, const SampleSet& samples);
+
+// Rd evaluated directly instead of read from the table (float only), with the same lookup(r^2)
+// and the same normalisation as the ROM's words.
+struct AnalyticRd {
+  std::array<DipoleChannel, 3> channels;
+  double length_mm;
+  std::array<double, 3> word_per_rd;  // mean area / table scale
+  hls::Rgb<float> lookup(float distance2) const {
+    const float r_mm = std::sqrt(distance2) * static_cast<float>(length_mm);
+    hls::Rgb<float> value;
+    for (int c = 0; c < 3; ++c) value[c] = dipole_rd(channels[c], r_mm) * static_cast<float>(word_per_rd[c]);
+    return value;
+  }
+};
+
+enum class RdEvaluation { Table, Analytic };
+
+// What fixed mode needs beyond float: formats and lanes from a precision profile.
+struct KernelSetup {
+  hls::KernelFormats formats;
+  int lanes = 1;
+  RdEvaluation rd_evaluation = RdEvaluation::Table;
+  std::string golden_vectors_dir;  // fixed mode: dump every kernel's streams here (host/golden_vectors.h)
+};
+
+// The streams of one frame, for the golden-vector dump (defined for hls::Fixed only).
+template <class Num>
+struct FrameStreams {
+  const std::vector<hls::StlEntry<Num>>& stl;
+  const std::vector<uint32_t>& visibility;
+  const std::vector<hls::IrradianceSample<Num>>& irradiance;
+  const std::vector<hls::AslEntry<Num>>& asl;
+  const hls::RdRom<Num>& rom;
+  const std::vector<hls::PixelRecord<Num>>& pixels;
+  const std::vector<hls::Rgb<Num>>& radiance;
+  const hls::AccumulatorFormats& accumulator_formats;
+};
+void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& streams, const nlohmann::json& notes);
+
+template <class Num>
+hls::Vec3<Num> to_kernel(glm::dvec3 v, const hls::Format& format) {
+  return {hls::constant<Num>(v.x, format), hls::constant<Num>(v.y, format), hls::constant<Num>(v.z, format)};
+}
+
+template <class Num>
+hls::SamplerConfig<Num> sampler_config(const Scene& scene, const KernelScales& k, const hls::SamplerFormats& f) {
+  hls::SamplerConfig<Num> config;
+  config.formats = f;
+  config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), f.fresnel);
+  config.rsqrt_seeds = hls::make_rsqrt_seed_rom<Num>(f.rsqrt);
+  for (const Light& light : scene.lights) {
+    hls::SamplerLight<Num> l;
+    l.is_point = light.type == Light::Type::Point;
+    double intensity_scale = 1.0 / k.irradiance_scale;
+    if (l.is_point) {
+      const glm::dvec3 position = (glm::dvec3(light.position) - k.center) / k.half_extent;
+      const double reference = std::max(glm::length(position), 1e-6);
+      l.direction_or_position = to_kernel<Num>(position, f.light_position);
+      l.reference_distance = hls::constant<Num>(reference, f.light_position);
+      // E = I / d_mm^2 = I / d_ref_mm^2 * (d_ref / d)^2: the kernel computes the ratio.
+      intensity_scale /= (reference * k.length_mm) * (reference * k.length_mm);
+    } else {
+      l.direction_or_position = to_kernel<Num>(-glm::dvec3(light.direction), f.normal);
+      l.reference_distance = hls::constant<Num>(1.0, f.light_position);
+    }
+    for (int c = 0; c < 3; ++c) l.intensity[c] = hls::constant<Num>(light.intensity[c] * intensity_scale, f.intensity);
+    config.lights.push_back(l);
+  }
+  return config;
+}
+
+template <class Num>
+hls::RdRom<Num> rd_rom(const RdTable& table, const KernelScales& k, const hls::RdRomFormats& f) {
+  hls::RdRom<Num> rom;
+  rom.mapping = table.mapping;
+  rom.interpolate = table.interpolate;
+  rom.log_mantissa_bits = table.log_mantissa_bits;
+  rom.formats = f;
+  const double size = static_cast<double>(table.entries.size());
+  const double r_max = table.r_max_mm / k.length_mm;  // normalised
+  const double scale = table.mapping == hls::TableMapping::Radius          ? size / r_max
+                       : table.mapping == hls::TableMapping::RadiusSquared ? size / (r_max * r_max)
+                                                                            : 1.0 / (r_max * r_max);
+  rom.address_scale = hls::constant<Num>(scale, f.address);
+  std::vector<hls::Rgb<Num>> words;
+  for (const auto& e : table.entries) {
+    hls::Rgb<Num> word;
+    for (int c = 0; c < 3; ++c) word[c] = hls::constant<Num>(e[c] * k.mean_area_mm2 / k.table_scale[c], f.entry);
+    words.push_back(word);
+  }
+  const Num zero = hls::constant<Num>(0.0, f.entry);
+  rom.table = hls::Rom<hls::Rgb<Num>>(std::move(words), {zero, zero, zero});
+  return rom;
+}
+
+template <class Num>
+hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const KernelScales& k, const hls::AccumulatorFormats& f) {
+  hls::AccumulatorConfig<Num> config;
+  config.formats = f;
+  config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), f.fresnel);
+  for (int c = 0; c < 3; ++c) config.channel_scale[c] = hls::constant<Num>(k.table_scale[c] / k.reflectance_bound, f.channel_scale);
+  return config;
+}
+
+// The STL entries of a frame in the kernels' normalised units.
+template <class Num>
+std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const KernelFrame& prepared, const hls::KernelFormats& formats) {
+  const SampleSet& samples = prepared.surface.samples;
+  const KernelScales& k = prepared.scales;
+  const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
+  std::vector<hls::StlEntry<Num>> entries;
+  for (std::size_t i = 0; i < samples.positions.size(); ++i)
+    entries.push_back({to_kernel<Num>((glm::dvec3(samples.positions[i]) - k.center) / k.half_extent, formats.sampler.position),
+                       to_kernel<Num>(glm::dvec3(samples.normals[i]), formats.sampler.normal),
+                       hls::constant<Num>(samples.areas[i] * mm2 / k.mean_area_mm2, formats.compactor.area)});
+  return entries;
+}
+
+// The pixel records of a frame in the kernels' normalised units.
+template <class Num>
+std::vector<hls::PixelRecord<Num>> pixel_records(const FrameInputs& frame, const KernelScales& k, const hls::AccumulatorFormats& f) {
+  std::vector<hls::PixelRecord<Num>> records;
+  for (const PixelHit& hit : frame.pixels)
+    records.push_back({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, f.position),
+                       hls::constant<Num>(glm::dot(hit.normal, hit.view), f.cos)});
+  return records;
+}
+
+template <class Num>
+SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& setup) {
+  using clock = std::chrono::steady_clock;
+  const Scene& scene = frame.scene;
+  const AlgorithmParams& params = scene.algorithm;
+  const hls::KernelFormats& formats = setup.formats;
+  SubsurfaceResult result;
+
+  // Pass 1.
+  auto t0 = clock::now();
+  const KernelFrame prepared = kernel_frame(frame, formats);
+  const SampledSurface& surface = prepared.surface;
+  const RdTable& table = prepared.table;
+  const KernelScales& k = prepared.scales;
+  const std::size_t n = surface.samples.positions.size();
+  const std::vector<hls::StlEntry<Num>> entries = stl_entries<Num>(scene, prepared, formats);
+  hls::Stream<hls::StlEntry<Num>> stl("stl");
+  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  for (const auto& entry : entries) stl.write(entry);
+  for (uint32_t word : surface.visibility) visibility.write(word);
+  hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
+  hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, k, formats.sampler));
+  std::vector<hls::IrradianceSample<Num>> samples_out;  // kept for the golden vectors
+  while (!irradiance.empty()) samples_out.push_back(irradiance.read());
+  for (const auto& sample : samples_out) irradiance.write(sample);
+  std::vector<hls::AslEntry<Num>> asl;
+  const Num threshold = hls::constant<Num>(params.threshold / k.irradiance_scale, formats.sampler.irradiance);
+  const hls::CompactorCounts counts = hls::compactor(irradiance, n, threshold, asl,
+                                                     static_cast<std::size_t>(params.asl_capacity), formats.compactor);
+  result.pass1_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+
+  // Pass 2, the pixel stream cut into chunks, one accumulator per worker.
+  t0 = clock::now();
+  const hls::RdRom<Num> rom = rd_rom<Num>(table, k, formats.rd_rom);
+  const hls::AccumulatorFormats& af = formats.accumulator;
+  const hls::AccumulatorConfig<Num> config = accumulator_config<Num>(scene, k, af);
+  const std::vector<hls::PixelRecord<Num>> records = pixel_records<Num>(frame, k, af);
+  std::vector<hls::Rgb<Num>> kernel_out(records.size());
+  // Fixed mode runs the accumulator's recorded step, compiled, over batches of pixels: the same
+  // bits as hls::accumulator<hls::Fixed> several times faster (host/traced_accumulator.h).
+  std::optional<TracedAccumulator> traced;
+  if constexpr (std::is_same_v<Num, hls::Fixed>) traced.emplace(rom, config, formats.sampler.position, formats.compactor.flux);
+  Progress progress("pass 2", frame.pixels.size());
+  parallel_for(frame.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
+    hls::Stream<hls::PixelRecord<Num>> pixels("pixels");
+    for (std::size_t p = begin; p < end; ++p) pixels.write(records[p]);
+    hls::Stream<hls::Rgb<Num>> out("l_sss");
+    if constexpr (std::is_same_v<Num, float>) {
+      if (setup.rd_evaluation == RdEvaluation::Analytic) {
+        std::array<double, 3> word_per_rd{};
+        for (int c = 0; c < 3; ++c) word_per_rd[c] = k.mean_area_mm2 / k.table_scale[c];
+        const AnalyticRd analytic{dipole_channels(scene.material), k.length_mm, word_per_rd};
+        hls::accumulator(pixels, out, end - begin, asl, analytic, config, setup.lanes);
+      } else {
+        hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
+      }
+    } else {
+      traced->run(pixels, out, end - begin, asl);
+    }
+    for (std::size_t p = begin; p < end; ++p) kernel_out[p] = out.read();
+  }, &progress);
+  result.radiance.resize(frame.pixels.size());
+  for (std::size_t p = 0; p < kernel_out.size(); ++p)
+    for (int c = 0; c < 3; ++c) result.radiance[p][c] = radiance_from_kernel(kernel_out[p][c], k.radiance_scale);
+  result.pass2_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  if constexpr (std::is_same_v<Num, hls::Fixed>) {
+    if (!setup.golden_vectors_dir.empty())
+      dump_golden_vectors(setup.golden_vectors_dir,
+                          {entries, surface.visibility, samples_out, asl, rom, records, kernel_out, af},
+                          {{"radiance_scale", k.radiance_scale}, {"asl_count", counts.kept},
+                           {"asl_overflow", counts.overflow}, {"lanes", setup.lanes}});
+  }
+
+  result.stl_count = static_cast<int>(n);
+  result.asl_count = static_cast<int>(counts.kept);
+  result.asl_overflow = static_cast<int>(counts.overflow);
+  result.virtual_points = surface.samples.virtual_points;
+  result.sampling = surface.samples.strategy;
+  result.grid_cells = surface.samples.grid_cells;
+  result.table_size = setup.rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
+  result.table_range_mm = table.r_max_mm;
+  result.footprint_sigma_mm = table.footprint_sigma_mm;
+  result.mean_sample_spacing_mm = mean_sample_spacing_mm(scene, surface.samples);
+  return result;
+}
+
+}  // namespace sss

@@ -1,0 +1,18 @@
+// The subcommands of the sss executable. Each returns the process exit code.
+#pragma once
+
+#include <string>
+#include <vector>
+
+namespace sss {
+
+int render_command(const std::vector<std::string>& args);
+
+int bench_command(const std::vector<std::string>& args);
+int hls_command(const std::vector<std::string>& args);
+int sweep_command(const std::vector<std::string>& args);
+int fit_command(const std::vector<std::string>& args);
+int compare_command(const std::vector<std::string>& args);
+int accuracy_command(const std::vector<std::string>& args);
+
+}  // namespace sss

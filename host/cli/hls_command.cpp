@@ -1,0 +1,96 @@
+#include "host/cli/cli.h"
+#include "host/cli/commands.h"
+#include "host/flow/hls_flow.h"
+#include "host/flow/kernel_designs.h"
+#include "host/render/render.h"
+#include "host/cli/scene_options.h"
+
+#include <cmath>
+#include <filesystem>
+#include <iostream>
+
+namespace sss {
+namespace {
+
+const std::vector<OptionSpec>& hls_options() {
+  static const std::vector<OptionSpec> specs = with_scene_options({
+      {"profile", "NAME|FILE", "precision profile (default: default)"},
+      {"clock-ps", "N", "clock target in picoseconds for XLS scheduling (default 4000)"},
+      {"delay-model", "NAME", "XLS delay model: asap7 (default), sky130, unit"},
+      {"vectors", "N", "random test vectors per kernel, besides the frame's own (default 2000)"},
+      {"lanes", "L", "accumulator lanes of the frame-time model (default: the profile's)"},
+      {"no-ecp5", "", "skip ECP5 synthesis and place-and-route (no fmax, no frame model)"},
+      {"no-cosim", "", "skip the Verilator co-simulation (resources only, as the sweep uses it)"},
+      {"cosim-width", "N", "width of the frame the whole pipeline is co-simulated on (default 64; height by the aspect)"},
+      {"out", "DIR", "output folder (default out/hls)"},
+      {"help", "", "this text"},
+  });
+  return specs;
+}
+
+}  // namespace
+
+int hls_command(const std::vector<std::string>& args) {
+  const CommandLine cli(args, hls_options());
+  if (cli.has("help")) {
+    std::cout << usage("hls",
+                       "Records every kernel's datapath from its C++ source (hls::Traced), lowers it to XLS IR,\n"
+                       "checks the IR against the C-simulation on test vectors, then schedules and generates\n"
+                       "pipelined Verilog with ready/valid streams, lints it with Verilator, synthesises it with\n"
+                       "Yosys and co-simulates it with Verilator against the C-simulation (the same flow runs\n"
+                       "as 'sss cosim'). Then chains the units into the whole pipeline (sss_top: ASL RAM,\n"
+                       "interleaved accumulator lanes), lints and synthesises it, and co-simulates a small\n"
+                       "frame of the scene through it against 'render --mode fixed'. Writes DIR/ir, DIR/vectors,\n"
+                       "DIR/verilog, DIR/cosim, DIR/yosys, DIR/hls_report.json, DIR/hls_report.md and\n"
+                       "DIR/cosim_report.json.",
+                       hls_options());
+    return 0;
+  }
+  const std::string out = cli.get("out").value_or("out/hls");
+  const int clock_ps = cli.get_int("clock-ps", 4000);
+  if (clock_ps < 100 || clock_ps > 1000000) throw std::runtime_error("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
+  const int vectors = cli.get_int("vectors", 2000);
+  if (vectors < 0) throw std::runtime_error("--vectors must be >= 0");
+  const std::string delay_model = cli.get("delay-model").value_or("asap7");
+  if (delay_model != "asap7" && delay_model != "sky130" && delay_model != "unit")
+    throw std::runtime_error("--delay-model '" + delay_model + "': expected asap7, sky130 or unit");
+  const Scene scene = scene_from_options(cli);
+  const auto profile = load_profile(cli.get("profile").value_or("default"));
+  check_scene_fits(scene, *profile);
+  const int lanes = cli.get_int("lanes", profile->lanes);
+  if (lanes < 1 || lanes > 4096) throw std::runtime_error("--lanes " + std::to_string(lanes) + ": expected 1 to 4096");
+
+  // The whole pipeline is co-simulated on a small frame of the same scene (its streams dumped by
+  // fixed mode; not needed without co-simulation).
+  const int cosim_width = cli.get_int("cosim-width", 64);
+  if (cosim_width < 1 || cosim_width > 4096) throw std::runtime_error("--cosim-width " + std::to_string(cosim_width) + ": expected 1 to 4096");
+  Scene small = scene;
+  small.camera.width = cosim_width;
+  small.camera.height = std::max(1, static_cast<int>(std::lround(double(scene.camera.height) * cosim_width / scene.camera.width)));
+  nlohmann::json top_frame = {{"width", small.camera.width}, {"height", small.camera.height}};
+  if (!cli.has("no-cosim")) {
+    const FrameInputs small_inputs = prepare_frame(small);
+    std::filesystem::create_directories(out);
+    const Frame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
+    top_frame.update({{"visible_pixels", small_inputs.pixels.size()}, {"fixed_ms", small_frame.total_ms}});
+  }
+
+  const FrameInputs inputs = prepare_frame(scene);
+  const FrameWork work = fixed_point_frame_work(inputs, *profile);
+  const Frame floating = render_frame(inputs, Mode::Float);  // the C-simulation's time, beside the model
+  HlsFlowSettings settings;
+  settings.clock_ps = clock_ps;
+  settings.delay_model = delay_model;
+  settings.vectors = vectors;
+  settings.lanes = lanes;
+  settings.ecp5 = !cli.has("no-ecp5");
+  settings.cosim = !cli.has("no-cosim");
+  const nlohmann::json frame_info = {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
+                                     {"lights", scene.lights.size()}, {"visible_pixels", work.visible_pixels},
+                                     {"stl_count", work.stl_count}, {"asl_count", work.asl_count},
+                                     {"csim_float_ms", floating.total_ms}};
+  run_hls_flow(out, inputs, *profile, settings, frame_info, top_frame);
+  return 0;
+}
+
+}  // namespace sss

@@ -1,0 +1,48 @@
+#include "host/cli/cli.h"
+#include "host/cli/commands.h"
+#include "host/flow/project_script.h"
+
+#include <unistd.h>
+
+#include <climits>
+#include <iostream>
+
+namespace sss {
+namespace {
+
+const std::vector<OptionSpec>& sweep_options() {
+  static const std::vector<OptionSpec> specs = {
+      {"out", "DIR", "output folder (default out/sweep)"},
+      {"quick", "", "a small grid at 128x128 that finishes in minutes"},
+      {"scene", "S[,S..]", "scene file or built-in name, or several separated by commas (default: default)"},
+      {"jobs", "N", "configurations rendered at once (default: the cores)"},
+      {"resources", "", "also synthesise each distinct design with the HLS flow (xc7 resources; cached)"},
+      {"help", "", "this text"},
+  };
+  return specs;
+}
+
+}  // namespace
+
+int sweep_command(const std::vector<std::string>& args) {
+  const CommandLine cli(args, sweep_options());
+  if (cli.has("help")) {
+    std::cout << usage("sweep",
+                       "Renders the scene over the knobs that trade speed for accuracy (Rd table size,\n"
+                       "mapping, interpolation, STL size, threshold, fixed-point profile) against one\n"
+                       "reference, in parallel and resumably, and writes results.csv, results.json and plots.",
+                       sweep_options());
+    return 0;
+  }
+  char self[PATH_MAX] = {};
+  if (readlink("/proc/self/exe", self, sizeof self - 1) <= 0) throw std::runtime_error("cannot find the sss executable");
+  std::vector<std::string> script_args = {self, cli.get("out").value_or("out/sweep"), "--scene",
+                                          cli.get("scene").value_or("default")};
+  if (cli.has("quick")) script_args.push_back("--quick");
+  if (cli.has("resources")) script_args.push_back("--resources");
+  if (cli.has("jobs")) script_args.insert(script_args.end(), {"--jobs", std::to_string(cli.get_int("jobs", 2))});
+  run_project_script("sweep.py", script_args);
+  return 0;
+}
+
+}  // namespace sss

@@ -1,0 +1,42 @@
+// The HLS flow's front end and driver, shared by `sss hls` and `render --mode rtl`: records
+// every kernel's datapath from its C++ source (hls::Traced), writes the XLS IR, the test vectors
+// and DIR/flow.json, and runs scripts/xls_flow.py (XLS codegen, lint, Yosys, co-simulation, and
+// the whole-pipeline top level co-simulated on the frame dumped in DIR/vectors/frame).
+#pragma once
+
+#include "host/scene/frame.h"
+#include "host/accel/profile.h"
+
+#include <nlohmann/json.hpp>
+
+#include <string>
+
+namespace sss {
+
+struct HlsFlowSettings {
+  int clock_ps = 4000;
+  std::string delay_model = "asap7";
+  int vectors = 2000;  // random vectors per unit, besides the frame's own
+  int lanes = 1;
+  bool ecp5 = true;    // ECP5 synthesis, place and route (fmax)
+  bool cosim = true;   // Verilator co-simulation of every unit and of the whole pipeline
+  bool rtl_frame = false;  // only the Verilog and the whole pipeline's frame (render --mode rtl)
+};
+
+// Where the whole pipeline's frame goes: a `render --mode fixed` dump of a frame of the same
+// scene (the kernels' constants do not depend on the resolution).
+std::string hls_frame_vectors_dir(const std::string& out);
+
+// `model` is the frame whose kernels are recorded; `frame_info` describes it for the frame model
+// (flow.json "frame"); `top_frame` is the size of the frame dumped in hls_frame_vectors_dir(out).
+void run_hls_flow(const std::string& out, const FrameInputs& model, const Profile& profile, const HlsFlowSettings& settings,
+                  const nlohmann::json& frame_info, const nlohmann::json& top_frame);
+
+// render --mode rtl: `fixed` is fixed mode's result for the frame, whose streams were dumped in
+// hls_frame_vectors_dir(out). Runs the flow up to the whole pipeline's bench on that frame and
+// replaces fixed.radiance by the RTL's L_sss. Returns the bench's result (mismatches against the
+// C-simulation, cycles, lanes).
+nlohmann::json rtl_subsurface(const FrameInputs& inputs, const Profile& profile, const std::string& out,
+                              SubsurfaceResult& fixed);
+
+}  // namespace sss

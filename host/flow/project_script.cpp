@@ -1,0 +1,18 @@
+#include "host/flow/project_script.h"
+
+#include <cstdio>
+#include <cstdlib>
+#include <stdexcept>
+
+namespace sss {
+
+void run_project_script(const std::string& script, const std::vector<std::string>& args) {
+  const std::string source = SSS_SOURCE_DIR;
+  std::string command = "\"" + source + "/.venv/bin/python\" \"" + source + "/scripts/" + script + "\"";
+  for (const std::string& arg : args) command += " \"" + arg + "\"";
+  std::fprintf(stderr, "sss: %s\n", command.c_str());
+  const int status = std::system(command.c_str());
+  if (status != 0) throw std::runtime_error("scripts/" + script + " failed (exit status " + std::to_string(status) + ")");
+}
+
+}  // namespace sss

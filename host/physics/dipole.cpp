@@ -1,0 +1,227 @@
+#include "host/physics/dipole.h"
+
+#include "host/support/parallel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <numbers>
+#include <stdexcept>
+#include <string>
+
+namespace sss {
+
+double diffuse_fresnel_reflectance(double eta) {
+  if (eta >= 1.0) return -1.440 / (eta * eta) + 0.710 / eta + 0.668 + 0.0636 * eta;
+  return -0.4399 + 0.7099 / eta - 0.3319 / (eta * eta) + 0.0636 / (eta * eta * eta);
+}
+
+DipoleChannel dipole_channel(double sigma_s_prime, double sigma_a, double eta) {
+  DipoleChannel c{};
+  c.sigma_t_prime = sigma_s_prime + sigma_a;
+  c.alpha_prime = sigma_s_prime / c.sigma_t_prime;
+  c.sigma_tr = std::sqrt(3.0 * sigma_a * c.sigma_t_prime);
+  c.fdr = diffuse_fresnel_reflectance(eta);
+  c.a = (1.0 + c.fdr) / (1.0 - c.fdr);
+  c.z_r = 1.0 / c.sigma_t_prime;
+  c.z_v = c.z_r * (1.0 + 4.0 * c.a / 3.0);
+  return c;
+}
+
+std::array<DipoleChannel, 3> dipole_channels(const Material& material) {
+  std::array<DipoleChannel, 3> channels{};
+  for (int c = 0; c < 3; ++c)
+    channels[c] = dipole_channel(material.sigma_s_prime[c], material.sigma_a[c], material.eta);
+  return channels;
+}
+
+namespace {
+
+// The cumulative integral of one pole, see dipole_reflectance_within.
+double pole_within(double z, double sigma_tr, double radius_mm) {
+  const double d = std::sqrt(radius_mm * radius_mm + z * z);
+  // At R = infinity the second term vanishes even for sigma_tr = 0 (albedo 1), where the
+  // expression would evaluate exp(-0 * inf) = NaN.
+  const double outside = std::isinf(d) ? 0.0 : z * std::exp(-sigma_tr * d) / d;
+  return std::exp(-sigma_tr * z) - outside;
+}
+
+// 8-point Gauss-Legendre nodes and weights on [-1, 1].
+constexpr std::array<double, 8> kGaussNodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
+                                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
+                                               0.7966664774136267,  0.9602898564975363};
+constexpr std::array<double, 8> kGaussWeights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
+                                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
+                                                 0.2223810344533745, 0.1012285362903763};
+
+// Integral of g(r) over [r0, r1] by 8-point Gauss-Legendre over pieces no longer than
+// `piece_length(r)` at their start.
+template <class Length, class Integrand>
+double integrate_pieces(double r0, double r1, const Length& piece_length, const Integrand& g) {
+  double sum = 0.0;
+  for (double a = r0; a < r1;) {
+    const double b = std::min(r1, a + piece_length(a));
+    for (std::size_t k = 0; k < kGaussNodes.size(); ++k) {
+      const double r = 0.5 * (a + b) + 0.5 * (b - a) * kGaussNodes[k];
+      sum += kGaussWeights[k] * 0.5 * (b - a) * g(r);
+    }
+    if (!(b > a)) break;  // r1 - a below the resolution of a
+    a = b;
+  }
+  return sum;
+}
+
+// I0(x) e^-x: libstdc++'s Bessel function while I0 is finite, then its asymptotic series.
+double scaled_bessel_i0(double x) {
+  if (x < 500.0) return std::cyl_bessel_i(0.0, x) * std::exp(-x);
+  return (1.0 + 1.0 / (8.0 * x) + 9.0 / (128.0 * x * x)) / std::sqrt(2.0 * std::numbers::pi * x);
+}
+
+// Pieces that 8 nodes resolve: no longer than a quarter of z_r (the width of Rd's peak at r = 0)
+// or of r, and, with a footprint, than half its sigma (the Gaussian's width).
+double resolving_piece(const DipoleChannel& channel, double sigma_mm, double r) {
+  return std::min(sigma_mm > 0.0 ? 0.5 * sigma_mm : INFINITY, 0.25 * std::max(channel.z_r, r));
+}
+
+// The ripple point samples `spacing` apart leave through Rd (footprint_sigma_for_spacing).
+double point_ripple(const DipoleChannel& channel, double spacing_mm) {
+  return 4.0 * dipole_transfer(channel, 2.0 * std::numbers::pi / spacing_mm) / dipole_transfer(channel, 0.0);
+}
+
+// Integral of 2 pi r Rd(r) (or Rd_sigma) over [r0, r1].
+double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double r0, double r1) {
+  auto length = [&](double r) { return resolving_piece(channel, sigma_mm, r); };
+  return integrate_pieces(r0, r1, length, [&](double r) {
+    return 2.0 * std::numbers::pi * r * (sigma_mm > 0.0 ? footprint_rd(channel, sigma_mm, r) : dipole_rd(channel, r));
+  });
+}
+
+}  // namespace
+
+double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) {
+  // The Gaussian kernel is below e^-32 of its peak beyond 8 sigma.
+  const double s2 = sigma_mm * sigma_mm;
+  auto length = [&](double rho) { return resolving_piece(channel, sigma_mm, rho); };
+  return integrate_pieces(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
+    return dipole_rd(channel, rho) * rho / s2 * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
+           scaled_bessel_i0(r_mm * rho / s2);
+  });
+}
+
+double dipole_transfer(const DipoleChannel& channel, double k_per_mm) {
+  const double q = std::sqrt(channel.sigma_tr * channel.sigma_tr + k_per_mm * k_per_mm);
+  return 0.5 * channel.alpha_prime * (std::exp(-channel.z_r * q) + std::exp(-channel.z_v * q));
+}
+
+double footprint_sigma_for_spacing(const Material& material, double spacing_mm, double ripple) {
+  if (!(spacing_mm > 0.0)) return 0.0;
+  const double k = 2.0 * std::numbers::pi / spacing_mm;
+  double sigma = 0.0;
+  for (const DipoleChannel& channel : dipole_channels(material)) {
+    const double points = point_ripple(channel, spacing_mm);
+    if (points > ripple) sigma = std::max(sigma, std::sqrt(2.0 * std::log(points / ripple)) / k);
+  }
+  return sigma;
+}
+
+double needed_sample_spacing_mm(const Material& material, double ripple) {
+  const std::array<DipoleChannel, 3> channels = dipole_channels(material);
+  auto worst_ripple = [&](double spacing) {
+    double worst = 0.0;
+    for (const DipoleChannel& channel : channels) worst = std::max(worst, point_ripple(channel, spacing));
+    return worst;
+  };
+  // The ripple grows with the spacing: bisect on a log scale.
+  double lo = 1e-9, hi = 1e9;
+  for (int i = 0; i < 200 && hi / lo > 1.0 + 1e-9; ++i) {
+    const double mid = std::sqrt(lo * hi);
+    (worst_ripple(mid) <= ripple ? lo : hi) = mid;
+  }
+  return lo;
+}
+
+double dipole_reflectance_within(const DipoleChannel& channel, double radius_mm) {
+  return 0.5 * channel.alpha_prime *
+         (pole_within(channel.z_r, channel.sigma_tr, radius_mm) + pole_within(channel.z_v, channel.sigma_tr, radius_mm));
+}
+
+double dipole_energy_radius(const Material& material, double fraction) {
+  double radius = 0.0;
+  for (const DipoleChannel& channel : dipole_channels(material)) {
+    const double total = dipole_reflectance_within(channel, INFINITY);
+    // The cumulative reflectance grows monotonically with R: bisect on a log scale.
+    double lo = 1e-9, hi = 1e9;
+    for (int i = 0; i < 200 && hi / lo > 1.0 + 1e-9; ++i) {
+      const double mid = std::sqrt(lo * hi);
+      (dipole_reflectance_within(channel, mid) >= fraction * total ? hi : lo) = mid;
+    }
+    radius = std::max(radius, hi);
+  }
+  return radius;
+}
+
+std::array<double, 3> RdTable::lookup(double r_mm) const {
+  if (!(r_mm >= 0.0) || r_mm >= r_max_mm) return {0.0, 0.0, 0.0};
+  const auto upper = std::upper_bound(edges_mm.begin(), edges_mm.end(), r_mm);
+  const std::size_t bin = static_cast<std::size_t>(upper - edges_mm.begin()) - 1;
+  return entries[std::min(bin, entries.size() - 1)];
+}
+
+namespace {
+
+std::vector<double> bin_edges(int size, double r_max_mm, hls::TableMapping mapping, int log_mantissa_bits) {
+  std::vector<double> edges(size + 1);
+  const int per_octave = 1 << log_mantissa_bits;
+  const int octaves = size / per_octave;
+  for (int i = 0; i <= size; ++i) {
+    double fraction = 0.0;  // of r (Radius) or of r^2 (the others)
+    switch (mapping) {
+      case hls::TableMapping::Radius: fraction = double(i) / size; break;
+      case hls::TableMapping::RadiusSquared: fraction = double(i) / size; break;
+      case hls::TableMapping::LogRadiusSquared:
+        fraction = i == 0 ? 0.0 : std::ldexp(1.0 + double(i % per_octave) / per_octave, i / per_octave - octaves);
+        break;
+    }
+    edges[i] = mapping == hls::TableMapping::Radius ? fraction * r_max_mm : std::sqrt(fraction) * r_max_mm;
+  }
+  edges[size] = r_max_mm;
+  return edges;
+}
+
+}  // namespace
+
+RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
+                       int log_mantissa_bits, double footprint_sigma_mm) {
+  if (size < 1) throw std::runtime_error("Rd table size must be at least 1, got " + std::to_string(size));
+  if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
+    throw std::runtime_error("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
+  if (mapping == hls::TableMapping::LogRadiusSquared) {
+    if (log_mantissa_bits < 0 || log_mantissa_bits > 16 || size % (1 << log_mantissa_bits) != 0)
+      throw std::runtime_error("Rd table size " + std::to_string(size) + " is not a whole number of octaves of " +
+                               std::to_string(1 << log_mantissa_bits) + " bins (log mapping)");
+    if (interpolate) throw std::runtime_error("Rd table interpolation is not available with the log mapping");
+  }
+  RdTable table;
+  table.r_max_mm = r_max_mm;
+  table.mapping = mapping;
+  table.interpolate = interpolate;
+  table.log_mantissa_bits = log_mantissa_bits;
+  table.footprint_sigma_mm = footprint_sigma_mm;
+  if (!(footprint_sigma_mm >= 0.0) || !std::isfinite(footprint_sigma_mm))
+    throw std::runtime_error("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
+  table.edges_mm = bin_edges(size, r_max_mm, mapping, log_mantissa_bits);
+  table.entries.resize(size);
+  const std::array<DipoleChannel, 3> channels = dipole_channels(material);
+  const double sigma = footprint_sigma_mm;
+  parallel_for(static_cast<std::size_t>(size), 16, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) {
+      const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
+      const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
+      for (int c = 0; c < 3; ++c)
+        table.entries[i][c] = interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0) : dipole_rd(channels[c], r0))
+                                          : annulus_reflectance(channels[c], sigma, r0, r1) / annulus_area;
+    }
+  });
+  return table;
+}
+
+}  // namespace sss

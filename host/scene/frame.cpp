@@ -1,0 +1,38 @@
+#include "host/scene/frame.h"
+
+#include "host/scene/procedural.h"
+
+#include <chrono>
+#include <limits>
+
+namespace sss {
+namespace {
+
+double elapsed_ms(std::chrono::steady_clock::time_point since) {
+  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
+}
+
+}  // namespace
+
+FrameInputs prepare_frame(const Scene& scene) {
+  FrameInputs frame;
+  frame.scene = scene;
+  auto t0 = std::chrono::steady_clock::now();
+  frame.mesh = scene.mesh_path.empty() ? make_shape(scene.shape) : load_mesh(scene.mesh_path);
+  transform_mesh(frame.mesh, scene.transform);
+  validate_mesh(frame.mesh, scene.mesh_path.empty() ? "shape '" + scene.shape.type + "'" : scene.mesh_path);
+  frame.load_ms = elapsed_ms(t0);
+  t0 = std::chrono::steady_clock::now();
+  frame.rays = std::make_unique<RayScene>(frame.mesh);
+  frame.bvh_ms = elapsed_ms(t0);
+  t0 = std::chrono::steady_clock::now();
+  frame.pixels = frame.rays->trace_camera(scene.camera);
+  frame.primary_ms = elapsed_ms(t0);
+  return frame;
+}
+
+SampledSurface sample_surface(const FrameInputs& frame, const SampleSet& samples) {
+  return {samples, frame.rays->visibility(samples.positions, samples.normals, frame.scene.lights)};
+}
+
+}  // namespace sss

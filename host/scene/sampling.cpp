@@ -1,0 +1,354 @@
+#include "host/scene/sampling.h"
+
+#include "host/support/parallel.h"
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+#include <map>
+#include <numbers>
+#include <random>
+#include <stdexcept>
+
+namespace sss {
+namespace {
+
+struct AreaElements {
+  std::vector<glm::vec3> positions;
+  std::vector<glm::vec3> normals;
+  std::vector<double> areas;
+};
+
+// `count` points on the surface with probability proportional to area: systematic sampling of the
+// cumulative face area (so every face gets its share within one point), uniform inside a face.
+AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
+  AreaElements points;
+  std::vector<double> cumulative(mesh.triangles.size());
+  double total = 0.0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); ++t) {
+    const glm::uvec3 tri = mesh.triangles[t];
+    total += 0.5 * glm::length(glm::cross(mesh.positions[tri.y] - mesh.positions[tri.x],
+                                          mesh.positions[tri.z] - mesh.positions[tri.x]));
+    cumulative[t] = total;
+  }
+  if (!(total > 0.0) || count <= 0) return points;
+  std::mt19937_64 rng(seed);
+  std::uniform_real_distribution<double> uniform(0.0, 1.0);
+  const double offset = uniform(rng);
+  std::size_t face = 0;
+  for (int k = 0; k < count; ++k) {
+    const double target = (k + offset) * total / count;
+    while (face + 1 < cumulative.size() && cumulative[face] < target) ++face;
+    const glm::uvec3 tri = mesh.triangles[face];
+    double a = uniform(rng), b = uniform(rng);
+    if (a + b > 1.0) a = 1.0 - a, b = 1.0 - b;  // fold the square onto the triangle
+    const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
+    points.positions.push_back(p0 + static_cast<float>(a) * (p1 - p0) + static_cast<float>(b) * (p2 - p0));
+    glm::vec3 n = (1.0f - static_cast<float>(a + b)) * mesh.normals[tri.x] + static_cast<float>(a) * mesh.normals[tri.y] +
+                  static_cast<float>(b) * mesh.normals[tri.z];
+    if (!(glm::length(n) > 0.0f)) n = glm::cross(p1 - p0, p2 - p0);
+    points.normals.push_back(glm::length(n) > 0.0f ? glm::normalize(n) : glm::vec3(0.0f));
+    points.areas.push_back(total / count);
+  }
+  return points;
+}
+
+// About `per_sample` elements for each of `samples` samples, deterministically: every triangle cut
+// into n^2 equal sub-triangles (n from its longest edge), one element at each centroid with its
+// exact area. Random elements would give each sample's area a Monte-Carlo error of
+// 1/sqrt(elements per sample) (35 % at 8), which shows as blotches in the subsurface term.
+AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_sample) {
+  const double total = surface_area(mesh);
+  AreaElements elements;
+  if (!(total > 0.0) || samples == 0) return elements;
+  // An equilateral element of edge h has 0.43 h^2 of area.
+  const double edge = std::sqrt(total / (static_cast<double>(samples) * per_sample) / 0.43);
+  for (const glm::uvec3& tri : mesh.triangles) {
+    const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
+    const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
+    const double area = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+    if (!(area > 0.0)) continue;
+    const double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
+    const int cuts = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
+    const glm::vec3 geometric = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+    auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
+      const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
+      elements.positions.push_back(w * p[0] + u * p[1] + v * p[2]);
+      const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
+      elements.normals.push_back(glm::length(normal) > 0.0f ? glm::normalize(normal) : geometric);
+      elements.areas.push_back(area / (cuts * cuts));
+    };
+    for (int i = 0; i < cuts; ++i)
+      for (int j = 0; i + j < cuts; ++j) {
+        add((i + 1.0 / 3.0) / cuts, (j + 1.0 / 3.0) / cuts);                          // upward
+        if (i + j + 1 < cuts) add((i + 2.0 / 3.0) / cuts, (j + 2.0 / 3.0) / cuts);    // downward
+      }
+  }
+  return elements;
+}
+
+// A uniform grid over the samples, for nearest-sample queries.
+class SampleGrid {
+ public:
+  SampleGrid(const std::vector<glm::vec3>& positions, float cell) : positions_(positions) {
+    lo_ = glm::vec3(std::numeric_limits<float>::max());
+    glm::vec3 hi(-std::numeric_limits<float>::max());
+    for (glm::vec3 p : positions) lo_ = glm::min(lo_, p), hi = glm::max(hi, p);
+    cell_ = std::max(cell, 1e-30f);
+    dims_ = glm::clamp(glm::ivec3(glm::floor((hi - lo_) / cell_)) + 1, glm::ivec3(1), glm::ivec3(1024));
+    const glm::vec3 per_cell = (hi - lo_) / glm::vec3(dims_);
+    cell_ = std::max(cell_, std::max({per_cell.x, per_cell.y, per_cell.z}) * 1.0001f);
+    start_.assign(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z + 1, 0);
+    for (glm::vec3 p : positions) ++start_[index(coordinates(p)) + 1];
+    for (std::size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
+    members_.resize(positions.size());
+    std::vector<int> fill(start_.begin(), start_.end() - 1);
+    for (std::size_t s = 0; s < positions.size(); ++s) members_[fill[index(coordinates(positions[s]))]++] = static_cast<int>(s);
+  }
+
+  // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
+  // closer one can remain.
+  template <class Accept>
+  int nearest(glm::vec3 x, const Accept& accept) const {
+    const glm::ivec3 centre = coordinates(x);
+    float best = std::numeric_limits<float>::max();
+    int found = -1;
+    const int rings = std::max({dims_.x, dims_.y, dims_.z});
+    for (int ring = 0; ring <= rings; ++ring) {
+      // Every sample in ring r is at least (r - 1) cells away (x may lie anywhere in its cell).
+      const float reach = std::max(ring - 1, 0) * cell_;
+      if (found >= 0 && reach * reach > best) break;
+      for (int z = centre.z - ring; z <= centre.z + ring; ++z)
+        for (int y = centre.y - ring; y <= centre.y + ring; ++y)
+          for (int x0 = centre.x - ring; x0 <= centre.x + ring; ++x0) {
+            if (std::max({std::abs(x0 - centre.x), std::abs(y - centre.y), std::abs(z - centre.z)}) != ring) continue;
+            if (x0 < 0 || y < 0 || z < 0 || x0 >= dims_.x || y >= dims_.y || z >= dims_.z) continue;
+            const std::size_t i = index({x0, y, z});
+            for (int k = start_[i]; k < start_[i + 1]; ++k) {
+              const int s = members_[k];
+              const glm::vec3 d = positions_[s] - x;
+              const float d2 = glm::dot(d, d);
+              if (d2 < best && accept(s)) best = d2, found = s;
+            }
+          }
+    }
+    return found;
+  }
+
+ private:
+  glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
+  std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
+  const std::vector<glm::vec3>& positions_;
+  glm::vec3 lo_;
+  float cell_;
+  glm::ivec3 dims_;
+  std::vector<int> start_, members_;
+};
+
+// Each element's sample: the nearest whose normal is within 90 degrees of the element's (so that
+// area does not leak through a thin wall), or the nearest one at all.
+std::vector<int> nearest_samples(const AreaElements& elements, const std::vector<glm::vec3>& positions,
+                                 const std::vector<glm::vec3>& normals, double spacing) {
+  std::vector<int> owner(elements.positions.size(), 0);
+  const SampleGrid grid(positions, static_cast<float>(spacing));
+  parallel_for(elements.positions.size(), 1024, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t e = begin; e < end; ++e) {
+      const glm::vec3 normal = elements.normals[e];
+      const int agreeing = grid.nearest(elements.positions[e], [&](int s) { return glm::dot(normals[s], normal) > 0.0f; });
+      owner[e] = agreeing >= 0 ? agreeing : grid.nearest(elements.positions[e], [](int) { return true; });
+    }
+  });
+  return owner;
+}
+
+// The areas of a set of samples of the mesh: dense subdivided elements, each to its nearest
+// sample. Each of `relaxation_steps` first moves every sample to the element of its cell nearest to
+// the cell's centroid (Lloyd's relaxation, on the surface) and measures the cells again: a sample
+// off the centre of the area it stands for puts that area's light off by as much, which shows as
+// a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
+// the samples from `first_movable` on move.
+std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals,
+                                 int relaxation_steps, std::size_t first_movable = 0) {
+  constexpr int kElementsPerSample = 64;
+  const double spacing = std::sqrt(surface_area(mesh) / std::max<std::size_t>(positions.size(), 1));
+  const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
+  std::vector<int> owner = nearest_samples(elements, positions, normals, spacing);
+  for (int step = 0; step < relaxation_steps; ++step) {
+    std::vector<glm::dvec3> weighted(positions.size(), glm::dvec3(0.0));
+    std::vector<double> area(positions.size(), 0.0);
+    for (std::size_t e = 0; e < owner.size(); ++e) {
+      weighted[owner[e]] += elements.areas[e] * glm::dvec3(elements.positions[e]);
+      area[owner[e]] += elements.areas[e];
+    }
+    std::vector<float> closest(positions.size(), std::numeric_limits<float>::max());
+    std::vector<glm::vec3> moved = positions, moved_normals = normals;
+    for (std::size_t e = 0; e < owner.size(); ++e) {
+      const int s = owner[e];
+      if (static_cast<std::size_t>(s) < first_movable) continue;
+      const glm::vec3 d = elements.positions[e] - glm::vec3(weighted[s] / area[s]);
+      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), moved[s] = elements.positions[e], moved_normals[s] = elements.normals[e];
+    }
+    positions = std::move(moved);
+    normals = std::move(moved_normals);
+    owner = nearest_samples(elements, positions, normals, spacing);
+  }
+  std::vector<double> areas(positions.size(), 0.0);
+  for (std::size_t e = 0; e < owner.size(); ++e) areas[owner[e]] += elements.areas[e];
+  return areas;
+}
+
+struct Grid {
+  glm::vec3 lo;
+  glm::vec3 cell;
+  int cells;
+  int index(glm::vec3 p) const {
+    glm::ivec3 c = glm::ivec3(glm::floor((p - lo) / cell));
+    c = glm::clamp(c, glm::ivec3(0), glm::ivec3(cells - 1));
+    return (c.z * cells + c.y) * cells + c.x;
+  }
+};
+
+Grid make_grid(const Mesh& mesh, int cells) {
+  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
+  for (glm::vec3 p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
+  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-30f));
+  return {lo, extent / static_cast<float>(cells), cells};
+}
+
+int occupied_cells(const Mesh& mesh, int cells) {
+  const Grid grid = make_grid(mesh, cells);
+  std::vector<int> keys;
+  keys.reserve(mesh.positions.size());
+  for (glm::vec3 p : mesh.positions) keys.push_back(grid.index(p));
+  std::sort(keys.begin(), keys.end());
+  return static_cast<int>(std::unique(keys.begin(), keys.end()) - keys.begin());
+}
+
+// The largest N (cells per axis) whose occupied cells fit in `capacity`.
+int largest_fitting_grid(const Mesh& mesh, int capacity) {
+  int best = 1;
+  for (int n = 1; n <= 512; ++n) {
+    const int occupied = occupied_cells(mesh, n);
+    if (occupied <= capacity) best = n;
+    if (occupied > 2 * capacity) break;
+  }
+  return best;
+}
+
+int normal_k(int bins) {
+  const int k = static_cast<int>(std::lround(std::sqrt(bins / 2.0)));
+  if (k < 1 || 2 * k * k != bins)
+    throw std::runtime_error("normal_bins must be 2 k^2 (2, 8, 18, 32, ...), got " + std::to_string(bins));
+  return k;
+}
+
+// Round-robin over the groups, a seeded random order inside each group.
+std::vector<int> pick_from_groups(const std::vector<long long>& group_of, int capacity, uint64_t seed, int& groups_out) {
+  std::map<long long, std::vector<int>> groups;
+  for (std::size_t v = 0; v < group_of.size(); ++v) groups[group_of[v]].push_back(static_cast<int>(v));
+  groups_out = static_cast<int>(groups.size());
+  std::mt19937_64 rng(seed);
+  std::vector<std::vector<int>*> order;
+  for (auto& [key, members] : groups) {
+    std::shuffle(members.begin(), members.end(), rng);
+    order.push_back(&members);
+  }
+  std::vector<int> picked;
+  for (std::size_t round = 0; static_cast<int>(picked.size()) < capacity; ++round) {
+    bool any = false;
+    for (std::vector<int>* members : order) {
+      if (round >= members->size()) continue;
+      any = true;
+      picked.push_back((*members)[round]);
+      if (static_cast<int>(picked.size()) == capacity) break;
+    }
+    if (!any) break;
+  }
+  return picked;
+}
+
+}  // namespace
+
+int normal_bin(glm::vec3 normal, int k) {
+  const float theta = std::acos(std::clamp(normal.z, -1.0f, 1.0f));                // [0, pi]
+  const float phi = std::atan2(normal.y, normal.x) + std::numbers::pi_v<float>;   // [0, 2 pi]
+  const int i = std::min(k - 1, static_cast<int>(theta / std::numbers::pi_v<float> * k));
+  const int j = std::min(2 * k - 1, static_cast<int>(phi / (2.0f * std::numbers::pi_v<float>) * 2 * k));
+  return i * 2 * k + j;
+}
+
+SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps) {
+  SampleSet set;
+  set.strategy = "all";
+  set.positions = mesh.positions;
+  set.normals = mesh.normals;
+  const int missing = minimum_points - static_cast<int>(mesh.positions.size());
+  if (missing <= 0) {
+    set.areas = vertex_areas(mesh);
+    return set;
+  }
+  const AreaElements virtual_points = surface_points(mesh, missing, seed);
+  set.positions.insert(set.positions.end(), virtual_points.positions.begin(), virtual_points.positions.end());
+  set.normals.insert(set.normals.end(), virtual_points.normals.begin(), virtual_points.normals.end());
+  set.virtual_points = static_cast<int>(virtual_points.positions.size());
+  // The vertices' own one-thirds are lumps too coarse for a sparse mesh: measure the areas with a
+  // dense set of elements instead. The virtual points, placed at random, are relaxed into the
+  // gaps between the vertices (which stay where they are).
+  set.areas = sample_areas(mesh, set.positions, set.normals, relaxation_steps, mesh.positions.size());
+  return set;
+}
+
+SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
+  const int capacity = params.stl_capacity;
+  const int vertex_count = static_cast<int>(mesh.positions.size());
+  if (vertex_count <= capacity) {
+    // Virtual points only where they at least double the samples: a few dropped among the vertices
+    // break their regular spacing and show as spots (docs/accuracy.md).
+    const bool sparse = 2 * vertex_count <= capacity;
+    SampleSet set = all_vertices(mesh, params.virtual_points && sparse ? capacity : 0, params.seed, params.relaxation_steps);
+    set.strategy = set.virtual_points > 0 ? "all+virtual" : "all";
+    return set;
+  }
+  SampleSet set;
+  SamplingStrategy strategy = params.strategy == SamplingStrategy::Auto ? SamplingStrategy::Grid : params.strategy;
+  set.strategy = strategy_name(strategy);
+  // The candidates: vertices on the surface. A vertex on no face (a zero normal; the Stanford
+  // bunny has some) stands for no area, and a grid cell that picked it would have no sample of its
+  // own: a hole in the STL that its neighbours cover unevenly.
+  std::vector<int> candidates;
+  for (int v = 0; v < vertex_count; ++v)
+    if (glm::dot(mesh.normals[v], mesh.normals[v]) > 0.0f) candidates.push_back(v);
+  const int count = static_cast<int>(candidates.size());
+  std::vector<int> picked;
+  if (count <= capacity) {
+    picked = candidates;
+  } else if (strategy == SamplingStrategy::Linear) {
+    picked.assign(candidates.begin(), candidates.begin() + capacity);
+  } else if (strategy == SamplingStrategy::Random) {
+    std::mt19937_64 rng(params.seed);
+    for (int i = 0; i < capacity; ++i)
+      std::swap(candidates[i], candidates[i + std::uniform_int_distribution<int>(0, count - 1 - i)(rng)]);
+    picked.assign(candidates.begin(), candidates.begin() + capacity);
+  } else {
+    std::vector<long long> group_of(count, 0);
+    const bool by_position = strategy != SamplingStrategy::Normal;
+    const bool by_normal = strategy != SamplingStrategy::Grid;
+    const int k = by_normal ? normal_k(params.normal_bins) : 1;
+    if (by_position) {
+      set.grid_cells = params.grid_cells > 0 ? params.grid_cells : largest_fitting_grid(mesh, capacity);
+      const Grid grid = make_grid(mesh, set.grid_cells);
+      for (int i = 0; i < count; ++i) group_of[i] = grid.index(mesh.positions[candidates[i]]);
+    }
+    if (by_normal)
+      for (int i = 0; i < count; ++i) group_of[i] = group_of[i] * (2 * k * k) + normal_bin(mesh.normals[candidates[i]], k);
+    for (int i : pick_from_groups(group_of, capacity, params.seed, set.groups)) picked.push_back(candidates[i]);
+  }
+  for (int v : picked) {
+    set.positions.push_back(mesh.positions[v]);
+    set.normals.push_back(mesh.normals[v]);
+  }
+  set.areas = sample_areas(mesh, set.positions, set.normals, params.relaxation_steps);
+  return set;
+}
+
+}  // namespace sss
