@@ -1,8 +1,8 @@
 // Accumulator kernel (pass 2, eqs. (1) and (2)): for each pixel record, walk the whole ASL from
 // the first to the last entry, B += (E * area) * Rd(|x_out - x_in|), then
 //   L_sss = Ft(eta, cos phi) / pi * B   (per channel, times the Rd table's channel scale).
-// P lanes process P pixels against one ASL entry read per cycle (the entry is broadcast); each
-// pixel still sums the entries in ASL order, so the result does not depend on P.
+// The lanes process lanes x slots pixels against one ASL entry read at a time (the entry is
+// broadcast); each pixel still sums the entries in ASL order, so the result does not depend on them.
 // `RdSource` is the Rd ROM (hls::RdRom) in hardware; anything with the same lookup(r^2) can stand
 // in for it, which is how the host measures what the table saves over evaluating Rd directly.
 #pragma once
@@ -10,6 +10,7 @@
 #include "hls/kernels/formats.h"
 #include "hls/kernels/fresnel.h"
 #include "hls/kernels/records.h"
+#include "hls/pipeline/schedule.h"
 #include "hls/stream.h"
 
 #include <algorithm>
@@ -54,24 +55,27 @@ Rgb<Num> subsurface_output(const Rgb<Num>& b, const Num& cos_phi, const Accumula
   return radiance;
 }
 
-// Streams `count` pixel records to their subsurface radiance, `lanes` pixels at a time.
+// Streams `count` pixel records to their subsurface radiance in the top level's order
+// (hls/pipeline/schedule.h): groups of lanes x slots pixels, each ASL entry issued to every slot
+// of every lane. Each pixel sums the entries in ASL order, so the result does not depend on the
+// lanes or the slots.
 template <class Num, class RdSource>
 void accumulator(Stream<PixelRecord<Num>>& pixels, Stream<Rgb<Num>>& out, std::size_t count,
                  const std::vector<AslEntry<Num>>& asl, const RdSource& rd, const AccumulatorConfig<Num>& config,
-                 int lanes = 1) {
+                 const pipeline::TopConfig& top = {}) {
   const Num zero = constant<Num>(0.0, config.formats.sum);
-  std::vector<PixelRecord<Num>> group(static_cast<std::size_t>(std::max(lanes, 1)));
+  std::vector<PixelRecord<Num>> group(top.group());
   std::vector<Rgb<Num>> sums(group.size());
-  for (std::size_t first = 0; first < count; first += group.size()) {
-    const std::size_t active = std::min(group.size(), count - first);
-    for (std::size_t lane = 0; lane < active; ++lane) {
-      group[lane] = pixels.read();
-      sums[lane] = {zero, zero, zero};
+  pipeline::for_each_group(count, top, [&](std::size_t, std::size_t active) {
+    for (std::size_t p = 0; p < active; ++p) {
+      group[p] = pixels.read();
+      sums[p] = {zero, zero, zero};
     }
-    for (const AslEntry<Num>& entry : asl)
-      for (std::size_t lane = 0; lane < active; ++lane) accumulate(sums[lane], group[lane].position, entry, rd, config.formats);
-    for (std::size_t lane = 0; lane < active; ++lane) out.write(subsurface_output(sums[lane], group[lane].cos_phi, config));
-  }
+    pipeline::for_each_issue(active, asl.size(), top, [&](std::size_t entry, std::size_t p) {
+      accumulate(sums[p], group[p].position, asl[entry], rd, config.formats);
+    });
+    for (std::size_t p = 0; p < active; ++p) out.write(subsurface_output(sums[p], group[p].cos_phi, config));
+  });
 }
 
 }  // namespace hls

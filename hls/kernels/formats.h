@@ -2,7 +2,7 @@
 // precision profile (data/profiles/*.json, read by host/profile.h); float mode passes the same
 // structures and ignores them (quantize is the identity for float).
 //
-// All kernel quantities are normalised by the host (host/kernel_frame.h) so that their ranges
+// All kernel quantities are normalised by the host (host/pipeline_inputs.h) so that their ranges
 // do not depend on the scene's units: positions in half-extents of the object ([-1, 1]),
 // irradiance as a fraction of the largest possible one ([0, 1]), areas as multiples of the mean
 // sample area, Rd table words as fractions of a per-channel scale ([0, 1)).

@@ -7,10 +7,10 @@
 
 namespace sss {
 
-KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
+PipelineRegisters pipeline_registers(const PreparedFrame& frame, const SampleSet& samples, const RdTable& table,
                            const hls::Format& entry_format) {
   const Scene& scene = frame.scene;
-  KernelScales k;
+  PipelineRegisters k;
   glm::dvec3 lo(std::numeric_limits<double>::max()), hi(-std::numeric_limits<double>::max());
   for (glm::vec3 p : frame.mesh.positions) lo = glm::min(lo, glm::dvec3(p)), hi = glm::max(hi, glm::dvec3(p));
   k.center = 0.5 * (lo + hi);
@@ -75,44 +75,63 @@ double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
   return footprint_sigma_for_spacing(scene.material, mean_sample_spacing_mm(scene, samples), kFootprintRipple);
 }
 
-KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats) {
+PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelFormats& formats) {
   const AlgorithmParams& params = frame.scene.algorithm;
   SampledSurface surface = sample_surface(frame, build_sample_set(frame.mesh, params));
   const double sigma = footprint_sigma_mm(frame.scene, surface.samples);
-  KernelFrame prepared{std::move(surface),
+  PipelineInputs prepared{std::move(surface),
                        build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
                                       params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma),
                        {}};
-  prepared.scales = kernel_scales(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
+  prepared.registers = pipeline_registers(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
   return prepared;
 }
 
-void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& s, const nlohmann::json& notes) {
-  GoldenVectors dump(dir);
-  auto rows = [](const auto& records) {
-    std::vector<std::vector<hls::Fixed>> out;
-    for (const auto& r : records) out.push_back(fields_of(r));
+hls::pipeline::FrameCounts fixed_point_frame_counts(const PreparedFrame& frame, const hls::KernelFormats& formats) {
+  const PipelineInputs prepared = pipeline_inputs(frame, formats);
+  const Pass1<hls::Fixed> pass1 = run_pass1<hls::Fixed>(frame.scene, prepared, formats);
+  return {static_cast<long>(pass1.stl.size()), static_cast<long>(pass1.counts.kept), static_cast<long>(frame.pixels.size())};
+}
+
+void dump_golden_vectors(const std::string& dir, const FixedPointStreams<hls::Fixed>& s, const nlohmann::json& notes) {
+  using hls::Fixed;
+  const hls::KernelFormats& f = s.formats;
+  const hls::pipeline::Description d = hls::pipeline::describe_pipeline(f, {s.lights, s.rom.table.words().size(), s.rom.interpolate});
+  VectorSetWriter dump(dir);
+  auto write = [&](const std::string& name, const std::vector<hls::pipeline::Field>& fields,
+                   const std::vector<std::vector<Fixed>>& rows) { dump.write_stream(name, fixed_point_stream(fields, rows, dir + ": " + name)); };
+  auto rows = [&](const auto& records) {
+    std::vector<std::vector<Fixed>> out;
+    for (const auto& r : records) out.push_back(hls::field_values<Fixed>(r, f));
     return out;
   };
-  const std::vector<std::string> stl_fields = {"x", "y", "z", "nx", "ny", "nz", "area"};
-  dump.write_stream("sampler_in", stl_fields, rows(s.stl));
-  dump.write_words("sampler_visibility", std::vector<uint64_t>(s.visibility.begin(), s.visibility.end()), 32);
-  dump.write_stream("sampler_out", {"x", "y", "z", "e_r", "e_g", "e_b", "area"}, rows(s.irradiance));
-  dump.write_stream("compactor_out", {"x", "y", "z", "flux_r", "flux_g", "flux_b"}, rows(s.asl));
-  dump.write_stream("rd_rom_table", {"rd_r", "rd_g", "rd_b"}, rows(s.rom.table.words()));
+  auto rgb_rows = [](const std::vector<hls::Rgb<Fixed>>& colours) {
+    std::vector<std::vector<Fixed>> out;
+    for (const auto& c : colours) out.push_back({c.r, c.g, c.b});
+    return out;
+  };
+  // The STL record as the top level takes it: the entry's fields, then its visibility words.
+  std::vector<std::vector<Fixed>> stl = rows(s.stl);
+  const std::size_t words = s.stl.empty() ? 0 : s.visibility.size() / s.stl.size();
+  for (std::size_t i = 0; i < stl.size(); ++i)
+    for (std::size_t w = 0; w < words; ++w) stl[i].push_back(Fixed(s.visibility[i * words + w], 32, 0, false));
+  write("sampler_in", d.record("stl").fields, stl);
+  write("sampler_out", d.record("irradiance").fields, rows(s.irradiance));
+  write("compactor_out", d.record("asl").fields, rows(s.asl));
+  write("rd_rom_table", d.unit("rd_rom_table").outputs, rgb_rows(s.rom.table.words()));
   // Rd ROM lookups: the distances of the first pixels to every ASL entry, and the words read.
-  std::vector<std::vector<hls::Fixed>> rd_in, rd_out;
+  std::vector<std::vector<Fixed>> rd_in;
+  std::vector<hls::Rgb<Fixed>> rd_out;
   for (std::size_t p = 0; p < std::min<std::size_t>(s.pixels.size(), 16); ++p)
     for (const auto& entry : s.asl) {
-      const hls::Vec3<hls::Fixed> d = s.pixels[p].position - entry.position;
-      const hls::Fixed distance2 = hls::quantize(hls::dot(d, d), s.accumulator_formats.distance2);
+      const Fixed distance2 = hls::distance_squared(s.pixels[p].position, entry.position, f.accumulator);
       rd_in.push_back({distance2});
-      rd_out.push_back(fields_of(s.rom.lookup(distance2)));
+      rd_out.push_back(s.rom.lookup(distance2));
     }
-  dump.write_stream("rd_rom_in", {"distance2"}, rd_in);
-  dump.write_stream("rd_rom_out", {"rd_r", "rd_g", "rd_b"}, rd_out);
-  dump.write_stream("accumulator_in", {"x", "y", "z", "cos_phi"}, rows(s.pixels));
-  dump.write_stream("accumulator_out", {"l_r", "l_g", "l_b"}, rows(s.radiance));
+  write("rd_rom_in", d.unit("rd_rom_address").inputs, rd_in);
+  write("rd_rom_out", d.unit("rd_rom_table").outputs, rgb_rows(rd_out));
+  write("accumulator_in", d.record("pixel").fields, rows(s.pixels));
+  write("accumulator_out", d.record("l_sss").fields, rgb_rows(s.radiance));
   for (auto it = notes.begin(); it != notes.end(); ++it) dump.note(it.key(), it.value());
   dump.finish();
 }

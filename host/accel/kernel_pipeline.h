@@ -2,7 +2,7 @@
 //   pass 1: STL entries + visibility -> sampler -> compactor -> ASL (a RAM)
 //   pass 2: pixel records -> accumulator lanes (ASL, Rd ROM) -> L_sss
 // Templated over the kernels' number type: float ("float" mode) or hls::Fixed ("fixed" mode).
-// The host normalises what it sends (KernelScales) so that the kernels' ranges do not depend on
+// The host normalises what it sends (PipelineRegisters) so that the kernels' ranges do not depend on
 // the scene's units, and scales the kernels' output back to radiance.
 #pragma once
 
@@ -10,6 +10,7 @@
 #include "hls/kernels/compactor.h"
 #include "hls/kernels/rd_rom.h"
 #include "hls/kernels/sampler.h"
+#include "hls/pipeline/schedule.h"
 #include "host/physics/dipole.h"
 #include "host/scene/frame.h"
 #include "host/support/parallel.h"
@@ -23,7 +24,7 @@
 namespace sss {
 
 // The registers a host programs into the pipeline for one frame, in double.
-struct KernelScales {
+struct PipelineRegisters {
   glm::dvec3 center{0.0};
   double half_extent = 1.0;       // scene units per normalised unit of position
   double length_mm = 1.0;         // millimetres per normalised unit of position
@@ -41,16 +42,21 @@ float radiance_from_kernel(const Num& kernel_value, double radiance_scale) {
   return static_cast<float>(static_cast<float>(kernel_value) * radiance_scale);
 }
 
-KernelScales kernel_scales(const FrameInputs& frame, const SampleSet& samples, const RdTable& table,
+PipelineRegisters pipeline_registers(const PreparedFrame& frame, const SampleSet& samples, const RdTable& table,
                            const hls::Format& entry_format);
 
-// Everything the host prepares for pass 1 and pass 2 of a frame.
-struct KernelFrame {
+// Everything the host prepares for pass 1 and pass 2 of a frame: the STL with its visibility
+// words, the Rd table's words and the registers.
+struct PipelineInputs {
   SampledSurface surface;
   RdTable table;
-  KernelScales scales;
+  PipelineRegisters registers;
 };
-KernelFrame kernel_frame(const FrameInputs& frame, const hls::KernelFormats& formats);
+PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelFormats& formats);
+
+// The counts of a frame that the cycle model needs (hls/pipeline/schedule.h), from pass 1 of the
+// fixed-point pipeline: STL entries, ASL entries kept, visible pixels.
+hls::pipeline::FrameCounts fixed_point_frame_counts(const PreparedFrame& frame, const hls::KernelFormats& formats);
 
 // The Rd table range for a scene: the configured one, or the radius that keeps 99.9 % of the
 // diffuse reflectance in every channel, capped by the object's bounding-box diagonal (no two
@@ -83,26 +89,28 @@ struct AnalyticRd {
 enum class RdEvaluation { Table, Analytic };
 
 // What fixed mode needs beyond float: formats and lanes from a precision profile.
-struct KernelSetup {
+struct PipelineSetup {
   hls::KernelFormats formats;
   int lanes = 1;
+  int slots = 1;  // the C-simulation walks the top's order for any slots (hls/pipeline/schedule.h)
   RdEvaluation rd_evaluation = RdEvaluation::Table;
-  std::string golden_vectors_dir;  // fixed mode: dump every kernel's streams here (host/golden_vectors.h)
+  std::string golden_vectors_dir;  // fixed mode: dump every kernel's streams here (host/accel/golden_vectors.h)
 };
 
 // The streams of one frame, for the golden-vector dump (defined for hls::Fixed only).
 template <class Num>
-struct FrameStreams {
+struct FixedPointStreams {
   const std::vector<hls::StlEntry<Num>>& stl;
   const std::vector<uint32_t>& visibility;
+  int lights;
   const std::vector<hls::IrradianceSample<Num>>& irradiance;
   const std::vector<hls::AslEntry<Num>>& asl;
   const hls::RdRom<Num>& rom;
   const std::vector<hls::PixelRecord<Num>>& pixels;
   const std::vector<hls::Rgb<Num>>& radiance;
-  const hls::AccumulatorFormats& accumulator_formats;
+  const hls::KernelFormats& formats;
 };
-void dump_golden_vectors(const std::string& dir, const FrameStreams<hls::Fixed>& streams, const nlohmann::json& notes);
+void dump_golden_vectors(const std::string& dir, const FixedPointStreams<hls::Fixed>& streams, const nlohmann::json& notes);
 
 template <class Num>
 hls::Vec3<Num> to_kernel(glm::dvec3 v, const hls::Format& format) {
@@ -110,7 +118,7 @@ hls::Vec3<Num> to_kernel(glm::dvec3 v, const hls::Format& format) {
 }
 
 template <class Num>
-hls::SamplerConfig<Num> sampler_config(const Scene& scene, const KernelScales& k, const hls::SamplerFormats& f) {
+hls::SamplerConfig<Num> sampler_config(const Scene& scene, const PipelineRegisters& k, const hls::SamplerFormats& f) {
   hls::SamplerConfig<Num> config;
   config.formats = f;
   config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), f.fresnel);
@@ -137,7 +145,7 @@ hls::SamplerConfig<Num> sampler_config(const Scene& scene, const KernelScales& k
 }
 
 template <class Num>
-hls::RdRom<Num> rd_rom(const RdTable& table, const KernelScales& k, const hls::RdRomFormats& f) {
+hls::RdRom<Num> rd_rom(const RdTable& table, const PipelineRegisters& k, const hls::RdRomFormats& f) {
   hls::RdRom<Num> rom;
   rom.mapping = table.mapping;
   rom.interpolate = table.interpolate;
@@ -161,7 +169,7 @@ hls::RdRom<Num> rd_rom(const RdTable& table, const KernelScales& k, const hls::R
 }
 
 template <class Num>
-hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const KernelScales& k, const hls::AccumulatorFormats& f) {
+hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const PipelineRegisters& k, const hls::AccumulatorFormats& f) {
   hls::AccumulatorConfig<Num> config;
   config.formats = f;
   config.one_minus_f0 = hls::constant<Num>(1.0 - hls::schlick_f0(scene.material.eta), f.fresnel);
@@ -171,9 +179,9 @@ hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const KernelS
 
 // The STL entries of a frame in the kernels' normalised units.
 template <class Num>
-std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const KernelFrame& prepared, const hls::KernelFormats& formats) {
+std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const PipelineInputs& prepared, const hls::KernelFormats& formats) {
   const SampleSet& samples = prepared.surface.samples;
-  const KernelScales& k = prepared.scales;
+  const PipelineRegisters& k = prepared.registers;
   const double mm2 = scene.mm_per_unit * scene.mm_per_unit;
   std::vector<hls::StlEntry<Num>> entries;
   for (std::size_t i = 0; i < samples.positions.size(); ++i)
@@ -185,7 +193,7 @@ std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const KernelFram
 
 // The pixel records of a frame in the kernels' normalised units.
 template <class Num>
-std::vector<hls::PixelRecord<Num>> pixel_records(const FrameInputs& frame, const KernelScales& k, const hls::AccumulatorFormats& f) {
+std::vector<hls::PixelRecord<Num>> pixel_records(const PreparedFrame& frame, const PipelineRegisters& k, const hls::AccumulatorFormats& f) {
   std::vector<hls::PixelRecord<Num>> records;
   for (const PixelHit& hit : frame.pixels)
     records.push_back({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, f.position),
@@ -193,8 +201,36 @@ std::vector<hls::PixelRecord<Num>> pixel_records(const FrameInputs& frame, const
   return records;
 }
 
+// Pass 1 of a frame: the STL entries and visibility words through the sampler and the compactor.
 template <class Num>
-SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& setup) {
+struct Pass1 {
+  std::vector<hls::StlEntry<Num>> stl;
+  std::vector<hls::IrradianceSample<Num>> samples;  // the sampler's output (for the golden vectors)
+  std::vector<hls::AslEntry<Num>> asl;
+  hls::CompactorCounts counts;
+};
+template <class Num>
+Pass1<Num> run_pass1(const Scene& scene, const PipelineInputs& prepared, const hls::KernelFormats& formats) {
+  Pass1<Num> result;
+  result.stl = stl_entries<Num>(scene, prepared, formats);
+  const std::size_t n = result.stl.size();
+  hls::Stream<hls::StlEntry<Num>> stl("stl");
+  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  for (const auto& entry : result.stl) stl.write(entry);
+  for (uint32_t word : prepared.surface.visibility) visibility.write(word);
+  hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
+  hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, prepared.registers, formats.sampler));
+  while (!irradiance.empty()) result.samples.push_back(irradiance.read());
+  for (const auto& sample : result.samples) irradiance.write(sample);
+  const Num threshold = hls::constant<Num>(scene.algorithm.threshold / prepared.registers.irradiance_scale,
+                                           formats.sampler.irradiance);
+  result.counts = hls::compactor(irradiance, n, threshold, result.asl, static_cast<std::size_t>(scene.algorithm.asl_capacity),
+                                 formats.compactor);
+  return result;
+}
+
+template <class Num>
+SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSetup& setup) {
   using clock = std::chrono::steady_clock;
   const Scene& scene = frame.scene;
   const AlgorithmParams& params = scene.algorithm;
@@ -203,25 +239,14 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
 
   // Pass 1.
   auto t0 = clock::now();
-  const KernelFrame prepared = kernel_frame(frame, formats);
+  const PipelineInputs prepared = pipeline_inputs(frame, formats);
   const SampledSurface& surface = prepared.surface;
   const RdTable& table = prepared.table;
-  const KernelScales& k = prepared.scales;
+  const PipelineRegisters& k = prepared.registers;
   const std::size_t n = surface.samples.positions.size();
-  const std::vector<hls::StlEntry<Num>> entries = stl_entries<Num>(scene, prepared, formats);
-  hls::Stream<hls::StlEntry<Num>> stl("stl");
-  hls::Stream<hls::VisibilityWord> visibility("visibility");
-  for (const auto& entry : entries) stl.write(entry);
-  for (uint32_t word : surface.visibility) visibility.write(word);
-  hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
-  hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, k, formats.sampler));
-  std::vector<hls::IrradianceSample<Num>> samples_out;  // kept for the golden vectors
-  while (!irradiance.empty()) samples_out.push_back(irradiance.read());
-  for (const auto& sample : samples_out) irradiance.write(sample);
-  std::vector<hls::AslEntry<Num>> asl;
-  const Num threshold = hls::constant<Num>(params.threshold / k.irradiance_scale, formats.sampler.irradiance);
-  const hls::CompactorCounts counts = hls::compactor(irradiance, n, threshold, asl,
-                                                     static_cast<std::size_t>(params.asl_capacity), formats.compactor);
+  const Pass1<Num> pass1 = run_pass1<Num>(scene, prepared, formats);
+  const std::vector<hls::AslEntry<Num>>& asl = pass1.asl;
+  const hls::CompactorCounts& counts = pass1.counts;
   result.pass1_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
 
   // Pass 2, the pixel stream cut into chunks, one accumulator per worker.
@@ -245,9 +270,9 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
         std::array<double, 3> word_per_rd{};
         for (int c = 0; c < 3; ++c) word_per_rd[c] = k.mean_area_mm2 / k.table_scale[c];
         const AnalyticRd analytic{dipole_channels(scene.material), k.length_mm, word_per_rd};
-        hls::accumulator(pixels, out, end - begin, asl, analytic, config, setup.lanes);
+        hls::accumulator(pixels, out, end - begin, asl, analytic, config, {setup.lanes, setup.slots});
       } else {
-        hls::accumulator(pixels, out, end - begin, asl, rom, config, setup.lanes);
+        hls::accumulator(pixels, out, end - begin, asl, rom, config, {setup.lanes, setup.slots});
       }
     } else {
       traced->run(pixels, out, end - begin, asl);
@@ -261,7 +286,7 @@ SubsurfaceResult kernel_subsurface(const FrameInputs& frame, const KernelSetup& 
   if constexpr (std::is_same_v<Num, hls::Fixed>) {
     if (!setup.golden_vectors_dir.empty())
       dump_golden_vectors(setup.golden_vectors_dir,
-                          {entries, surface.visibility, samples_out, asl, rom, records, kernel_out, af},
+                          {pass1.stl, surface.visibility, static_cast<int>(scene.lights.size()), pass1.samples, asl, rom, records, kernel_out, formats},
                           {{"radiance_scale", k.radiance_scale}, {"asl_count", counts.kept},
                            {"asl_overflow", counts.overflow}, {"lanes", setup.lanes}});
   }

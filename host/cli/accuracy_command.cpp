@@ -46,7 +46,7 @@ struct SlabCheck {
   double worst = 0.0;
   int pixels = 0;
 };
-SlabCheck slab_check(const FrameInputs& inputs, const Frame& frame, double size_mm, double within) {
+SlabCheck slab_check(const PreparedFrame& inputs, const RenderedFrame& frame, double size_mm, double within) {
   const Material& m = inputs.scene.material;
   const double ft = 1.0 - std::pow((m.eta - 1.0) / (m.eta + 1.0), 2.0);
   const std::array<DipoleChannel, 3> channels = dipole_channels(m);
@@ -112,8 +112,8 @@ int accuracy_command(const std::vector<std::string>& args) {
                             SlabCase{"skimmilk", 220.0, 300, 39}}) {
     for (int resolution : {s.fine, s.coarse}) {
       const Scene scene = scene_with("slab", slab(s.material, s.size_mm, 5.0, resolution, 24, 0.25 * s.size_mm));
-      const FrameInputs inputs = prepare_frame(scene);
-      const Frame frame = render_frame(inputs, Mode::Reference);
+      const PreparedFrame inputs = prepare_frame(scene);
+      const RenderedFrame frame = render_frame(inputs, Mode::Reference);
       const SlabCheck check = slab_check(inputs, frame, s.size_mm, 0.001);
       const double estimated = frame.sss.reference["estimated_rel_error"]["p99"].get<double>();
       char line[256];
@@ -170,15 +170,15 @@ int accuracy_command(const std::vector<std::string>& args) {
         "| sigma mm | p50 | p99 | max | closed form |\n|---|---|---|---|---|---|---|---|\n";
   for (const FloatCase& c : cases) {
     const Scene base = scene_with(c.scene, c.edit);
-    const FrameInputs inputs = prepare_frame(base);
+    const PreparedFrame inputs = prepare_frame(base);
     std::fprintf(stderr, "accuracy: %s (reference)\n", c.label.c_str());
-    const Frame reference = render_frame(inputs, Mode::Reference);
+    const RenderedFrame reference = render_frame(inputs, Mode::Reference);
     for (const Variant& v : variants) {
-      FrameInputs variant_inputs = prepare_frame(scene_with(c.scene, [&](nlohmann::json& root) {
+      PreparedFrame variant_inputs = prepare_frame(scene_with(c.scene, [&](nlohmann::json& root) {
         c.edit(root);
         v.edit(root);
       }));
-      const Frame frame = render_frame(variant_inputs, Mode::Float);
+      const RenderedFrame frame = render_frame(variant_inputs, Mode::Float);
       const ImageError error = image_error(frame.subsurface, reference.subsurface);
       const double area = frame.sss.mean_sample_spacing_mm;
       std::string closed = "-";

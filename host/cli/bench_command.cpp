@@ -78,11 +78,11 @@ int bench_command(const std::vector<std::string>& args) {
   for (const auto& run : runs) {
     const Scene scene = scene_from_options(CommandLine(run, with_scene_options({{"help", "", ""}})));
     std::fprintf(stderr, "bench: %s at %dx%d\n", scene.name.c_str(), scene.camera.width, scene.camera.height);
-    const FrameInputs inputs = prepare_frame(scene);
+    const PreparedFrame inputs = prepare_frame(scene);
     // The modes on the same inputs, one after the other, so the ratios see the same machine load.
-    const Frame reference = render_frame(inputs, Mode::Reference);
-    const Frame analytic = render_frame(inputs, Mode::FloatAnalytic);
-    const Frame floating = render_frame(inputs, Mode::Float);
+    const RenderedFrame reference = render_frame(inputs, Mode::Reference);
+    const RenderedFrame analytic = render_frame(inputs, Mode::FloatAnalytic);
+    const RenderedFrame floating = render_frame(inputs, Mode::Float);
     const double float_ms = floating.sss.pass2_ms;
     char line[512];
     std::snprintf(line, sizeof line, "| %s | %zu | %zu | %d | %d | %.0f ms | %.0f ms | %.0f ms | %.1fx | %.0f ms |",
@@ -96,7 +96,7 @@ int bench_command(const std::vector<std::string>& args) {
                              {"float", frame_report(inputs, floating)},
                              {"table_speedup_pass2", analytic.sss.pass2_ms / std::max(float_ms, 1e-9)},
                              {"fixed", nlohmann::json::array()}};
-    auto accuracy_row = [&](const std::string& mode, const Frame& frame, const std::string& saturations) {
+    auto accuracy_row = [&](const std::string& mode, const RenderedFrame& frame, const std::string& saturations) {
       const ImageError vs_float = image_error(frame.subsurface, floating.subsurface);
       const ImageError sss = image_error(frame.subsurface, reference.subsurface);
       const ImageError beauty = image_error(frame.beauty, reference.beauty);
@@ -110,7 +110,7 @@ int bench_command(const std::vector<std::string>& args) {
     result["float"]["accuracy"] = accuracy_row("float", floating, "-");
     result["float_analytic"]["accuracy"] = accuracy_row("float-analytic", analytic, "-");
     for (const auto& profile : profiles) {
-      const Frame fixed = render_frame(inputs, Mode::Fixed, profile.get());
+      const RenderedFrame fixed = render_frame(inputs, Mode::Fixed, profile.get());
       std::snprintf(line, sizeof line, " %.0f ms | %.1fx |", fixed.sss.pass2_ms, fixed.sss.pass2_ms / std::max(float_ms, 1e-9));
       row += line;
       nlohmann::json report = frame_report(inputs, fixed, profile.get());

@@ -2,6 +2,7 @@
 #include "host/cli/commands.h"
 #include "host/accel/kernel_pipeline.h"
 #include "host/flow/fit.h"
+#include "host/flow/hls_flow.h"
 #include "host/support/metrics.h"
 #include "host/render/render.h"
 #include "host/cli/scene_options.h"
@@ -39,7 +40,7 @@ const std::vector<OptionSpec>& fit_options() {
 
 const std::vector<std::string> kMetrics = {"sss_rel_rmse", "beauty_rel_rmse"};
 
-double measured(const std::string& metric, const Frame& frame, const Frame& reference) {
+double measured(const std::string& metric, const RenderedFrame& frame, const RenderedFrame& reference) {
   return metric == "sss_rel_rmse" ? image_error(frame.subsurface, reference.subsurface).rel_rmse
                                   : image_error(frame.beauty, reference.beauty).rel_rmse;
 }
@@ -147,12 +148,12 @@ int fit_command(const std::vector<std::string>& args) {
     std::fprintf(stderr, "fit: %s\n", line.c_str());
     log.push_back(line);
   };
-  FrameInputs inputs = prepare_frame(scene);
+  PreparedFrame inputs = prepare_frame(scene);
   const AlgorithmParams original = scene.algorithm;
   std::fprintf(stderr, "fit: rendering the reference and float mode of '%s' (%dx%d)\n", scene.name.c_str(),
                scene.camera.width, scene.camera.height);
-  const Frame reference = render_frame(inputs, Mode::Reference);
-  const Frame floating = render_frame(inputs, Mode::Float);
+  const RenderedFrame reference = render_frame(inputs, Mode::Reference);
+  const RenderedFrame floating = render_frame(inputs, Mode::Float);
   const double float_error = measured(metric, floating, reference);
   if (bound < float_error) {
     char message[256];
@@ -166,14 +167,14 @@ int fit_command(const std::vector<std::string>& args) {
   // The STL from the spacing the material needs (README "Sample spacing"): where fewer samples than
   // the scene's capacity reach it, and float mode with them keeps within a quarter of the margin,
   // the STL shrinks to them.
-  Frame sized = floating;
+  RenderedFrame sized = floating;
   {
     const nlohmann::json& spacing = floating.sample_spacing;
     const int needed = static_cast<int>(std::min(spacing["samples_needed"].get<double>(), 1e9));
     const double stl_budget = float_error + 0.25 * (bound - float_error);
     if (needed < original.stl_capacity) {
       inputs.scene.algorithm.stl_capacity = std::max(needed, 1);
-      Frame fewer = render_frame(inputs, Mode::Float);
+      RenderedFrame fewer = render_frame(inputs, Mode::Float);
       const double e = measured(metric, fewer, reference);
       note("STL: " + scene.material.name + " needs samples " + std::to_string(spacing["needed_mm"].get<double>()) +
            " mm apart, " + std::to_string(needed) + " of them; float error with them " + std::to_string(e) +
@@ -195,10 +196,11 @@ int fit_command(const std::vector<std::string>& args) {
        " (" + std::to_string(bounds.lit_count) + " samples above the threshold, to the next power of two); lights " +
        std::to_string(bounds.lights) + "; channels 3 (the kernels are RGB)");
   if (fps > 0.0) {
-    sizes.lanes = lanes_for_frame_rate(bounds, fps, 1e12 / clock_ps);
+    sizes.lanes = lanes_for_frame_rate(describe_pipeline(scene, *generic), bounds, fps, 1e12 / clock_ps, nominal_unit_latency());
     if (sizes.lanes < 1 || sizes.lanes > 1024)
       throw std::runtime_error("--fps " + *cli.get("fps") + ": out of reach at " + std::to_string(clock_ps) + " ps");
-    note("lanes " + std::to_string(sizes.lanes) + ": the fewest that reach " + *cli.get("fps") + " fps");
+    note("lanes " + std::to_string(sizes.lanes) + ": the fewest that reach " + *cli.get("fps") +
+         " fps in the cycle model (hls/pipeline/schedule.h) with the nominal unit latencies");
   } else {
     sizes.lanes = generic->lanes;
     note("lanes " + std::to_string(sizes.lanes) + ": the generic profile's (no --fps target), so the same frame rate");
@@ -213,7 +215,7 @@ int fit_command(const std::vector<std::string>& args) {
   double error = 0.0;
   int guard = 2;
   json scene_json = portable_scene(scene);
-  std::optional<Frame> fitted;
+  std::optional<RenderedFrame> fitted;
   for (;; guard += 2) {
     if (guard > 16)
       throw std::runtime_error("no fitted profile met " + metric + " <= " + std::to_string(bound) + " on scene '" +

@@ -1,7 +1,7 @@
 #include "host/cli/cli.h"
 #include "host/cli/commands.h"
 #include "host/flow/hls_flow.h"
-#include "host/flow/kernel_designs.h"
+#include "host/accel/kernel_pipeline.h"
 #include "host/render/render.h"
 #include "host/cli/scene_options.h"
 
@@ -69,15 +69,15 @@ int hls_command(const std::vector<std::string>& args) {
   small.camera.height = std::max(1, static_cast<int>(std::lround(double(scene.camera.height) * cosim_width / scene.camera.width)));
   nlohmann::json top_frame = {{"width", small.camera.width}, {"height", small.camera.height}};
   if (!cli.has("no-cosim")) {
-    const FrameInputs small_inputs = prepare_frame(small);
+    const PreparedFrame small_inputs = prepare_frame(small);
     std::filesystem::create_directories(out);
-    const Frame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
+    const RenderedFrame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
     top_frame.update({{"visible_pixels", small_inputs.pixels.size()}, {"fixed_ms", small_frame.total_ms}});
   }
 
-  const FrameInputs inputs = prepare_frame(scene);
-  const FrameWork work = fixed_point_frame_work(inputs, *profile);
-  const Frame floating = render_frame(inputs, Mode::Float);  // the C-simulation's time, beside the model
+  const PreparedFrame inputs = prepare_frame(scene);
+  const hls::pipeline::FrameCounts counts = fixed_point_frame_counts(inputs, profile->formats);
+  const RenderedFrame floating = render_frame(inputs, Mode::Float);  // the C-simulation's time, beside the model
   HlsFlowSettings settings;
   settings.clock_ps = clock_ps;
   settings.delay_model = delay_model;
@@ -86,8 +86,8 @@ int hls_command(const std::vector<std::string>& args) {
   settings.ecp5 = !cli.has("no-ecp5");
   settings.cosim = !cli.has("no-cosim");
   const nlohmann::json frame_info = {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
-                                     {"lights", scene.lights.size()}, {"visible_pixels", work.visible_pixels},
-                                     {"stl_count", work.stl_count}, {"asl_count", work.asl_count},
+                                     {"lights", scene.lights.size()}, {"visible_pixels", counts.pixels},
+                                     {"stl_count", counts.stl}, {"asl_count", counts.asl},
                                      {"csim_float_ms", floating.total_ms}};
   run_hls_flow(out, inputs, *profile, settings, frame_info, top_frame);
   return 0;

@@ -27,7 +27,7 @@ const std::vector<OptionSpec>& render_options() {
 }
 
 // Renders `mode` into `dir` unless `dir` already holds that mode's result for this very scene.
-Frame cached_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const std::string& dir,
+RenderedFrame cached_frame(const PreparedFrame& inputs, Mode mode, Profile* profile, const std::string& dir,
                    const std::string& key, bool& reused) {
   const std::string report_path = dir + "/report.json";
   std::ifstream cached(report_path);
@@ -35,7 +35,7 @@ Frame cached_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
     try {
       const nlohmann::json report = nlohmann::json::parse(cached);
       if (report.value("scene_key", "") == key) {
-        Frame frame;
+        RenderedFrame frame;
         frame.mode = mode;
         frame.beauty = read_image(dir + "/beauty.exr");
         frame.subsurface = read_image(dir + "/sss.exr");
@@ -47,7 +47,7 @@ Frame cached_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
     }
   }
   reused = false;
-  Frame frame = render_frame(inputs, mode, profile, mode == Mode::Rtl ? dir + "/rtl" : "");
+  RenderedFrame frame = render_frame(inputs, mode, profile, mode == Mode::Rtl ? dir + "/rtl" : "");
   write_frame_images(frame, dir, inputs.scene.exposure);
   nlohmann::json report = frame_report(inputs, frame, profile);
   report["scene_key"] = key;
@@ -82,14 +82,14 @@ int render_command(const std::vector<std::string>& args) {
 
   std::fprintf(stderr, "rendering '%s' (%dx%d) in %s mode\n", scene.name.c_str(), scene.camera.width,
                scene.camera.height, mode_name(mode).c_str());
-  const FrameInputs inputs = prepare_frame(scene);
+  const PreparedFrame inputs = prepare_frame(scene);
   const std::string dump_dir = cli.get("dump-vectors").value_or("");
   if (!dump_dir.empty() && mode != Mode::Fixed) throw std::runtime_error("--dump-vectors needs --mode fixed");
-  const Frame frame = render_frame(inputs, mode, profile.get(), mode == Mode::Rtl ? cli.get("rtl-dir").value_or(out + "/rtl") : dump_dir);
+  const RenderedFrame frame = render_frame(inputs, mode, profile.get(), mode == Mode::Rtl ? cli.get("rtl-dir").value_or(out + "/rtl") : dump_dir);
   nlohmann::json report = frame_report(inputs, frame, profile.get());
   report["scene_key"] = scene_key(scene, mode, profile.get());
 
-  std::optional<Frame> yardstick;
+  std::optional<RenderedFrame> yardstick;
   if (compare) {
     const std::string dir = out + "/compare_" + mode_name(*compare);
     bool reused = false;

@@ -1,5 +1,7 @@
 #include "host/flow/fit.h"
 
+#include "hls/pipeline/schedule.h"
+
 #include "host/accel/kernel_pipeline.h"
 #include "host/accel/profile.h"
 #include "host/physics/reference.h"
@@ -52,11 +54,11 @@ double rd_log_slope_mm(const Material& material, double range_mm) {
 
 }  // namespace
 
-SceneBounds scene_bounds(const FrameInputs& inputs, const std::vector<glm::vec3>& float_sss) {
+SceneBounds scene_bounds(const PreparedFrame& inputs, const std::vector<glm::vec3>& float_sss) {
   const Scene& scene = inputs.scene;
   const auto generic = load_profile("default");
-  const KernelFrame prepared = kernel_frame(inputs, generic->formats);
-  const KernelScales& k = prepared.scales;
+  const PipelineInputs prepared = pipeline_inputs(inputs, generic->formats);
+  const PipelineRegisters& k = prepared.registers;
   const SampleSet& samples = prepared.surface.samples;
   SceneBounds b;
   b.stl_count = static_cast<int>(samples.positions.size());
@@ -233,12 +235,25 @@ nlohmann::json fitted_profile(const nlohmann::json& generic, const SceneBounds& 
   return profile;
 }
 
-int lanes_for_frame_rate(const SceneBounds& b, double fps, double clock_hz) {
-  const double budget = clock_hz / fps - b.stl_count;  // cycles left for pass 2
-  if (budget <= 0.0) return -1;
-  const double groups = std::floor(budget / std::max(b.lit_count, 1));
-  if (groups < 1.0) return -1;
-  return static_cast<int>(std::ceil(b.visible_pixels / groups));
+std::map<std::string, long> nominal_unit_latency() {
+  return {{"sampler", 5},         {"compactor", 2},    {"accumulator_distance", 2}, {"rd_rom_address", 4},
+          {"rd_rom_table", 2},    {"accumulator_mac", 2}, {"accumulator_output", 4}};
+}
+
+int lanes_for_frame_rate(const hls::pipeline::Description& description, const SceneBounds& b, double fps, double clock_hz,
+                         const std::map<std::string, long>& unit_latency) {
+  namespace pipeline = hls::pipeline;
+  const std::vector<std::string> lane_units = description.units_of(pipeline::Stage::Lane);
+  long lane_cycles = 0;
+  for (const std::string& unit : lane_units) lane_cycles += unit_latency.at(unit);
+  const int slots = pipeline::slots_for_lane_latency(static_cast<int>(lane_cycles));
+  const pipeline::FrameCounts counts{b.stl_count, b.lit_count, b.visible_pixels};
+  const double budget = clock_hz / fps;
+  for (int lanes = 1; lanes <= 4096; ++lanes)
+    if (static_cast<double>(
+            pipeline::frame_cycles(pipeline::top_phases(), unit_latency, lane_units, counts, {lanes, slots}).total()) <= budget)
+      return lanes;
+  return -1;
 }
 
 }  // namespace sss

@@ -4,6 +4,7 @@
 // the generic profile's worst case.
 #pragma once
 
+#include "hls/pipeline/description.h"
 #include "host/scene/frame.h"
 
 #include <nlohmann/json.hpp>
@@ -35,7 +36,7 @@ struct SceneBounds {
 
 // The bounds of `inputs` with its current algorithm settings; `float_sss` is the float mode's
 // subsurface term of the same inputs (for the output-side magnitudes).
-SceneBounds scene_bounds(const FrameInputs& inputs, const std::vector<glm::vec3>& float_sss);
+SceneBounds scene_bounds(const PreparedFrame& inputs, const std::vector<glm::vec3>& float_sss);
 
 // The Rd table's range for an entry LSB (as a fraction of the largest word): where Rd falls
 // below half an LSB in every channel, or the object's extent, whichever is smaller. Logs why.
@@ -61,8 +62,15 @@ nlohmann::json fitted_profile(const nlohmann::json& generic, const SceneBounds& 
                               const FitSizes& sizes, double error, int guard,
                               const std::map<std::string, int>& extra_int_bits, std::vector<std::string>& log);
 
-// The fewest accumulator lanes that reach `fps` at `clock_hz`: pass 1 streams the STL once, pass
-// 2 streams the ASL past each group of lanes (the frame model of scripts/xls_flow.py).
-int lanes_for_frame_rate(const SceneBounds& bounds, double fps, double clock_hz);
+// The units' latencies in cycles of the default profile at 4000 ps, as co-simulated by `sss hls`
+// (hls_report.json units.*.latency_cycles): the estimate the fit sizes the lanes with before the
+// fitted design is synthesised (a unit's latency changes little with its widths).
+std::map<std::string, long> nominal_unit_latency();
+
+// The fewest accumulator lanes (up to 4096; -1 if none) whose frame takes at most clock_hz / fps
+// cycles in the pipeline's cycle model (hls/pipeline/schedule.h: pass 1, then per group of
+// lanes x slots the load, every ASL entry to every slot, the drain and the output).
+int lanes_for_frame_rate(const hls::pipeline::Description& description, const SceneBounds& bounds, double fps,
+                         double clock_hz, const std::map<std::string, long>& unit_latency);
 
 }  // namespace sss

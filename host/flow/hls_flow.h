@@ -5,6 +5,7 @@
 #pragma once
 
 #include "host/scene/frame.h"
+#include "hls/pipeline/description.h"
 #include "host/accel/profile.h"
 
 #include <nlohmann/json.hpp>
@@ -23,20 +24,23 @@ struct HlsFlowSettings {
   bool rtl_frame = false;  // only the Verilog and the whole pipeline's frame (render --mode rtl)
 };
 
+// The pipeline description of a scene with a profile: its light count and Rd table size.
+hls::pipeline::Description describe_pipeline(const Scene& scene, const Profile& profile);
+
 // Where the whole pipeline's frame goes: a `render --mode fixed` dump of a frame of the same
 // scene (the kernels' constants do not depend on the resolution).
 std::string hls_frame_vectors_dir(const std::string& out);
 
 // `model` is the frame whose kernels are recorded; `frame_info` describes it for the frame model
 // (flow.json "frame"); `top_frame` is the size of the frame dumped in hls_frame_vectors_dir(out).
-void run_hls_flow(const std::string& out, const FrameInputs& model, const Profile& profile, const HlsFlowSettings& settings,
+void run_hls_flow(const std::string& out, const PreparedFrame& model, const Profile& profile, const HlsFlowSettings& settings,
                   const nlohmann::json& frame_info, const nlohmann::json& top_frame);
 
 // render --mode rtl: `fixed` is fixed mode's result for the frame, whose streams were dumped in
 // hls_frame_vectors_dir(out). Runs the flow up to the whole pipeline's bench on that frame and
 // replaces fixed.radiance by the RTL's L_sss. Returns the bench's result (mismatches against the
 // C-simulation, cycles, lanes).
-nlohmann::json rtl_subsurface(const FrameInputs& inputs, const Profile& profile, const std::string& out,
+nlohmann::json rtl_subsurface(const PreparedFrame& inputs, const Profile& profile, const std::string& out,
                               SubsurfaceResult& fixed);
 
 }  // namespace sss

@@ -250,7 +250,7 @@ double patch_edge_mm(const Scene& scene, const Mesh& mesh, double tolerance) {
 
 }  // namespace
 
-SubsurfaceResult reference_subsurface(const FrameInputs& frame) {
+SubsurfaceResult reference_subsurface(const PreparedFrame& frame) {
   const Scene& scene = frame.scene;
   const double tolerance = scene.algorithm.reference_tolerance;
   SubsurfaceResult result;

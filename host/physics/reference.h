@@ -12,7 +12,7 @@ namespace sss {
 
 // Also fills radiance_error (the estimated error bound of each pixel's L_sss) and `reference`
 // (its resolution, work and estimated error, for report.json).
-SubsurfaceResult reference_subsurface(const FrameInputs& frame);
+SubsurfaceResult reference_subsurface(const PreparedFrame& frame);
 
 // Eq. (3): the irradiance E entering at each STL sample from the lights its visibility bits say
 // it sees (per mm^2).

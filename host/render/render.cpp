@@ -49,7 +49,7 @@ void check_scene_fits(const Scene& scene, const Profile& profile) {
     refuse("a light count", static_cast<long long>(scene.lights.size()), profile.max_lights);
 }
 
-nlohmann::json sample_spacing_report(const FrameInputs& inputs, const SubsurfaceResult& sss) {
+nlohmann::json sample_spacing_report(const PreparedFrame& inputs, const SubsurfaceResult& sss) {
   const double needed = needed_sample_spacing_mm(inputs.scene.material, kFootprintRipple);
   const double area_mm2 = surface_area(inputs.mesh) * inputs.scene.mm_per_unit * inputs.scene.mm_per_unit;
   const double samples_needed = std::ceil(area_mm2 / (needed * needed));
@@ -57,12 +57,12 @@ nlohmann::json sample_spacing_report(const FrameInputs& inputs, const Subsurface
           {"reached", sss.mean_sample_spacing_mm <= needed}};
 }
 
-Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const std::string& golden_vectors_dir) {
+RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* profile, const std::string& golden_vectors_dir) {
   using clock = std::chrono::steady_clock;
   const auto start = clock::now();
-  Frame frame;
+  RenderedFrame frame;
   frame.mode = mode;
-  KernelSetup setup;
+  PipelineSetup setup;
   switch (mode) {
     case Mode::Reference: frame.sss = reference_subsurface(inputs); break;
     case Mode::Float: frame.sss = kernel_subsurface<float>(inputs, setup); break;
@@ -123,7 +123,7 @@ Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile, const
   return frame;
 }
 
-void write_frame_images(const Frame& frame, const std::string& dir, float exposure) {
+void write_frame_images(const RenderedFrame& frame, const std::string& dir, float exposure) {
   std::filesystem::create_directories(dir);
   write_png(frame.beauty, dir + "/beauty.png", exposure);
   write_exr(frame.beauty, dir + "/beauty.exr");
@@ -132,7 +132,7 @@ void write_frame_images(const Frame& frame, const std::string& dir, float exposu
   if (!frame.sss.radiance_error.empty()) write_exr(frame.subsurface_error, dir + "/sss_error.exr");
 }
 
-nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const Profile* profile) {
+nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& frame, const Profile* profile) {
   const Scene& scene = inputs.scene;
   const double total = inputs.load_ms + inputs.bvh_ms + inputs.primary_ms + frame.total_ms;
   nlohmann::json report = {

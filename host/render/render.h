@@ -23,7 +23,7 @@ enum class Mode { Reference, Float, FloatAnalytic, Fixed, Rtl };
 Mode parse_mode(const std::string& name);
 std::string mode_name(Mode mode);
 
-struct Frame {
+struct RenderedFrame {
   Mode mode = Mode::Float;
   Image beauty, subsurface, surface;
   Image subsurface_error;  // reference mode: the estimated error bound of `subsurface`
@@ -36,21 +36,21 @@ struct Frame {
 // `profile` is needed by (and only used in) fixed and rtl modes; its saturation counters are
 // reset first. `golden_vectors_dir`, in fixed mode: where to dump every kernel's streams (empty:
 // no dump); in rtl mode: the HLS flow's folder (required).
-Frame render_frame(const FrameInputs& inputs, Mode mode, Profile* profile = nullptr,
+RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* profile = nullptr,
                    const std::string& golden_vectors_dir = "");
 
 // The STL's mean spacing against the one the material needs for point samples
 // (host/dipole.h needed_sample_spacing_mm): {mean_mm, needed_mm, samples_needed, reached}.
-nlohmann::json sample_spacing_report(const FrameInputs& inputs, const SubsurfaceResult& sss);
+nlohmann::json sample_spacing_report(const PreparedFrame& inputs, const SubsurfaceResult& sss);
 
 // Refuses a scene that needs more than the profile's hardware has (capacities, lights).
 void check_scene_fits(const Scene& scene, const Profile& profile);
 
 // beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), surface.png; in reference
 // mode also sss_error.exr (the estimated error bound of sss.exr).
-void write_frame_images(const Frame& frame, const std::string& dir, float exposure);
+void write_frame_images(const RenderedFrame& frame, const std::string& dir, float exposure);
 
 // The report fields of README.md "report.json".
-nlohmann::json frame_report(const FrameInputs& inputs, const Frame& frame, const Profile* profile = nullptr);
+nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& frame, const Profile* profile = nullptr);
 
 }  // namespace sss

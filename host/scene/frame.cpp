@@ -14,8 +14,8 @@ double elapsed_ms(std::chrono::steady_clock::time_point since) {
 
 }  // namespace
 
-FrameInputs prepare_frame(const Scene& scene) {
-  FrameInputs frame;
+PreparedFrame prepare_frame(const Scene& scene) {
+  PreparedFrame frame;
   frame.scene = scene;
   auto t0 = std::chrono::steady_clock::now();
   frame.mesh = scene.mesh_path.empty() ? make_shape(scene.shape) : load_mesh(scene.mesh_path);
@@ -31,7 +31,7 @@ FrameInputs prepare_frame(const Scene& scene) {
   return frame;
 }
 
-SampledSurface sample_surface(const FrameInputs& frame, const SampleSet& samples) {
+SampledSurface sample_surface(const PreparedFrame& frame, const SampleSet& samples) {
   return {samples, frame.rays->visibility(samples.positions, samples.normals, frame.scene.lights)};
 }
 

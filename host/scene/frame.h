@@ -15,7 +15,7 @@
 
 namespace sss {
 
-struct FrameInputs {
+struct PreparedFrame {
   Scene scene;
   Mesh mesh;
   std::unique_ptr<RayScene> rays;
@@ -25,11 +25,11 @@ struct FrameInputs {
 
 // Loads the mesh (file or built-in shape), applies the transform, builds the BVH and traces the
 // camera. Throws std::runtime_error / MeshError naming the input.
-FrameInputs prepare_frame(const Scene& scene);
+PreparedFrame prepare_frame(const Scene& scene);
 
 // The subsurface term L_sss (eq. (1)) for each pixel record, and what it cost.
 struct SubsurfaceResult {
-  std::vector<glm::vec3> radiance;  // one per FrameInputs::pixels entry
+  std::vector<glm::vec3> radiance;  // one per PreparedFrame::pixels entry
   std::vector<glm::vec3> radiance_error;  // reference mode: the estimated error of each radiance
   nlohmann::json reference;               // reference mode: resolution, work, estimated error
   int stl_count = 0;
@@ -50,6 +50,6 @@ struct SampledSurface {
   SampleSet samples;
   std::vector<uint32_t> visibility;
 };
-SampledSurface sample_surface(const FrameInputs& frame, const SampleSet& samples);
+SampledSurface sample_surface(const PreparedFrame& frame, const SampleSet& samples);
 
 }  // namespace sss

@@ -4,10 +4,12 @@
 // reset in the middle of the stream, and compares every output bit for bit.
 //
 // Built per kernel with -DTB_TOP=V<kernel> -DTB_HDR='"V<kernel>.h"' -DTB_IN=<kernel>_in
-// -DTB_OUT=<kernel>_out. Usage: tb VECTORS P_VALID P_READY SEED RESET_CYCLE(-1: none)
+// -DTB_OUT=<kernel>_out. Usage: tb VECTORS P_VALID P_READY SEED RESET_CYCLE(-1: none), VECTORS
+// the unit's vector set (host/support/vector_set.h) with streams "in" and "out".
 // Prints one JSON object: vectors, mismatches, cycles, items_per_cycle, latency_cycles.
 #include TB_HDR
 #include "verilated.h"
+#include "host/support/vector_set.h"
 #include "tb_ports.h"
 
 #include <cstdio>
@@ -27,17 +29,18 @@ using namespace tb;
 int main(int argc, char** argv) {
   BenchArguments args;
   parse_bench_arguments(argc, argv, 0, "VECTORS P_VALID P_READY SEED RESET_CYCLE", args);
-  auto& [file, p_valid, p_ready, rng, reset_cycle] = args;
-  const std::vector<int> in_widths = read_widths(file, "inputs"), out_widths = read_widths(file, "outputs");
+  auto& [path, p_valid, p_ready, rng, reset_cycle] = args;
+  std::vector<int> in_widths, out_widths;
   std::vector<std::vector<uint64_t>> inputs, expected;
-  for (std::string line; std::getline(file, line);) {
-    const std::vector<uint64_t> row = parse_hex_row(line);
-    if (row.size() != in_widths.size() + out_widths.size()) {
-      std::fprintf(stderr, "%s: a row with %zu words\n", argv[1], row.size());
-      return 2;
-    }
-    inputs.emplace_back(row.begin(), row.begin() + in_widths.size());
-    expected.emplace_back(row.begin() + in_widths.size(), row.end());
+  try {
+    const sss::VectorSet set = sss::VectorSet::read(path);
+    const sss::VectorStream in = set.stream("in"), out = set.stream("out");
+    if (in.rows.size() != out.rows.size()) throw std::runtime_error(path + ": streams in and out differ in length");
+    in_widths = in.widths(), out_widths = out.widths();
+    inputs = in.rows, expected = out.rows;
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
+    return 2;
   }
 
   auto* top = new TB_TOP;

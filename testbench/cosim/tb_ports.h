@@ -1,6 +1,6 @@
 // Bit-level access to a Verilator model's ports for the co-simulation benches: records packed
-// as XLS packs a channel's tuple (element 0 in the most significant bits), and the width lines
-// of a vectors file.
+// as XLS packs a channel's tuple (element 0 in the most significant bits), and the arguments the
+// benches share.
 #pragma once
 
 #include <cstdint>
@@ -67,20 +67,6 @@ Words get_port(const Port& port) {
   }
 }
 
-inline std::vector<int> read_widths(std::istream& in, const char* label) {
-  std::string line, word;
-  std::getline(in, line);
-  std::istringstream fields(line);
-  fields >> word;
-  if (word != label) {
-    std::fprintf(stderr, "vectors: expected a line starting with '%s'\n", label);
-    std::exit(2);
-  }
-  std::vector<int> widths;
-  for (int w; fields >> w;) widths.push_back(w);
-  return widths;
-}
-
 // One rising and one falling clock edge of a Verilator model.
 template <class Model>
 void clock_cycle(Model& model) {
@@ -90,9 +76,9 @@ void clock_cycle(Model& model) {
   model.eval();
 }
 
-// The arguments both benches share: FILE P_VALID P_READY SEED RESET_CYCLE, then `extra` more.
+// The arguments both benches share: VECTORS P_VALID P_READY SEED RESET_CYCLE, then `extra` more.
 struct BenchArguments {
-  std::ifstream file;
+  std::string vectors;  // a vector set
   double p_valid = 1.0, p_ready = 1.0;  // chance of a valid input, of a ready output, each cycle
   std::mt19937_64 rng;
   long reset_cycle = -1;                // -1: no reset
@@ -102,23 +88,11 @@ inline void parse_bench_arguments(int argc, char** argv, int extra, const char* 
     std::fprintf(stderr, "usage: %s %s\n", argv[0], usage);
     std::exit(2);
   }
-  args.file.open(argv[1]);
-  if (!args.file) {
-    std::fprintf(stderr, "%s: cannot open\n", argv[1]);
-    std::exit(2);
-  }
+  args.vectors = argv[1];
   args.p_valid = std::atof(argv[2]);
   args.p_ready = std::atof(argv[3]);
   args.rng.seed(std::strtoull(argv[4], nullptr, 10));
   args.reset_cycle = std::atol(argv[5]);
-}
-
-// One record of hexadecimal words.
-inline std::vector<uint64_t> parse_hex_row(const std::string& line) {
-  std::istringstream words(line);
-  std::vector<uint64_t> row;
-  for (std::string w; words >> w;) row.push_back(std::strtoull(w.c_str(), nullptr, 16));
-  return row;
 }
 
 }  // namespace tb

@@ -1,63 +1,45 @@
-// Co-simulation bench for the whole pipeline (module sss_top, scripts/pipeline_top.py): plays a
+// Co-simulation bench for the whole pipeline (module sss_top, scripts/flow/top.py): plays a
 // frame's STL and pixel streams, as dumped by `render --mode fixed --dump-vectors`, into the
 // Verilog, with random valid gaps, random backpressure on l_sss_out and optionally a reset in the
 // middle of the frame (after which the frame starts again), and compares every L_sss word and
 // the ASL count with the C-simulation's, bit for bit.
 //
 // Usage: top_tb FRAME P_VALID P_READY SEED RESET_CYCLE(-1: none) OUTPUT(- : none)
-// FRAME: lines "stl W..", "pixel W..", "out W..", "counts STL PIXELS ASL", then the STL records,
-// the pixel records and the expected L_sss records, one a line in hexadecimal words.
-// OUTPUT receives the RTL's L_sss words, one pixel a line. Prints one JSON object.
+// FRAME: the frame's vector set (host/support/vector_set.h): streams sampler_in (the STL record
+// as stl_in packs it), accumulator_in (pixel_in), accumulator_out (the expected l_sss_out) and
+// the note asl_count. OUTPUT receives the RTL's L_sss as a vector set (stream l_sss). Prints one
+// JSON object.
 #include "Vsss_top.h"
 #include "verilated.h"
+#include "host/support/vector_set.h"
 #include "tb_ports.h"
 
 #include <cstdio>
 #include <cstdlib>
-#include <fstream>
 #include <random>
-#include <sstream>
 #include <string>
 #include <vector>
 
 using namespace tb;
 
-namespace {
-
-std::vector<std::vector<uint64_t>> read_rows(std::istream& in, long count, std::size_t fields, const char* what) {
-  std::vector<std::vector<uint64_t>> rows;
-  std::string line;
-  for (long i = 0; i < count; ++i) {
-    if (!std::getline(in, line) || parse_hex_row(line).size() != fields) {
-      std::fprintf(stderr, "frame: %s record %ld is missing or has the wrong number of fields\n", what, i);
-      std::exit(2);
-    }
-    rows.push_back(parse_hex_row(line));
-  }
-  return rows;
-}
-
-}  // namespace
-
 int main(int argc, char** argv) {
   BenchArguments args;
   parse_bench_arguments(argc, argv, 1, "FRAME P_VALID P_READY SEED RESET_CYCLE OUTPUT", args);
-  auto& [file, p_valid, p_ready, rng, reset_cycle] = args;
+  auto& [frame_dir, p_valid, p_ready, rng, reset_cycle] = args;
   const std::string output_path = argv[6];
-  const std::vector<int> stl_widths = read_widths(file, "stl"), pixel_widths = read_widths(file, "pixel"),
-                         out_widths = read_widths(file, "out");
-  std::string line, label;
-  std::getline(file, line);
-  std::istringstream counts(line);
-  long stl_count = -1, pixel_count = -1, asl_expected = -1;
-  counts >> label >> stl_count >> pixel_count >> asl_expected;
-  if (label != "counts" || stl_count < 0 || pixel_count < 0) {
-    std::fprintf(stderr, "frame: expected 'counts STL PIXELS ASL'\n");
+  sss::VectorStream stl, pixels, expected;
+  long asl_expected = -1;
+  try {
+    const sss::VectorSet frame = sss::VectorSet::read(frame_dir);
+    stl = frame.stream("sampler_in"), pixels = frame.stream("accumulator_in"), expected = frame.stream("accumulator_out");
+    asl_expected = frame.manifest["notes"]["asl_count"].get<long>();
+    if (pixels.rows.size() != expected.rows.size()) throw std::runtime_error(frame_dir + ": pixel and L_sss streams differ in length");
+  } catch (const std::exception& e) {
+    std::fprintf(stderr, "%s\n", e.what());
     return 2;
   }
-  const auto stl = read_rows(file, stl_count, stl_widths.size(), "STL");
-  const auto pixels = read_rows(file, pixel_count, pixel_widths.size(), "pixel");
-  const auto expected = read_rows(file, pixel_count, out_widths.size(), "expected L_sss");
+  const long stl_count = static_cast<long>(stl.rows.size()), pixel_count = static_cast<long>(pixels.rows.size());
+  const std::vector<int> stl_widths = stl.widths(), pixel_widths = pixels.widths();
 
   auto* top = new Vsss_top;
   std::uniform_real_distribution<double> coin(0.0, 1.0);
@@ -91,13 +73,13 @@ int main(int argc, char** argv) {
       frame_start = cycle;
       first_output = -1;
     }
-    if (!holding_stl && next_stl < stl.size() && coin(rng) < p_valid) {
+    if (!holding_stl && next_stl < stl.rows.size() && coin(rng) < p_valid) {
       holding_stl = true;
-      set_port(top->stl_in, pack(stl_widths, stl[next_stl]));
+      set_port(top->stl_in, pack(stl_widths, stl.rows[next_stl]));
     }
-    if (!holding_pixel && next_pixel < pixels.size() && coin(rng) < p_valid) {
+    if (!holding_pixel && next_pixel < pixels.rows.size() && coin(rng) < p_valid) {
       holding_pixel = true;
-      set_port(top->pixel_in, pack(pixel_widths, pixels[next_pixel]));
+      set_port(top->pixel_in, pack(pixel_widths, pixels.rows[next_pixel]));
     }
     top->stl_in_vld = holding_stl;
     top->pixel_in_vld = holding_pixel;
@@ -107,14 +89,14 @@ int main(int argc, char** argv) {
     if (holding_pixel && top->pixel_in_rdy) ++next_pixel, holding_pixel = false;
     if (top->l_sss_out_vld && top->l_sss_out_rdy) {
       if (first_output < 0) first_output = cycle - frame_start;
-      received.push_back(unpack(out_widths, get_port(top->l_sss_out)));
+      received.push_back(unpack(expected.widths(), get_port(top->l_sss_out)));
     }
     tick();
     ++cycle;
   }
   std::size_t mismatches = 0;
   for (long p = 0; p < pixel_count; ++p) {
-    const bool same = p < static_cast<long>(received.size()) && received[p] == expected[p];
+    const bool same = p < static_cast<long>(received.size()) && received[p] == expected.rows[p];
     if (!same && mismatches < 5) std::fprintf(stderr, "top: pixel %ld differs from the C-simulation\n", p);
     mismatches += !same;
   }
@@ -124,11 +106,9 @@ int main(int argc, char** argv) {
     ++mismatches;
   }
   if (output_path != "-") {
-    std::ofstream out(output_path);
-    for (const auto& row : received) {
-      for (std::size_t f = 0; f < row.size(); ++f) out << (f ? " " : "") << std::hex << row[f];
-      out << '\n';
-    }
+    sss::VectorSetWriter out(output_path);
+    out.write_stream("l_sss", {expected.fields, received});
+    out.finish();
   }
   const long frame_cycles = cycle - frame_start;
   std::printf("{\"pixels\": %ld, \"vectors\": %ld, \"mismatches\": %zu, \"cycles\": %ld, \"items_per_cycle\": %.6f, "

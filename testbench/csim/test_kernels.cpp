@@ -193,7 +193,7 @@ TEST_CASE("kernels: distances beyond the table contribute zero; an empty ASL giv
   hls::Stream<hls::PixelRecord<Fixed>> pixels("pixels");
   pixels.write({to_kernel<Fixed>(glm::dvec3(0.0), config.formats.position), hls::constant<Fixed>(1.0, config.formats.cos)});
   hls::Stream<hls::Rgb<Fixed>> out("out");
-  hls::accumulator(pixels, out, 1, std::vector<hls::AslEntry<Fixed>>{}, rom, config, 4);
+  hls::accumulator(pixels, out, 1, std::vector<hls::AslEntry<Fixed>>{}, rom, config, {4, 1});
   CHECK(out.read().r.raw() == 0);
 }
 
@@ -237,14 +237,14 @@ TEST_CASE("kernels: fixed mode renders within 55 dB of float and gives the same 
     root["camera"]["width"] = 64;
     root["camera"]["height"] = 64;
   });
-  const FrameInputs inputs = prepare_frame(scene);
+  const PreparedFrame inputs = prepare_frame(scene);
   setenv("SSS_THREADS", "1", 1);
-  const Frame one = render_frame(inputs, Mode::Fixed, profile.get());
+  const RenderedFrame one = render_frame(inputs, Mode::Fixed, profile.get());
   setenv("SSS_THREADS", "2", 1);
-  const Frame two = render_frame(inputs, Mode::Fixed, profile.get());
+  const RenderedFrame two = render_frame(inputs, Mode::Fixed, profile.get());
   unsetenv("SSS_THREADS");
   CHECK(one.subsurface.pixels == two.subsurface.pixels);
-  const Frame floating = render_frame(inputs, Mode::Float);
+  const RenderedFrame floating = render_frame(inputs, Mode::Float);
   CHECK(image_error(one.subsurface, floating.subsurface).psnr_db > 55.0);
   CHECK(profile->total_saturations() == 0);
 }

@@ -64,7 +64,7 @@ TEST_CASE("reference: a large slab lit head-on gives Ft(1)^2 I Rd_total / pi at 
   for (const Slab& slab : cases) {
     const Material m = material_preset(slab.material);
     const int pixels = 12;
-    const Frame frame = render_builtin("slab", Mode::Reference, slab_scene(slab, pixels));
+    const RenderedFrame frame = render_builtin("slab", Mode::Reference, slab_scene(slab, pixels));
     int checked = 0;
     double worst = 0.0;
     for (int c = 0; c < 3; ++c) {
@@ -104,7 +104,7 @@ TEST_CASE("reference: halving the tolerance moves no pixel by more than the erro
         root["algorithm"]["reference_tolerance"] = tolerance;
       });
     };
-    const Frame coarse = at(0.01), fine = at(0.005);
+    const RenderedFrame coarse = at(0.01), fine = at(0.005);
     REQUIRE(coarse.subsurface_error.pixels.size() == coarse.subsurface.pixels.size());
     double largest_ratio = 0.0;
     for (std::size_t i = 0; i < coarse.subsurface.pixels.size(); ++i)

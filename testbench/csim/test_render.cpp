@@ -1,4 +1,4 @@
-// Frame-level properties of the two passes that follow from physics, not from the code's output.
+// RenderedFrame-level properties of the two passes that follow from physics, not from the code's output.
 #include "test_support.h"
 
 #include "hls/kernels/compactor.h"
@@ -41,11 +41,11 @@ TEST_CASE("render: the SSS term converges to reference as the STL grows, at cons
       root["algorithm"]["asl_capacity"] = stl;
     };
   };
-  const Frame reference = render_builtin("default", Mode::Reference, scene_with(2048));
+  const RenderedFrame reference = render_builtin("default", Mode::Reference, scene_with(2048));
   const double reference_energy = image_sum(reference.subsurface);
   double previous_error = INFINITY;
   for (int stl : {64, 256, 1024, 4096}) {
-    const Frame frame = render_builtin("default", Mode::Float, scene_with(stl));
+    const RenderedFrame frame = render_builtin("default", Mode::Float, scene_with(stl));
     const double error = image_error(frame.subsurface, reference.subsurface).rel_rmse;
     INFO("STL " << stl << ": rel. RMSE " << error);
     CHECK(error < previous_error);
@@ -59,9 +59,9 @@ TEST_CASE("render: the SSS term converges to reference as the STL grows, at cons
 TEST_CASE("render: scaling the scene by k and the coefficients by 1/k leaves the image unchanged", "[render]") {
   // The dipole depends on sigma * r only (Rd scales as sigma^2, areas as k^2): scale invariance.
   for (Mode mode : {Mode::Reference, Mode::Float}) {
-    const Frame base = render_builtin("default", mode, [](nlohmann::json& root) { small_image(root, 64); });
+    const RenderedFrame base = render_builtin("default", mode, [](nlohmann::json& root) { small_image(root, 64); });
     for (double k : {0.01, 100.0}) {
-      const Frame scaled = render_builtin("default", mode, [k](nlohmann::json& root) {
+      const RenderedFrame scaled = render_builtin("default", mode, [k](nlohmann::json& root) {
         small_image(root, 64);
         root["mm_per_unit"] = k;
         const Material m = material_preset(root["material"].get<std::string>());
@@ -74,7 +74,7 @@ TEST_CASE("render: scaling the scene by k and the coefficients by 1/k leaves the
       CHECK(image_error(scaled.subsurface, base.subsurface).rel_rmse < 1e-4);
       CHECK(image_error(scaled.beauty, base.beauty).rel_rmse < 1e-4);
       // The same, with the geometry itself scaled (object and camera) instead of the unit.
-      const Frame resized = render_builtin("default", mode, [k](nlohmann::json& root) {
+      const RenderedFrame resized = render_builtin("default", mode, [k](nlohmann::json& root) {
         small_image(root, 64);
         root["transform"] = {{"scale", k}};
         for (const char* point : {"eye", "target"})
@@ -97,7 +97,7 @@ TEST_CASE("render: the table costs almost no accuracy at 1024 entries and clearl
       root["algorithm"]["footprint"] = "point";
     };
   };
-  const Frame reference = render_builtin("default", Mode::FloatAnalytic, with_table(1024));
+  const RenderedFrame reference = render_builtin("default", Mode::FloatAnalytic, with_table(1024));
   auto error = [&](int size) {
     return image_error(render_builtin("default", Mode::Float, with_table(size)).subsurface, reference.subsurface).rel_rmse;
   };
@@ -112,11 +112,11 @@ TEST_CASE("render: the table costs almost no accuracy at 1024 entries and clearl
 TEST_CASE("render: the same scene gives the same bits whatever the number of threads", "[render]") {
   auto render_with_threads = [](const char* threads) {
     setenv("SSS_THREADS", threads, 1);
-    Frame frame = render_builtin("default", Mode::Float, [](nlohmann::json& root) { small_image(root, 64); });
+    RenderedFrame frame = render_builtin("default", Mode::Float, [](nlohmann::json& root) { small_image(root, 64); });
     unsetenv("SSS_THREADS");
     return frame;
   };
-  const Frame one = render_with_threads("1"), two = render_with_threads("2"), three = render_with_threads("3");
+  const RenderedFrame one = render_with_threads("1"), two = render_with_threads("2"), three = render_with_threads("3");
   CHECK(one.beauty.pixels == two.beauty.pixels);
   CHECK(one.beauty.pixels == three.beauty.pixels);
 }

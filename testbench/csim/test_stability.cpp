@@ -26,13 +26,13 @@ bool finite(const Image& image) {
 }
 
 struct Outcome {
-  Frame reference, floating, fixed;
+  RenderedFrame reference, floating, fixed;
   uint64_t saturations = 0;
 };
 
 Outcome render_all(const Scene& scene) {
   auto profile = load_profile("default");
-  const FrameInputs inputs = prepare_frame(scene);
+  const PreparedFrame inputs = prepare_frame(scene);
   Outcome o{render_frame(inputs, Mode::Reference), render_frame(inputs, Mode::Float), render_frame(inputs, Mode::Fixed, profile.get())};
   o.saturations = profile->total_saturations();
   return o;
@@ -102,8 +102,8 @@ TEST_CASE("stability: many lights (two visibility words) in float; beyond the pr
     }
     r["lights"] = lights;
   });
-  const FrameInputs inputs = prepare_frame(scene);
-  const Frame reference = render_frame(inputs, Mode::Reference), floating = render_frame(inputs, Mode::Float);
+  const PreparedFrame inputs = prepare_frame(scene);
+  const RenderedFrame reference = render_frame(inputs, Mode::Reference), floating = render_frame(inputs, Mode::Float);
   CHECK(finite(floating.beauty));
   CHECK(image_error(floating.subsurface, reference.subsurface).rel_rmse < 0.01);  // the 33rd-40th lights count too
   auto profile = load_profile("default");

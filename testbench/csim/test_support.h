@@ -17,9 +17,9 @@ inline Scene edited_scene(const std::string& name, const SceneEdit& edit) {
   return parse_scene(source);
 }
 
-inline Frame render_scene(const Scene& scene, Mode mode) { return render_frame(prepare_frame(scene), mode); }
+inline RenderedFrame render_scene(const Scene& scene, Mode mode) { return render_frame(prepare_frame(scene), mode); }
 
-inline Frame render_builtin(const std::string& name, Mode mode, const SceneEdit& edit = {}) {
+inline RenderedFrame render_builtin(const std::string& name, Mode mode, const SceneEdit& edit = {}) {
   return render_scene(edited_scene(name, edit), mode);
 }
 

@@ -221,7 +221,7 @@ void check_traced_accumulator(sss::Profile& profile, const AccumulatorFormats& f
                           constant<Fixed>(3.5, f.channel_scale)};
   const RdRom<Fixed> rom = decaying_rom<Fixed>(profile.formats.rd_rom, mapping, interpolate);
   const PassTwo yardstick = pass_two(profile, pixels, [&](auto& in, auto& out) {
-    accumulator(in, out, pixels.size(), asl, rom, config, profile.lanes);
+    accumulator(in, out, pixels.size(), asl, rom, config, {profile.lanes, 1});
   });
   const sss::TracedAccumulator traced(rom, config, profile.formats.sampler.position, profile.formats.compactor.flux);
   const PassTwo fast = pass_two(profile, pixels, [&](auto& in, auto& out) { traced.run(in, out, pixels.size(), asl); });

@@ -38,8 +38,8 @@ for label, run in t["runs"].items():
 # One ASL entry against one pixel per lane per cycle is the design's ideal rate.
 assert 0.8 * lanes <= t["pairs_per_cycle"] <= lanes, t["pairs_per_cycle"]
 # The ASL (depth x (position + flux) bits) is in block RAM: at least that many 18-kbit RAMs.
-ports = lambda unit, side: json.load(open(os.path.join(d, "vectors", unit + ".json")))[side]
-word = sum(p["width"] for p in ports("sampler", "inputs")[:3]) + sum(p["width"] for p in ports("compactor", "outputs")[1:])
+ports = lambda unit, side: json.load(open(os.path.join(d, "vectors", unit, "manifest.json")))["streams"][side]["fields"]
+word = sum(p["width"] for p in ports("sampler", "in")[:3]) + sum(p["width"] for p in ports("compactor", "out")[1:])
 assert top["glue_xc7"]["bram"] >= math.ceil(top["parameters"]["asl_depth"] * word / 18432), (top["glue_xc7"], word)
 check = report["frame_model"]["cycle_model_check"]
 assert abs(check["error_percent"]) < 1.0, check

@@ -1,0 +1,144 @@
+// How the top level sequences a frame, and the cycle model that follows from it.
+//
+// Pass 1 streams the STL through the sampler and the compactor, an entry a cycle. Pass 2 takes
+// the pixels in groups of lanes x slots: slot s of lane l holds pixel l * slots + s of the group.
+// A group is loaded (a pixel a cycle), then every ASL entry is issued to each slot in turn (slots
+// cycles an entry, every lane at once), so that a lane's loop of B through its chain carries
+// `slots` pixels and still takes an item a cycle; then the lanes drain and the group streams
+// through the shared output stage. Each pixel sums the entries in ASL order whatever the lanes
+// and slots, so the C-simulation (hls/kernels/accumulator.h), which walks the groups and the
+// issue order below, gives the same bits as the RTL for any of them.
+//
+// The cycle model is the phase table below, walked group by group (frame_cycles). The flow
+// evaluates the same table (exported in the pipeline schema, docs/pipeline_schema.md) with the
+// co-simulated unit latencies and checks it against the co-simulated frame of the top level.
+#pragma once
+
+#include <algorithm>
+#include <cstddef>
+#include <map>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace hls::pipeline {
+
+struct TopConfig {
+  int lanes = 1;
+  int slots = 1;  // a power of two, at least the lane's latency (slots_for_lane_latency)
+  std::size_t group() const { return static_cast<std::size_t>(lanes) * static_cast<std::size_t>(slots); }
+};
+
+// The slots a lane needs: B of a pixel comes back `lane_cycles` after it was issued (the lane's
+// registered stages plus the flopped input of each unit), plus the cycle that writes it; a power
+// of two so that an index within a group splits into lane and slot bits; at least 4.
+constexpr int kMinimumSlots = 4;
+constexpr int kSlotLatencyMargin = 2;
+inline int slots_for_lane_latency(int lane_cycles) {
+  int slots = kMinimumSlots;
+  while (slots < lane_cycles + kSlotLatencyMargin) slots *= 2;
+  return slots;
+}
+
+// Calls visit(first, count) for each group of consecutive pixels the top processes together.
+template <class Visit>
+void for_each_group(std::size_t pixels, const TopConfig& config, Visit&& visit) {
+  for (std::size_t first = 0; first < pixels; first += config.group())
+    visit(first, std::min(config.group(), pixels - first));
+}
+
+// The order in which the top issues (entry, pixel of the group) pairs within a group: entry by
+// entry, slot by slot, every lane at once. Pixels beyond `count` (a short last group) are skipped.
+template <class Visit>
+void for_each_issue(std::size_t count, std::size_t entries, const TopConfig& config, Visit&& visit) {
+  for (std::size_t entry = 0; entry < entries; ++entry)
+    for (int slot = 0; slot < config.slots; ++slot)
+      for (int lane = 0; lane < config.lanes; ++lane) {
+        const std::size_t pixel = static_cast<std::size_t>(lane) * config.slots + slot;
+        if (pixel < count) visit(entry, pixel);
+      }
+}
+
+// One phase of the top's sequence: its cycles are
+//   constant + per_stl * STL + per_pixel * pixels of the group + per_entry_slot * ASL * slots
+//   + the summed latencies of `latency_of`,
+// once per frame or once per group, and only when the ASL is not empty if `needs_entries`.
+struct Phase {
+  std::string name;
+  bool per_group = false;
+  bool needs_entries = false;
+  long constant = 0;
+  long per_stl = 0;
+  long per_pixel = 0;
+  long per_entry_slot = 0;
+  std::vector<std::string> latency_of;  // unit names; "lane" stands for every lane unit
+  std::string pass;                     // "pass1" or "pass2"
+};
+
+// The top level's states (scripts/flow/top.py, module sss_top), as phases.
+inline std::vector<Phase> top_phases() {
+  return {
+      // The STL streams through, then the last entry leaves the compactor; two cycles hand over.
+      {"stream_stl", false, false, 2, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
+      // LOAD: a pixel a cycle, and the cycle that sees the group complete.
+      {"load", true, false, 1, 0, 1, 0, {}, "pass2"},
+      // FETCH: the first ASL word is read.
+      {"fetch", true, false, 1, 0, 0, 0, {}, "pass2"},
+      // ACCUMULATE: every entry to every slot.
+      {"accumulate", true, true, 0, 0, 0, 1, {}, "pass2"},
+      // DRAIN: the last item leaves the lane's chain, and its B is written.
+      {"drain", true, true, 1, 0, 0, 0, {"lane"}, "pass2"},
+      // OUTPUT: a pixel a cycle into the output stage, and the cycle that sees the group done.
+      {"output", true, false, 1, 0, 1, 0, {}, "pass2"},
+      // The last pixel leaves the output stage.
+      {"last_output", false, false, 0, 0, 0, 0, {"accumulator_output"}, "pass2"},
+  };
+}
+
+struct FrameCounts {
+  long stl = 0;
+  long asl = 0;
+  long pixels = 0;
+};
+
+struct FrameCycles {
+  long pass1 = 0;
+  long pass2 = 0;
+  long total() const { return pass1 + pass2; }
+};
+
+// The cycles of one frame: the phase table walked group by group. `latency` holds each unit's
+// latency in cycles; `lane_units` names the units of one lane.
+inline FrameCycles frame_cycles(const std::vector<Phase>& phases, const std::map<std::string, long>& latency,
+                                const std::vector<std::string>& lane_units, const FrameCounts& counts,
+                                const TopConfig& config) {
+  auto latency_of = [&](const std::string& unit) {
+    const auto it = latency.find(unit);
+    if (it == latency.end()) throw std::invalid_argument("cycle model: no latency for unit '" + unit + "'");
+    return it->second;
+  };
+  auto cycles = [&](const Phase& phase, long group_pixels) {
+    if (phase.needs_entries && counts.asl == 0) return 0L;
+    long c = phase.constant + phase.per_stl * counts.stl + phase.per_pixel * group_pixels +
+             phase.per_entry_slot * counts.asl * config.slots;
+    for (const std::string& unit : phase.latency_of)
+      if (unit == "lane")
+        for (const std::string& lane_unit : lane_units) c += latency_of(lane_unit);
+      else
+        c += latency_of(unit);
+    return c;
+  };
+  FrameCycles result;
+  for (const Phase& phase : phases) {
+    long& pass = phase.pass == "pass1" ? result.pass1 : result.pass2;
+    if (!phase.per_group) {
+      pass += cycles(phase, 0);
+      continue;
+    }
+    for_each_group(static_cast<std::size_t>(counts.pixels), config,
+                   [&](std::size_t, std::size_t count) { pass += cycles(phase, static_cast<long>(count)); });
+  }
+  return result;
+}
+
+}  // namespace hls::pipeline

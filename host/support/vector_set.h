@@ -1,0 +1,117 @@
+// The one vector format of the project (docs/pipeline_schema.md, "Vector sets"): a folder with
+// manifest.json, naming each stream's file, record count and fields (name, width, frac, signed),
+// and one DIR/<stream>.hex per stream, a record a line, each field a hexadecimal two's-complement
+// word masked to its width, in the manifest's field order. The C-simulation writes every unit's
+// test vectors and a frame's streams so; the flow (scripts/flow/vectors.py), the co-simulation
+// benches and `render --mode rtl` read them so. The manifest is written last: a folder with a
+// manifest is complete. Header-only C++17, for the Verilator benches.
+#pragma once
+
+#include "host/support/files.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdint>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+#include <stdexcept>
+#include <string>
+#include <vector>
+
+namespace sss {
+
+struct VectorField {
+  std::string name;
+  int width = 1;
+  int frac = 0;
+  bool is_signed = false;
+};
+
+struct VectorStream {
+  std::vector<VectorField> fields;
+  std::vector<std::vector<uint64_t>> rows;
+  std::vector<int> widths() const {
+    std::vector<int> w;
+    for (const VectorField& f : fields) w.push_back(f.width);
+    return w;
+  }
+};
+
+class VectorSetWriter {
+ public:
+  explicit VectorSetWriter(std::string dir) : dir_(std::move(dir)) {
+    std::filesystem::create_directories(dir_);
+    std::filesystem::remove(dir_ + "/manifest.json");
+    manifest_ = {{"format", "sss-vectors"}, {"version", 1}, {"streams", nlohmann::json::object()}};
+  }
+  // One stream; every row has a word per field, within the field's width.
+  void write_stream(const std::string& name, const VectorStream& stream) {
+    nlohmann::json columns = nlohmann::json::array();
+    for (const VectorField& f : stream.fields)
+      columns.push_back({{"name", f.name}, {"width", f.width}, {"frac", f.frac}, {"signed", f.is_signed}});
+    std::ofstream out(dir_ + "/" + name + ".hex");
+    for (const auto& row : stream.rows) {
+      if (row.size() != stream.fields.size())
+        throw std::logic_error("vector set " + dir_ + ": a row of " + name + " has " + std::to_string(row.size()) + " words for " +
+                               std::to_string(stream.fields.size()) + " fields");
+      for (std::size_t f = 0; f < row.size(); ++f) {
+        char word[20];
+        std::snprintf(word, sizeof word, "%llx", static_cast<unsigned long long>(row[f]));
+        out << (f ? " " : "") << word;
+      }
+      out << '\n';
+    }
+    if (!out) throw std::runtime_error(dir_ + "/" + name + ".hex: cannot write");
+    manifest_["streams"][name] = {{"file", name + ".hex"}, {"records", stream.rows.size()}, {"fields", columns}};
+  }
+  void note(const std::string& key, const nlohmann::json& value) { manifest_["notes"][key] = value; }
+  void finish() { write_text_file(dir_ + "/manifest.json", manifest_.dump(2) + "\n"); }
+
+ private:
+  std::string dir_;
+  nlohmann::json manifest_;
+};
+
+// A vector set as written by VectorSetWriter; throws std::runtime_error naming the file and the
+// problem when it is not one.
+struct VectorSet {
+  std::string dir;
+  nlohmann::json manifest;
+
+  static VectorSet read(const std::string& dir) {
+    std::ifstream file(dir + "/manifest.json");
+    if (!file) throw std::runtime_error(dir + "/manifest.json: cannot open (not a complete vector set)");
+    VectorSet set{dir, nlohmann::json::parse(file, nullptr, false)};
+    if (set.manifest.is_discarded() || set.manifest.value("format", "") != "sss-vectors")
+      throw std::runtime_error(dir + "/manifest.json: not an sss-vectors manifest");
+    return set;
+  }
+  bool has(const std::string& name) const { return manifest["streams"].contains(name); }
+  VectorStream stream(const std::string& name) const {
+    if (!has(name)) throw std::runtime_error(dir + "/manifest.json: no stream '" + name + "'");
+    const nlohmann::json& s = manifest["streams"][name];
+    VectorStream stream;
+    for (const auto& f : s["fields"])
+      stream.fields.push_back({f["name"].get<std::string>(), f["width"].get<int>(), f["frac"].get<int>(), f["signed"].get<bool>()});
+    const std::string path = dir + "/" + s["file"].get<std::string>();
+    std::ifstream in(path);
+    if (!in) throw std::runtime_error(path + ": cannot open");
+    std::string line;
+    for (std::size_t r = 0; r < s["records"].get<std::size_t>(); ++r) {
+      if (!std::getline(in, line)) throw std::runtime_error(path + ": " + std::to_string(r) + " records, the manifest says " +
+                                                            std::to_string(s["records"].get<std::size_t>()));
+      std::istringstream words(line);
+      std::vector<uint64_t> row;
+      for (std::string w; words >> w;) row.push_back(std::stoull(w, nullptr, 16));
+      if (row.size() != stream.fields.size())
+        throw std::runtime_error(path + ": record " + std::to_string(r + 1) + " has " + std::to_string(row.size()) + " words for " +
+                                 std::to_string(stream.fields.size()) + " fields");
+      stream.rows.push_back(std::move(row));
+    }
+    return stream;
+  }
+};
+
+}  // namespace sss

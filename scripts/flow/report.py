@@ -1,0 +1,223 @@
+"""The HLS report: the units, the design card's kernels as chains of units, the whole pipeline
+(the units' sums plus the top's own logic), and the frame-time model from the schema's cycle
+model at the routed clock; DIR/hls_report.json and a readable DIR/hls_report.md."""
+import os
+
+
+RESOURCE_KEYS = ("lut", "ff", "dsp", "bram")
+ECP5_KEYS = ("lut4", "ff", "mult18x18d", "dp16kd")
+
+
+def roll_up(units, names, copies=None):
+    """A kernel made of units chained one after the other: latencies and resources add up,
+    throughput is the slowest unit's, the clock the slowest unit's fmax."""
+    copies = copies or {}
+    parts = [units[n] for n in names]
+    count = lambda n: copies.get(n, 1)
+    result = {
+        "units": names,
+        "stages": sum(p["stages"] for p in parts),
+        "latency_cycles": sum(p.get("latency_cycles") or 0 for p in parts),
+        "ii": max(p.get("ii") or 1 for p in parts),
+        "clock_ps": parts[0]["clock_ps"],
+        "critical_path_ps": max((p["critical_path_ps"] for p in parts if p["critical_path_ps"]), default=None),
+        "ir_check": {"vectors": sum(p["ir_check"]["vectors"] for p in parts),
+                     "mismatches": sum(p["ir_check"]["mismatches"] for p in parts)},
+        "lint": {"clean": all(p["lint"]["clean"] for p in parts)},
+        "resources_xc7": {k: sum(count(n) * units[n]["resources_xc7"][k] for n in names) for k in RESOURCE_KEYS},
+    }
+    result.update(result["resources_xc7"])
+    if all(p.get("ecp5") for p in parts):
+        result["ecp5"] = {k: sum(count(n) * units[n]["ecp5"][k] for n in names) for k in ECP5_KEYS}
+        result["ecp5"]["fmax_mhz"] = min(p["ecp5"]["fmax_mhz"] for p in parts)
+        result["fmax_mhz"] = result["ecp5"]["fmax_mhz"]
+    return result
+
+
+def glue_model(glue, lanes):
+    """The top's own logic as fixed + per-lane parts, from its synthesis at 1 and at L lanes."""
+    other = max(l for l in glue if l != 1)
+    model = {}
+    for family in ("xc7", "ecp5"):
+        if glue[1][family] is None:
+            continue
+        keys = [k for k, v in glue[1][family].items() if isinstance(v, int)]
+        per_lane = {k: (glue[other][family][k] - glue[1][family][k]) / (other - 1) for k in keys}
+        model[family] = {"fixed": {k: glue[1][family][k] - per_lane[k] for k in keys}, "per_lane": per_lane}
+    return model
+
+
+def top_level(pipeline, units, lanes, glue, parameters, lint_result, cosim_result):
+    """The whole pipeline, sss_top: pass 1 (sampler, compactor), `lanes` accumulator lanes and one
+    output stage, plus the top's own logic (the ASL RAM, the FIFOs, the lanes' pixel and B
+    buffers, the control), synthesised with the units as black boxes and added to their sums."""
+    names = list(pipeline.units)
+    top = roll_up(units, names, {n: lanes for n in pipeline.lane_units})
+    own = glue[lanes]
+    top["glue_xc7"] = {k: own["xc7"][k] for k in RESOURCE_KEYS + ("lutram_luts",)}
+    top["resources_xc7"] = {k: top["resources_xc7"][k] + own["xc7"][k] for k in RESOURCE_KEYS}
+    top.update(top["resources_xc7"])
+    if own["ecp5"] and top.get("ecp5"):
+        top["glue_ecp5"] = {k: own["ecp5"][k] for k in ECP5_KEYS}
+        for k in ECP5_KEYS:
+            top["ecp5"][k] += own["ecp5"][k]
+    top["glue_model"] = glue_model(glue, lanes)
+    top["lanes"] = lanes
+    top["parameters"] = parameters
+    top["lint"] = lint_result
+    top["verilog"] = ["verilog/sss_top.v", "hls/rtl/sss_fifo.v", "hls/rtl/sss_asl_ram.v"]
+    top["yosys_log"] = os.path.join("yosys", "sss_top_glue_%d.log" % lanes)  # the units' logs are theirs
+    if cosim_result:
+        top["latency_cycles"] = cosim_result["latency_cycles"]
+        top["frame_cycles_measured"] = {"frame": cosim_result["frame"], "pixels": cosim_result["pixels"],
+                                        "asl_count": cosim_result["asl_count"], "cycles": cosim_result["cycles"]}
+    top["note"] = ("resources: the units' sums (lane units x lanes) plus the top's own logic; fmax: the slowest unit's "
+                   "routed ECP5 clock (the top's own logic, counters and FIFOs, is not placed and routed on its own)")
+    return top
+
+
+def roll_up_cosim(units, names):
+    parts = [units[n] for n in names]
+    return {"units": names, "vectors": sum(p["vectors"] for p in parts), "mismatches": sum(p["mismatches"] for p in parts),
+            "cycles": sum(p["cycles"] for p in parts), "items_per_cycle": min(p["items_per_cycle"] for p in parts),
+            "latency_cycles": sum(p["latency_cycles"] for p in parts)}
+
+
+# The devices the model checks a design against: (LUT, FF, multipliers, block RAMs).
+DEVICES = {
+    "LFE5U-85F": {"lut": 83640, "ff": 83640, "mult": 156, "bram": 208, "units": "LUT4, FF, MULT18X18D, DP16KD"},
+    "XC7K325T": {"lut": 203800, "ff": 407600, "mult": 840, "bram": 890, "units": "LUT6, FF, DSP48E1, RAMB18E1"},
+}
+# The seed paper's Table 1 (Java, one thread, Core 2 Quad Q9650, 512x512): seconds per frame.
+PAPER_TABLE1 = {"bunny_without_sss_s": 3.497, "bunny_s": 6.775, "bunny_without_rd_table_s": 47.525,
+                "bunny_2_lights_s": 10.427, "bunny_3_lights_s": 12.330, "buddha_s": 11.787, "lucy_s": 14.674}
+
+
+def pipeline_resources(pipeline, units, top, family, lanes):
+    """The whole pipeline's resources at `lanes` lanes on a device family ("XC7K325T" or
+    "LFE5U-85F"): each lane has its own accumulator step (with its Rd ROM read) and its buffers in
+    the top; the output stage, pass 1, the ASL RAM and the control are there once. None when the
+    family's figures were not measured."""
+    if family == "LFE5U-85F":
+        get = lambda x: {"lut": x["ecp5"]["lut4"], "ff": x["ecp5"]["ff"], "mult": x["ecp5"]["mult18x18d"],
+                         "bram": x["ecp5"]["dp16kd"]}
+        glue = top["glue_model"].get("ecp5")
+        names = {"lut": "lut4", "ff": "ff", "mult": "mult18x18d", "bram": "dp16kd"}
+    else:
+        get = lambda x: {"lut": x["resources_xc7"]["lut"], "ff": x["resources_xc7"]["ff"],
+                         "mult": x["resources_xc7"]["dsp"], "bram": x["resources_xc7"]["bram"]}
+        glue = top["glue_model"].get("xc7")
+        names = {"lut": "lut", "ff": "ff", "mult": "dsp", "bram": "bram"}
+    if glue is None or (family == "LFE5U-85F" and not all(x.get("ecp5") for x in units.values())):
+        return None
+    total = {key: glue["fixed"][names[key]] + lanes * glue["per_lane"][names[key]] for key in names}
+    for name, x in units.items():
+        copies = lanes if name in pipeline.lane_units else 1
+        for key, value in get(x).items():
+            total[key] += copies * value
+    return {key: int(round(v)) for key, v in total.items()}
+
+
+def frame_model(pipeline, report, frame):
+    """Frame time from the whole pipeline's cycle model (checked against the co-simulated frame
+    of sss_top) at the slowest unit's ECP5 place-and-route fmax: the design runs on one clock."""
+    k = report["units"]
+    top = report["top"]
+    fmax = [x["ecp5"]["fmax_mhz"] for x in k.values() if x.get("ecp5") and x["ecp5"].get("fmax_mhz")]
+    if not fmax or any("latency_cycles" not in x for x in k.values()):
+        return None  # needs both the routed clock and the co-simulated latencies
+    clock_mhz = min(fmax)
+    lanes, slots = report["lanes"], top["parameters"]["slots"]
+    latency = {name: x["latency_cycles"] for name, x in k.items()}
+    cycles = lambda l, pixels=frame["visible_pixels"]: pipeline.frame_cycles(latency, frame["stl_count"], frame["asl_count"],
+                                                                              pixels, l, slots)
+    pass1, pass2 = cycles(lanes)
+    frame_ms = (pass1 + pass2) / (clock_mhz * 1e3)
+    check = None
+    measured = top.get("frame_cycles_measured")
+    if measured:
+        modelled = sum(pipeline.frame_cycles(latency, frame["stl_count"], measured["asl_count"], measured["pixels"], lanes, slots))
+        check = dict(measured, modelled_cycles=modelled,
+                     error_percent=round(100.0 * (modelled - measured["cycles"]) / measured["cycles"], 3))
+
+    usage = lambda family, lanes_count: pipeline_resources(pipeline, k, top, family, lanes_count)
+
+    def fits(family, lanes_count):
+        u = usage(family, lanes_count)
+        return u is not None and all(u[key] <= DEVICES[family][key] for key in ("lut", "ff", "mult", "bram"))
+
+    fps_with = lambda l: clock_mhz * 1e6 / sum(cycles(l))
+    lanes_for_60 = next((l for l in range(1, 4097) if fps_with(l) >= 60.0), None)
+    best = {}
+    for family in DEVICES:
+        fitting = [l for l in range(1, 1025) if fits(family, l)]
+        if fitting:
+            l = max(fitting)
+            u = usage(family, l)
+            limits = [key for key in ("lut", "ff", "mult", "bram") if usage(family, l + 1)[key] > DEVICES[family][key]]
+            best[family] = {"lanes": l, "fps": round(fps_with(l), 2), "usage": u, "limited_by": limits,
+                            "units": DEVICES[family]["units"]}
+    return {
+        "scene": frame["scene"], "width": frame["width"], "height": frame["height"], "lights": frame["lights"],
+        "visible_pixels": frame["visible_pixels"], "stl_count": frame["stl_count"], "asl_count": frame["asl_count"],
+        "lanes": lanes, "slots": slots, "clock_ps": round(1e6 / clock_mhz), "clock_mhz": clock_mhz,
+        "clock_source": "slowest kernel's ECP5 (LFE5U-85F) place-and-route fmax",
+        "pass1_cycles": pass1, "pass2_cycles": pass2, "frame_ms": round(frame_ms, 3), "fps": round(1000.0 / frame_ms, 2),
+        "cycle_model_check": check,
+        "lanes_for_60_fps": lanes_for_60, "best_within_one_device": best,
+        "csim_float_ms": round(frame["csim_float_ms"], 1), "paper_table1": PAPER_TABLE1,
+        "usage_at_model_lanes": {family: usage(family, lanes) for family in DEVICES},
+    }
+
+
+def write_markdown(report, path):
+    lines = ["# HLS report", "",
+             "Scene `%s`, profile `%s`, clock target %d ps (%s delay model), Yosys synth_xilinx (7-series); ECP5 "
+             "columns from nextpnr on an LFE5U-85F. The units first, then the design card's kernels as chains of "
+             "units (**bold**; the accumulator includes its lane's Rd ROM units) and the whole pipeline."
+             % (report["scene"], report["profile"], report["clock_ps"], report["delay_model"]), "",
+             "| kernel | stages | latency (cycles) | II | critical path ps | IR check (vectors / mismatches) | lint | LUT | FF | DSP | BRAM18 | ECP5 fmax MHz | LUT4 | FF | MULT18 | DP16KD |",
+             "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
+    for name, k in list(report["units"].items()) + [("**" + n + "**", v) for n, v in report["kernels"].items()] + [("**top (%d lanes)**" % report["top"]["lanes"], report["top"])]:
+        r = k["resources_xc7"]
+        e = k.get("ecp5") or {}
+        lines.append("| %s | %d | %s | %d | %s | %d / %d | %s | %d | %d | %d | %d | %s | %s | %s | %s | %s |" % (
+            name, k["stages"], k.get("latency_cycles", "-"), k["ii"] or 1, k.get("critical_path_ps") or "-", k["ir_check"]["vectors"], k["ir_check"]["mismatches"],
+            "clean" if k["lint"]["clean"] else "warnings", r["lut"], r["ff"], r["dsp"], r["bram"],
+            "%.1f" % e["fmax_mhz"] if e.get("fmax_mhz") else "-", e.get("lut4", "-"), e.get("ff", "-"),
+            e.get("mult18x18d", "-"), e.get("dp16kd", "-")))
+    top = report["top"]
+    p = top["parameters"]
+    lines += ["", "## Whole pipeline (sss_top)", "",
+              "%d lanes x %d slots (a lane interleaves %d pixels, so B's loop through its %d-cycle chain takes an item a "
+              "cycle), an ASL RAM of %d words (capacity %d), pass-1 FIFOs of %d. Lint: %s. The top's own logic (ASL RAM, "
+              "FIFOs, lane buffers, control) adds %d LUT, %d FF, %d BRAM18 (7-series) to the units."
+              % (p["lanes"], p["slots"], p["slots"], p["lane_latency"], p["asl_depth"], p["asl_capacity"], p["fifo_depth"],
+                 "clean" if top["lint"]["clean"] else "warnings", top["glue_xc7"]["lut"], top["glue_xc7"]["ff"],
+                 top["glue_xc7"]["bram"])]
+    measured = top.get("frame_cycles_measured")
+    if measured:
+        lines += ["", "Co-simulated frame %dx%d: %d pixels, ASL %d, %d cycles, first L_sss after %d cycles."
+                  % (measured["frame"]["width"], measured["frame"]["height"], measured["pixels"], measured["asl_count"],
+                     measured["cycles"], top["latency_cycles"])]
+    m = report.get("frame_model")
+    if m:
+        lines += ["", "## Frame-time model", "",
+                  "Scene `%s` %dx%d, %d light(s): %d visible pixels, STL %d, ASL %d; clock %.1f MHz (%s)."
+                  % (m["scene"], m["width"], m["height"], m["lights"], m["visible_pixels"], m["stl_count"],
+                     m["asl_count"], m["clock_mhz"], m["clock_source"]), "",
+                  "| lanes | pass-1 cycles | pass-2 cycles | frame ms | fps |", "|---|---|---|---|---|",
+                  "| %d | %d | %d | %.3f | %.2f |" % (m["lanes"], m["pass1_cycles"], m["pass2_cycles"], m["frame_ms"], m["fps"]),
+                  "", "The cycle model against the co-simulated frame: %s." % (
+                      "%d modelled, %d measured (%+.3f %%)" % (m["cycle_model_check"]["modelled_cycles"],
+                                                               m["cycle_model_check"]["cycles"],
+                                                               m["cycle_model_check"]["error_percent"])
+                      if m["cycle_model_check"] else "not co-simulated"),
+                  "", "60 fps needs %s lanes. Best within one device:" % m["lanes_for_60_fps"], ""]
+        for family, b in m["best_within_one_device"].items():
+            lines.append("* %s: %d lanes, %.1f fps (limited by %s; %s)" % (family, b["lanes"], b["fps"],
+                                                                         ", ".join(b["limited_by"]) or "-", b["units"]))
+        lines += ["", "C-simulation (float mode) of the same frame: %.0f ms. The paper's Table 1 (Java, 512x512): "
+                  "bunny %.3f s with subsurface scattering." % (m["csim_float_ms"], PAPER_TABLE1["bunny_s"])]
+    lines += ["", "Timings (s): " + ", ".join("%s %.1f" % kv for kv in report["timings_s"].items()), ""]
+    open(path, "w").write("\n".join(lines))

@@ -1,0 +1,420 @@
+"""The whole-pipeline top level, module sss_top, generated from the pipeline schema.
+
+The top is structural: it adds only what lies between the units - FIFOs that carry a record's
+other fields past a unit (hls/rtl/sss_fifo.v), the ASL RAM (hls/rtl/sss_asl_ram.v), counters and
+the frame's sequencing (hls/pipeline/schedule.h). Every arithmetic operation stays in the
+XLS-generated units, so there is no second copy of any kernel here. Each unit input is wired from
+the origin the schema gives it ("record.field" or "unit.output"), so a field added to a record
+in the description reaches its RAM, FIFO and consumers without a change here.
+
+  pass 1:  stl_in -> sampler -> compactor -> ASL RAM (write enable: the schema's
+           asl_write_enable and room, as in hls/kernels/compactor.h: the first `capacity`
+           survivors are kept, the rest counted)
+  pass 2:  pixel_in -> groups of LANES x SLOTS pixels; the ASL is read entry by entry, each
+           entry broadcast to every lane (a generate loop); a lane is the schema's lane units in
+           order, and the running sum loops back from the last one. The loop is SLOTS items long
+           (SLOTS >= the lane's latency), so a lane interleaves SLOTS pixels and still takes one
+           item a cycle; each pixel sums the entries in ASL order, as the C-simulation does. Then
+           the shared output stage turns each pixel's sum into l_sss_out, in pixel order.
+
+Frame protocol: after reset, hold stl_count and pixel_count; stream stl_count records into
+stl_in, then pixel_count records into pixel_in (accepted once pass 1 is over); pixel_count
+records leave l_sss_out; `done` rises after the last. A new frame starts with a reset.
+
+Each function below emits one block of the hardware, in the order of the data flow.
+"""
+import dataclasses
+import os
+
+RTL_DIR = os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", "..", "hls", "rtl")
+SUPPORT_MODULES = [os.path.join(RTL_DIR, name) for name in ("sss_fifo.v", "sss_asl_ram.v")]
+
+
+def clog2(n):
+    return max(1, (n - 1).bit_length())
+
+
+def total(fields):
+    return sum(f.width for f in fields)
+
+
+def slices(bus, fields, key=lambda f: f.name):
+    """{key(field): (Verilog slice of `bus`, width)} of a packed record, element 0 in the top bits."""
+    out, hi = {}, total(fields) - 1
+    for f in fields:
+        out[key(f)] = ("%s[%d:%d]" % (bus, hi, hi - f.width + 1), f.width)
+        hi -= f.width
+    return out
+
+
+def pack(inputs, sources, consumer):
+    """The concatenation of `inputs` (fields with origins), each from sources[origin]; an unsigned
+    field narrower than its consumer's port is zero-extended, a wider one is an error."""
+    parts = []
+    for f in inputs:
+        if f.origin not in sources:
+            raise ValueError("pipeline top: input '%s' of %s comes from %s, which is not available there"
+                             % (f.name, consumer, f.origin))
+        expression, width = sources[f.origin]
+        if width > f.width:
+            raise ValueError("pipeline top: %s is %d bits but %s.%s takes %d" % (f.origin, width, consumer, f.name, f.width))
+        parts.append(expression if width == f.width else "{%d'b0, %s}" % (f.width - width, expression))
+    return "{" + ", ".join(parts) + "}"
+
+
+def origins_from(fields, owner):
+    """The fields of `owner` (a record or unit) that `fields` take, by name, in first-use order."""
+    names = []
+    for f in fields:
+        source, name = f.source
+        if source == owner and name not in names:
+            names.append(name)
+    return names
+
+
+def record_slice(record, names, bus):
+    """A sub-record of `record` with only `names` (in the record's order), and its slices of `bus`
+    keyed by origin "record.field"."""
+    fields = [f for f in record.fields if f.name in names]
+    return fields, slices(bus, fields, key=lambda f: record.name + "." + f.name)
+
+
+@dataclasses.dataclass
+class Top:
+    """The parameters of one sss_top and the text being written."""
+    pipeline: object
+    slots: int
+    fifo_log2_depth: int
+    lines: list = dataclasses.field(default_factory=list)
+
+    def w(self, text=""):
+        self.lines.append(text)
+
+    def unit(self, name, instance, indent="  "):
+        """Wires and the instance of one XLS-generated unit (ports <name>_in/_out with _vld/_rdy)."""
+        u = self.pipeline.unit(name)
+        w = self.w
+        w("%swire [%d:0] %s_in;" % (indent, total(u.inputs) - 1, instance))
+        w("%swire %s_in_vld, %s_in_rdy;" % (indent, instance, instance))
+        w("%swire [%d:0] %s_out;" % (indent, total(u.outputs) - 1, instance))
+        w("%swire %s_out_vld, %s_out_rdy;" % (indent, instance, instance))
+        w("%s%s %s_unit(.clk(clk), .rst(rst), .%s_in(%s_in), .%s_in_vld(%s_in_vld), .%s_in_rdy(%s_in_rdy),"
+          % (indent, name, instance, name, instance, name, instance, name, instance))
+        w("%s  .%s_out(%s_out), .%s_out_vld(%s_out_vld), .%s_out_rdy(%s_out_rdy));"
+          % (indent, name, instance, name, instance, name, instance))
+        return slices(instance + "_out", u.outputs, key=lambda f: name + "." + f.name)
+
+    def fifo_wires(self, name, width, indent="  "):
+        self.w("%swire %s_full, %s_empty;" % (indent, name, name))
+        self.w("%swire [%d:0] %s_head;" % (indent, width - 1, name))
+
+    def fifo(self, name, width, push, data, pop, indent="  ", log2_depth=None):
+        """An sss_fifo; its wires come first (fifo_wires)."""
+        self.w("%ssss_fifo #(.WIDTH(%d), .LOG2_DEPTH(%s)) %s_fifo(.clk(clk), .rst(rst), .push(%s), .push_data(%s),"
+               % (indent, width, log2_depth or self.fifo_log2_depth, name, push, data))
+        self.w("%s  .pop(%s), .head(%s_head), .full(%s_full), .empty(%s_empty));" % (indent, pop, name, name, name))
+
+
+def module_header(top):
+    p, w = top.pipeline, top.w
+    stl, pixel, l_sss = p.record("stl"), p.record("pixel"), p.record("l_sss")
+    w("// Generated by scripts/flow/top.py from the pipeline schema (pipeline.json): the whole pipeline,")
+    w("// LANES accumulator lanes of SLOTS interleaved pixels each and an ASL of ASL_DEPTH words.")
+    w("// Structural only: the arithmetic is in the XLS-generated units.")
+    w("module sss_top #(")
+    w("  parameter LANES = %d," % p.top.lanes)
+    w("  parameter SLOTS = %d," % top.slots)
+    w("  parameter ASL_DEPTH = %d," % p.top.asl_depth)
+    w("  parameter ASL_CAPACITY = %d" % p.top.asl_capacity)
+    w(") (")
+    w("  input wire clk,")
+    w("  input wire rst,")
+    w("  input wire [31:0] stl_count,")
+    w("  input wire [31:0] pixel_count,")
+    w("  input wire [%d:0] stl_in,  // %s" % (total(stl.fields) - 1, ", ".join(f.name for f in stl.fields)))
+    w("  input wire stl_in_vld,")
+    w("  output wire stl_in_rdy,")
+    w("  input wire [%d:0] pixel_in,  // %s" % (total(pixel.fields) - 1, ", ".join(f.name for f in pixel.fields)))
+    w("  input wire pixel_in_vld,")
+    w("  output wire pixel_in_rdy,")
+    w("  output wire [%d:0] l_sss_out,  // %s" % (total(l_sss.fields) - 1, ", ".join(f.name for f in l_sss.fields)))
+    w("  output wire l_sss_out_vld,")
+    w("  input wire l_sss_out_rdy,")
+    w("  output wire [31:0] asl_count,")
+    w("  output wire [31:0] asl_overflow,")
+    w("  output wire done")
+    w(");")
+    w("  localparam SLOT_BITS = $clog2(SLOTS);")
+    w("  localparam LANE_BITS = LANES > 1 ? $clog2(LANES) : 1;")
+    w("  localparam [31:0] GROUP = LANES * SLOTS;")
+    w("  localparam [31:0] SLOTS_WORD = SLOTS, LAST_SLOT_WORD = SLOTS - 1;")
+    w("  localparam INDEX_BITS = $clog2(GROUP);  // of a pixel within a group")
+    w("  localparam ASL_BITS = ASL_DEPTH > 1 ? $clog2(ASL_DEPTH) : 1;")
+    w("  localparam [2:0] PASS1 = 3'd0, LOAD = 3'd1, FETCH = 3'd2, ACCUMULATE = 3'd3, DRAIN = 3'd4, OUTPUT = 3'd5, FINISHED = 3'd6;")
+    w("  localparam [SLOT_BITS-1:0] LAST_SLOT = LAST_SLOT_WORD[SLOT_BITS-1:0];")
+    w("  reg [2:0] state;")
+    w("  reg [31:0] stl_accepted, stl_finished, kept, dropped, pixels_loaded, pixels_out, group_size, load_index, out_index;")
+    w("  assign asl_count = kept;")
+    w("  assign asl_overflow = dropped;")
+    w("  assign done = state == FINISHED && pixels_out == pixel_count;")
+    w()
+
+
+def pass1(top):
+    """stl_in -> sampler -> compactor -> the ASL write. FIFO `pending` carries the STL fields the
+    compactor and the ASL take past the sampler, FIFO `carried` those the ASL takes past the
+    compactor. Returns the ASL word's fields and its packed expression, and the write enable."""
+    p, w = top.pipeline, top.w
+    stl, asl = p.record("stl"), p.record("asl")
+    sampler, compactor = [u.name for u in p.units_of("pass1")]
+    w("  // Pass 1.")
+    pending_fields, pending = record_slice(stl, origins_from(p.unit(compactor).inputs + asl.fields, "stl"), "pending_head")
+    carried_fields, carried = record_slice(stl, origins_from(asl.fields, "stl"), "carried_head")
+    top.fifo_wires("pending", total(pending_fields))
+    top.fifo_wires("carried", total(carried_fields))
+    w("  wire compactor_in_fire;")
+    sources = dict(slices("stl_in", stl.fields, key=lambda f: "stl." + f.name))
+    produced = top.unit(sampler, sampler)
+    w("  wire stl_more = state == PASS1 && stl_accepted != stl_count;")
+    w("  assign %s_in = %s;" % (sampler, pack(p.unit(sampler).inputs, sources, sampler)))
+    w("  assign %s_in_vld = stl_more && stl_in_vld && !pending_full;" % sampler)
+    w("  assign stl_in_rdy = stl_more && %s_in_rdy && !pending_full;" % sampler)
+    w("  wire stl_fire = stl_in_vld && stl_in_rdy;")
+    top.fifo("pending", total(pending_fields), "stl_fire", pack([dataclasses.replace(f, origin="stl." + f.name) for f in pending_fields],
+                                                                  sources, "pending FIFO"), "compactor_in_fire")
+    produced.update(top.unit(compactor, compactor))
+    sources = dict(pending, **produced)
+    w("  assign %s_in = %s;" % (compactor, pack(p.unit(compactor).inputs, sources, compactor)))
+    w("  assign %s_in_vld = %s_out_vld && !carried_full;" % (compactor, sampler))
+    w("  assign %s_out_rdy = %s_in_rdy && !carried_full;" % (sampler, compactor))
+    w("  assign compactor_in_fire = %s_in_vld && %s_in_rdy;" % (compactor, compactor))
+    top.fifo("carried", total(carried_fields), "compactor_in_fire",
+             pack([dataclasses.replace(f, origin="stl." + f.name) for f in carried_fields], pending, "carried FIFO"),
+             "%s_out_vld" % compactor)
+    w("  assign %s_out_rdy = 1'b1;" % compactor)
+    sources = dict(carried, **produced)
+    if p.asl_write_enable not in sources:
+        raise ValueError("pipeline top: the ASL write enable %s is no output of pass 1" % p.asl_write_enable)
+    w("  wire keep = %s;" % sources[p.asl_write_enable][0])
+    w("  wire asl_write = %s_out_vld && keep && kept < ASL_CAPACITY;" % compactor)
+    w("  wire [%d:0] asl_word = %s;" % (total(asl.fields) - 1, pack(asl.fields, sources, "the ASL word")))
+    w()
+    return "%s_out_vld" % compactor
+
+
+def asl_ram(top):
+    """The ASL RAM and the registered entry every lane reads; returns the entry's slices."""
+    asl, w = top.pipeline.record("asl"), top.w
+    w("  // The ASL: written in pass 1, read in pass 2 (registered read: block RAM).")
+    w("  wire [%d:0] entry;" % (total(asl.fields) - 1))
+    w("  reg [31:0] entry_index;")
+    w("  wire entry_read;")
+    w("  wire [31:0] entry_read_index;")
+    w("  sss_asl_ram #(.WIDTH(%d), .DEPTH(ASL_DEPTH), .ADDRESS_BITS(ASL_BITS)) asl_ram(.clk(clk)," % total(asl.fields))
+    w("    .write(asl_write), .write_address(kept[ASL_BITS-1:0]), .write_data(asl_word),")
+    w("    .read(entry_read), .read_address(entry_read_index[ASL_BITS-1:0]), .read_data(entry));")
+    w()
+    return slices("entry", asl.fields, key=lambda f: "asl." + f.name)
+
+
+def group_indexing(top):
+    """Pass 2's group: the load and output indices split into lane and slot (SLOTS is a power of
+    two), and the buffer of the pixel fields the output stage takes."""
+    p, w = top.pipeline, top.w
+    pixel = p.record("pixel")
+    w("  // Pass 2. Slot s of lane l holds pixel l * SLOTS + s of the group; `slot` is the slot being issued.")
+    w("  reg [SLOT_BITS-1:0] slot;")
+    w("  // Each lane takes the item (its slot's pixel against the current entry) in its own cycle:")
+    w("  // a valid never waits for a ready. The item advances once every lane has taken it.")
+    w("  wire [LANES-1:0] lane_fire;")
+    w("  reg [LANES-1:0] lane_taken;")
+    w("  wire advance = state == ACCUMULATE && &(lane_taken | lane_fire);")
+    w("  always @(posedge clk) lane_taken <= rst || advance ? {LANES{1'b0}} : lane_taken | lane_fire;")
+    w("  wire [LANES-1:0] lane_idle;")
+    w("  wire [%d:0] lane_sum [0:LANES-1];" % (total(p.record("sum").fields) - 1))
+    for name in ("load", "out"):
+        w("  wire [LANE_BITS-1:0] %s_lane = %s_index[SLOT_BITS+LANE_BITS-1:SLOT_BITS];" % (name, name))
+        w("  wire [SLOT_BITS-1:0] %s_slot = %s_index[SLOT_BITS-1:0];" % (name, name))
+    w("  assign pixel_in_rdy = state == LOAD && load_index != GROUP && pixels_loaded != pixel_count;")
+    w("  wire pixel_fire = pixel_in_vld && pixel_in_rdy;")
+    w("  wire group_start = state == LOAD && (load_index == GROUP || pixels_loaded == pixel_count);")
+    pixel_slices = slices("pixel_in", pixel.fields, key=lambda f: "pixel." + f.name)
+    output = p.units_of("output")[0]
+    fields, _ = record_slice(pixel, origins_from(output.inputs, "pixel"), "")
+    w("  reg [%d:0] group_pixels [0:GROUP-1];  // %s, for the output stage" % (total(fields) - 1, ", ".join(f.name for f in fields)))
+    w("  always @(posedge clk) if (pixel_fire) group_pixels[load_index[INDEX_BITS-1:0]] <= %s;"
+      % pack([dataclasses.replace(f, origin="pixel." + f.name) for f in fields], pixel_slices, "the group's pixels"))
+    w()
+    return pixel_slices
+
+
+def lanes(top, entry, pixel_slices):
+    """LANES copies of the lane: its slots' pixel fields, its units chained by origin, a FIFO that
+    carries the entry's fields to the units after the first, and the slots' running sums."""
+    p, w = top.pipeline, top.w
+    pixel, asl, sum_record = p.record("pixel"), p.record("asl"), p.record("sum")
+    chain = p.units_of("lane")
+    first, last = chain[0], chain[-1]
+    if any(f.source[0] != last.name for f in sum_record.fields):
+        raise ValueError("pipeline top: the running sum must come from the lane's last unit, %s" % last.name)
+    i = "    "
+    lane_pixel_fields, _ = record_slice(pixel, origins_from(sum((list(u.inputs) for u in chain), []), "pixel"), "")
+    later_asl_fields, _ = record_slice(asl, origins_from(sum((list(u.inputs) for u in chain[1:]), []), "asl"), "")
+    for u in chain[1:]:
+        if origins_from(u.inputs, "pixel"):
+            raise ValueError("pipeline top: lane unit %s takes pixel fields; only the lane's first unit can" % u.name)
+    w("  genvar lane;")
+    w("  generate for (lane = 0; lane < LANES; lane = lane + 1) begin : lanes")
+    w("%sreg [%d:0] pixels [0:SLOTS-1];  // %s of each slot's pixel" % (i, total(lane_pixel_fields) - 1,
+                                                                       ", ".join(f.name for f in lane_pixel_fields)))
+    w("%slocalparam [31:0] LANE_WORD = lane;" % i)
+    w("%salways @(posedge clk) if (pixel_fire && load_lane == LANE_WORD[LANE_BITS-1:0]) pixels[load_slot] <= %s;"
+      % (i, pack([dataclasses.replace(f, origin="pixel." + f.name) for f in lane_pixel_fields], pixel_slices, "a lane's pixels")))
+    w("%sreg [SLOT_BITS:0] credit;  // slots whose sum is not in flight" % i)
+    w("%sassign lane_idle[lane] = credit == SLOTS_WORD[SLOT_BITS:0];" % i)
+    sources = {}
+    for u in chain:
+        sources.update(top.unit(u.name, u.name, indent=i))
+    w("%swire [%d:0] slot_pixel = pixels[slot];" % (i, total(lane_pixel_fields) - 1))
+    first_sources = dict(entry, **slices("slot_pixel", lane_pixel_fields, key=lambda f: "pixel." + f.name))
+    w("%sassign %s_in = %s;" % (i, first.name, pack(first.inputs, first_sources, first.name)))
+    w("%sassign %s_in_vld = state == ACCUMULATE && !lane_taken[lane] && credit != 0;" % (i, first.name))
+    w("%swire issue = %s_in_vld && %s_in_rdy;" % (i, first.name, first.name))
+    w("%sassign lane_fire[lane] = issue;" % i)
+    w("%swire last_fire = %s_in_vld && %s_in_rdy;" % (i, last.name, last.name))
+    later = dict(sources)
+    if later_asl_fields:
+        top.fifo_wires("entry", total(later_asl_fields), indent=i)
+        top.fifo("entry", total(later_asl_fields), "issue",
+                 pack([dataclasses.replace(f, origin="asl." + f.name) for f in later_asl_fields], entry, "a lane's entry FIFO"),
+                 "last_fire", indent=i, log2_depth="SLOT_BITS")
+        later.update(slices("entry_head", later_asl_fields, key=lambda f: "asl." + f.name))
+    w("%sreg [%d:0] sums [0:SLOTS-1];" % (i, total(sum_record.fields) - 1))
+    w("%sreg [SLOT_BITS-1:0] issue_slot, result_slot;" % i)
+    w("%sreg first_entry;" % i)
+    w("%swire [%d:0] sum_in = first_entry ? %d'd0 : sums[issue_slot];" % (i, total(sum_record.fields) - 1, total(sum_record.fields)))
+    later.update(slices("sum_in", sum_record.fields, key=lambda f: "sum." + f.name))
+    for upstream, downstream in zip(chain[:-1], chain[1:]):
+        w("%sassign %s_in = %s;" % (i, downstream.name, pack(downstream.inputs, later, downstream.name)))
+        w("%sassign %s_in_vld = %s_out_vld;" % (i, downstream.name, upstream.name))
+        w("%sassign %s_out_rdy = %s_in_rdy;" % (i, upstream.name, downstream.name))
+    w("%sassign %s_out_rdy = 1'b1;" % (i, last.name))
+    w("%sassign lane_sum[lane] = sums[out_slot];" % i)
+    w("%salways @(posedge clk) begin" % i)
+    w("%s  if (%s_out_vld) sums[result_slot] <= %s_out;" % (i, last.name, last.name))
+    w("%s  if (rst || group_start) begin" % i)
+    w("%s    credit <= SLOTS_WORD[SLOT_BITS:0];" % i)
+    w("%s    issue_slot <= 0;" % i)
+    w("%s    result_slot <= 0;" % i)
+    w("%s    first_entry <= 1'b1;" % i)
+    w("%s  end else begin" % i)
+    w("%s    credit <= credit - {{SLOT_BITS{1'b0}}, issue} + {{SLOT_BITS{1'b0}}, %s_out_vld};" % (i, last.name))
+    w("%s    if (last_fire) begin" % i)
+    w("%s      issue_slot <= issue_slot == LAST_SLOT ? 0 : issue_slot + 1'b1;" % i)
+    w("%s      if (issue_slot == LAST_SLOT) first_entry <= 1'b0;" % i)
+    w("%s    end" % i)
+    w("%s    if (%s_out_vld) result_slot <= result_slot == LAST_SLOT ? 0 : result_slot + 1'b1;" % (i, last.name))
+    w("%s  end" % i)
+    w("%send" % i)
+    w("  end endgenerate")
+    w()
+
+
+def output_stage(top):
+    """The output stage, shared by the lanes: each pixel's sum and pixel fields, in pixel order."""
+    p, w = top.pipeline, top.w
+    output, pixel, sum_record = p.units_of("output")[0], p.record("pixel"), p.record("sum")
+    w("  // The output stage, shared by the lanes: the sum and pixel fields of each pixel in pixel order.")
+    produced = top.unit(output.name, "output")
+    width = total(sum_record.fields)
+    w("  wire [%d:0] out_sum = kept == 0 ? %d'd0 : lane_sum[out_lane];" % (width - 1, width))
+    fields, _ = record_slice(pixel, origins_from(output.inputs, "pixel"), "")
+    w("  wire [%d:0] out_pixel = group_pixels[out_index[INDEX_BITS-1:0]];" % (total(fields) - 1))
+    sources = dict(slices("out_sum", sum_record.fields, key=lambda f: "sum." + f.name))
+    sources.update(slices("out_pixel", fields, key=lambda f: "pixel." + f.name))
+    w("  assign output_in = %s;" % pack(output.inputs, sources, output.name))
+    w("  assign output_in_vld = state == OUTPUT && out_index != group_size;")
+    w("  wire output_fire = output_in_vld && output_in_rdy;")
+    l_sss = p.record("l_sss")
+    if [f.origin for f in l_sss.fields] != ["%s.%s" % (output.name, f.name) for f in output.outputs]:
+        raise ValueError("pipeline top: l_sss must be the outputs of %s in order" % output.name)
+    w("  assign l_sss_out = output_out;")
+    w("  assign l_sss_out_vld = output_out_vld;")
+    w("  assign output_out_rdy = l_sss_out_rdy;")
+    w()
+    return produced
+
+
+def sequencer(top, pass1_done):
+    """The frame's states (hls/pipeline/schedule.h top_phases: PASS1, then per group LOAD,
+    FETCH, ACCUMULATE, DRAIN, OUTPUT)."""
+    w = top.w
+    w("  // Sequencing.")
+    w("  assign entry_read = (state == FETCH && kept != 0) || (advance && slot == LAST_SLOT && entry_index + 1 != kept);")
+    w("  assign entry_read_index = state == FETCH ? 32'd0 : entry_index + 1;")
+    w("  always @(posedge clk) begin")
+    w("    if (rst) begin")
+    w("      state <= PASS1;")
+    for counter in ("stl_accepted", "stl_finished", "kept", "dropped", "pixels_loaded", "pixels_out", "load_index", "out_index",
+                    "group_size", "entry_index", "slot"):
+        w("      %s <= 0;" % counter)
+    w("    end else begin")
+    w("      if (stl_fire) stl_accepted <= stl_accepted + 1;")
+    w("      if (%s) stl_finished <= stl_finished + 1;" % pass1_done)
+    w("      if (asl_write) kept <= kept + 1;")
+    w("      if (%s && keep && kept >= ASL_CAPACITY) dropped <= dropped + 1;" % pass1_done)
+    w("      if (l_sss_out_vld && l_sss_out_rdy) pixels_out <= pixels_out + 1;")
+    w("      case (state)")
+    w("        PASS1: if (stl_finished == stl_count) state <= LOAD;")
+    w("        LOAD: begin")
+    w("          if (pixel_fire) begin")
+    w("            load_index <= load_index + 1;")
+    w("            pixels_loaded <= pixels_loaded + 1;")
+    w("          end")
+    w("          if (group_start) begin")
+    w("            group_size <= load_index;")
+    w("            state <= load_index == 0 ? FINISHED : FETCH;")
+    w("          end")
+    w("        end")
+    w("        FETCH: begin")
+    w("          entry_index <= 0;")
+    w("          slot <= 0;")
+    w("          state <= kept == 0 ? OUTPUT : ACCUMULATE;")
+    w("          out_index <= 0;")
+    w("        end")
+    w("        ACCUMULATE: if (advance) begin")
+    w("          slot <= slot == LAST_SLOT ? 0 : slot + 1'b1;")
+    w("          if (slot == LAST_SLOT) begin")
+    w("            entry_index <= entry_index + 1;")
+    w("            if (entry_index + 1 == kept) state <= DRAIN;")
+    w("          end")
+    w("        end")
+    w("        DRAIN: if (&lane_idle) state <= OUTPUT;")
+    w("        OUTPUT: begin")
+    w("          if (output_fire) out_index <= out_index + 1;")
+    w("          if (out_index == group_size) begin")
+    w("            load_index <= 0;")
+    w("            state <= pixels_loaded == pixel_count ? FINISHED : LOAD;")
+    w("          end")
+    w("        end")
+    w("        default: ;")
+    w("      endcase")
+    w("    end")
+    w("  end")
+    w("endmodule")
+
+
+def generate_top(pipeline, slots, fifo_log2_depth):
+    """The Verilog text of sss_top (the units' modules and hls/rtl are separate files)."""
+    if slots < 2 or slots & (slots - 1) or pipeline.top.lanes < 1 or pipeline.top.asl_capacity > pipeline.top.asl_depth:
+        raise ValueError("pipeline top: lanes %d, slots %d, ASL capacity %d of depth %d"
+                         % (pipeline.top.lanes, slots, pipeline.top.asl_capacity, pipeline.top.asl_depth))
+    top = Top(pipeline, slots, fifo_log2_depth)
+    module_header(top)
+    pass1_done = pass1(top)
+    entry = asl_ram(top)
+    pixel_slices = group_indexing(top)
+    lanes(top, entry, pixel_slices)
+    output_stage(top)
+    sequencer(top, pass1_done)
+    return "\n".join(top.lines) + "\n"
