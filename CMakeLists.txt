@@ -71,6 +71,8 @@ catch_discover_tests(csim_tests)
 # The command line, end to end.
 add_test(NAME cli_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_render.sh $<TARGET_FILE:sss>)
 add_test(NAME cli_help COMMAND sss render --help)
+# The layer check refuses an include from a layer above.
+add_test(NAME layers_refuse_upward_include COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_layers.sh ${CMAKE_SOURCE_DIR})
 # The tracing front end refuses data-dependent control at compile time.
 add_test(NAME trace_rejects_data_dependent_branch
          COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/trace_errors/check.sh ${CMAKE_CXX_COMPILER} ${CMAKE_SOURCE_DIR})

@@ -32,7 +32,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import flip_evaluator  # noqa: E402
 
-import xls_flow  # noqa: E402  (the pipeline's cycle model and resources per lane count)
+from flow import report as flow_report, schema  # noqa: E402  (the cycle model and resources per lane count)
 
 
 def configurations(quick):
@@ -147,10 +147,11 @@ def design_of(config):
 
 
 def synthesise(sss, out, design, scene):
-    """The HLS flow without co-simulation or place and route, cached by the design's key."""
+    """The HLS flow without co-simulation or place and route, cached by the design's key; returns
+    the design's HLS report and its pipeline schema."""
     directory = os.path.join(out, "designs", config_id(design))
-    report_path = os.path.join(directory, "hls_report.json")
-    if not os.path.exists(report_path):
+    report_path, schema_path = os.path.join(directory, "hls_report.json"), os.path.join(directory, "pipeline.json")
+    if not (os.path.exists(report_path) and os.path.exists(schema_path)):
         command = [sss, "hls", "--scene", scene, "--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32",
                    "--out", directory, "--profile",
                    width_profile(out, design["widths"]) if "widths" in design else design["profile"], "--table-size", str(design["table_size"]),
@@ -158,21 +159,21 @@ def synthesise(sss, out, design, scene):
         done = subprocess.run(command, capture_output=True, text=True)
         if done.returncode != 0:
             raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
-    return json.load(open(report_path))
+    return json.load(open(report_path)), schema.load(schema_path)
 
 
 # Lane counts of the lanes knob: the default design's error with each count's resources and rate.
 LANES = (1, 2, 4, 8, 16, 32)
 
 
-def frame_rate(report, row, lanes):
+def frame_rate(report, pipeline, row, lanes):
     """Cycles of the row's frame through sss_top (the flow's cycle model, with the design's unit
     latencies) and frames per second at the design's XLS-scheduled clock: the slowest unit's
     critical path under the delay model, not a routed FPGA clock (the sweep skips place and route)."""
     units = report["units"]
     latency = {name: u.get("latency_cycles") or u["stages"] + 1 for name, u in units.items()}
-    cycles = sum(xls_flow.frame_cycles(row["stl_count"], row["visible_pixels"], row["asl_count"], lanes,
-                                       report["top"]["parameters"]["slots"], latency))
+    cycles = sum(pipeline.frame_cycles(latency, row["stl_count"], row["asl_count"], row["visible_pixels"], lanes,
+                                       report["top"]["parameters"]["slots"]))
     clock_mhz = 1e6 / max(u["critical_path_ps"] or report["clock_ps"] for u in units.values())
     return cycles, clock_mhz, clock_mhz * 1e6 / cycles
 
@@ -335,21 +336,21 @@ def sweep_scene(args, scene, out):
         with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs // 2)) as pool:
             resources = dict(zip(designs, pool.map(lambda d: synthesise(args.sss, out, d, scene), designs.values())))
         for r in rows:
-            report = resources[config_id(design_of(r))]
+            report, pipeline = resources[config_id(design_of(r))]
             r.update({k: report["top"]["resources_xc7"][k] for k in ("lut", "ff", "dsp", "bram")})
             r["lanes"] = report["lanes"]
-            r["frame_cycles"], r["clock_mhz_xls"], r["fps_at_xls_clock"] = frame_rate(report, r, report["lanes"])
+            r["frame_cycles"], r["clock_mhz_xls"], r["fps_at_xls_clock"] = frame_rate(report, pipeline, r, report["lanes"])
         # The lanes knob: the default configuration's image (lanes do not change a pixel), with
         # each count's resources and rate.
         default = next(r for r in rows if r["mode"] == "fixed" and r.get("profile") == "default")
-        report = resources[config_id(design_of(default))]
+        report, pipeline = resources[config_id(design_of(default))]
         for lanes in LANES:
             if lanes == report["lanes"]:
                 continue
             row = {k: v for k, v in default.items() if k not in ("lut", "ff", "dsp", "bram")}
-            usage = xls_flow.pipeline_resources(report["units"], report["top"], "XC7K325T", lanes)
+            usage = flow_report.pipeline_resources(pipeline, report["units"], report["top"], "XC7K325T", lanes)
             row.update({"lanes": lanes, "lut": usage["lut"], "ff": usage["ff"], "dsp": usage["mult"], "bram": usage["bram"]})
-            row["frame_cycles"], row["clock_mhz_xls"], row["fps_at_xls_clock"] = frame_rate(report, row, lanes)
+            row["frame_cycles"], row["clock_mhz_xls"], row["fps_at_xls_clock"] = frame_rate(report, pipeline, row, lanes)
             rows.append(row)
     rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
                                                                      "stl_size", "sampling", "threshold", "profile", "widths",

@@ -1,8 +1,8 @@
 // The formats of every quantisation point of the kernels, grouped per kernel. They come from a
-// precision profile (data/profiles/*.json, read by host/profile.h); float mode passes the same
+// precision profile (data/profiles/*.json, read by host/accel/profile.h); float mode passes the same
 // structures and ignores them (quantize is the identity for float).
 //
-// All kernel quantities are normalised by the host (host/pipeline_inputs.h) so that their ranges
+// All kernel quantities are normalised by the host (host/accel/kernel_pipeline.h, PipelineRegisters) so that their ranges
 // do not depend on the scene's units: positions in half-extents of the object ([-1, 1]),
 // irradiance as a fraction of the largest possible one ([0, 1]), areas as multiples of the mean
 // sample area, Rd table words as fractions of a per-channel scale ([0, 1)).

@@ -7,7 +7,7 @@
 // Addresses at or beyond the table read zero. With interpolation (Radius and RadiusSquared),
 // the words are Rd at the bins' lower edges and the fraction of a weighs two adjacent words;
 // without, each word is Rd's area-weighted mean over its bin. The contents are computed on the
-// host in double (host/dipole.h) as fractions of a per-channel scale, applied after the sum.
+// host in double (host/physics/dipole.h) as fractions of a per-channel scale, applied after the sum.
 #pragma once
 
 #include "hls/kernels/formats.h"

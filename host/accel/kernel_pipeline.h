@@ -66,7 +66,7 @@ double table_range_mm(const Scene& scene, const Mesh& mesh);
 // sqrt of the samples' mean area, in mm.
 double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples);
 
-// The ripple a footprint may leave (host/dipole.h footprint_sigma_for_spacing).
+// The ripple a footprint may leave (host/physics/dipole.h footprint_sigma_for_spacing).
 constexpr double kFootprintRipple = 0.01;
 
 // The footprint's sigma for a frame's samples at their mean spacing, in mm; 0 for point samples.
@@ -257,7 +257,7 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   const std::vector<hls::PixelRecord<Num>> records = pixel_records<Num>(frame, k, af);
   std::vector<hls::Rgb<Num>> kernel_out(records.size());
   // Fixed mode runs the accumulator's recorded step, compiled, over batches of pixels: the same
-  // bits as hls::accumulator<hls::Fixed> several times faster (host/traced_accumulator.h).
+  // bits as hls::accumulator<hls::Fixed> several times faster (host/accel/traced_accumulator.h).
   std::optional<TracedAccumulator> traced;
   if constexpr (std::is_same_v<Num, hls::Fixed>) traced.emplace(rom, config, formats.sampler.position, formats.compactor.flux);
   Progress progress("pass 2", frame.pixels.size());

@@ -15,7 +15,7 @@
 
 namespace sss {
 
-// What the derivation reads from a scene, in the kernels' normalised units (host/kernel_pipeline.h).
+// What the derivation reads from a scene, in the kernels' normalised units (host/accel/kernel_pipeline.h).
 // "Typical" values are flux-weighted means: the magnitudes that carry the image.
 struct SceneBounds {
   int stl_count = 0;            // samples in the STL

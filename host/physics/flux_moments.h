@@ -1,5 +1,5 @@
 // The moments of the flux E dA over a part of the surface, about a centre: what the reference's
-// expansion of eq. (2) needs (host/reference.cpp). For one channel, with u = y - centre,
+// expansion of eq. (2) needs (host/physics/reference.cpp). For one channel, with u = y - centre,
 //   flux = integral E dA,  first = integral E u dA,  second = integral E u u^T dA,
 // and radius bounds |u| over the part.
 #pragma once

@@ -1,7 +1,7 @@
 // A bounding-volume hierarchy over the reference's surface patches, each node holding the moments
 // of the flux E dA below it: the hierarchical evaluation of eq. (2) of Jensen and Buhler 2002,
 // with a truncated expansion and a bound of its remainder instead of a heuristic criterion
-// (host/reference.cpp). Everything in mm.
+// (host/physics/reference.cpp). Everything in mm.
 #pragma once
 
 #include "host/physics/flux_moments.h"

@@ -1,6 +1,6 @@
 // The dipole's Rd(r) with its first three derivatives in r, and bounds of Rd and of its third
 // derivatives over [r, infinity): what the reference needs to expand eq. (2) to second order
-// about a part's centre and to bound the remainder (host/reference.cpp).
+// about a part's centre and to bound the remainder (host/physics/reference.cpp).
 #pragma once
 
 #include "host/physics/dipole.h"

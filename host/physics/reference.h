@@ -1,6 +1,6 @@
 // The accuracy yardstick: eqs. (1)-(3) in plain double precision with the analytic dipole Rd, the
 // surface integral of eq. (2) converged independently of the mesh's vertices and of the STL: the
-// irradiance at the reference's own resolution (host/surface_patches.h), the integral refined
+// irradiance at the reference's own resolution (host/physics/surface_patches.h), the integral refined
 // hierarchically until its bound is below scene.algorithm.reference_tolerance of B in every pixel
 // and channel. No threshold, no capacity, no table. Deliberately independent of the HLS kernels
 // (its own Fresnel and loops), so that it can catch a bug in them.

@@ -40,7 +40,7 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
                    const std::string& golden_vectors_dir = "");
 
 // The STL's mean spacing against the one the material needs for point samples
-// (host/dipole.h needed_sample_spacing_mm): {mean_mm, needed_mm, samples_needed, reached}.
+// (host/physics/dipole.h needed_sample_spacing_mm): {mean_mm, needed_mm, samples_needed, reached}.
 nlohmann::json sample_spacing_report(const PreparedFrame& inputs, const SubsurfaceResult& sss);
 
 // Refuses a scene that needs more than the profile's hardware has (capacities, lights).

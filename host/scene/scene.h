@@ -33,7 +33,7 @@ enum class SamplingStrategy { Auto, Linear, Random, Grid, Normal, GridNormal };
 
 // What one STL sample's Rd stands for: the paper's point (Rd at one point), or the area it
 // represents, as a Gaussian just wide enough that the samples' spacing leaves no ripple through
-// Rd (host/dipole.h footprint_sigma_for_spacing, footprint_rd).
+// Rd (host/physics/dipole.h footprint_sigma_for_spacing, footprint_rd).
 enum class SampleFootprint { Point, Gaussian };
 
 struct AlgorithmParams {

@@ -1,5 +1,5 @@
 // Jensen et al. 2001's closed forms for the dipole, written here from the paper for the tests,
-// independently of host/dipole.cpp: the yardstick of the yardstick.
+// independently of host/physics/dipole.cpp: the yardstick of the yardstick.
 #pragma once
 
 #include <cmath>

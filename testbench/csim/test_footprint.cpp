@@ -1,4 +1,4 @@
-// The sample footprint (host/dipole.h footprint_rd, dipole_transfer, footprint_sigma_for_spacing)
+// The sample footprint (host/physics/dipole.h footprint_rd, dipole_transfer, footprint_sigma_for_spacing)
 // against closed forms and the physics it claims: energy kept, the dipole's Fourier transform
 // against a numerical Hankel transform, and a uniformly lit plane sampled on a square grid coming
 // out flat with the footprint and dotted without it.
