@@ -81,6 +81,9 @@ add_test(NAME hls_flow COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_hls
 set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)
 add_test(NAME rtl_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_rtl.sh $<TARGET_FILE:sss>)
 set_tests_properties(rtl_render PROPERTIES TIMEOUT 1200)
+# The whole top at one lane, placed and routed on the LFE5U-85F (a few minutes).
+add_test(NAME route_top_small COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_route.sh $<TARGET_FILE:sss>)
+set_tests_properties(route_top_small PROPERTIES TIMEOUT 1800)
 add_test(NAME sweep_quick COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_sweep.sh $<TARGET_FILE:sss>)
 # `sss accuracy` at a small size: the reference and the footprint against the slab's closed form.
 add_test(NAME accuracy_small COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_accuracy.sh $<TARGET_FILE:sss>)

@@ -3,7 +3,8 @@
 //   values are two's-complement bit vectors of their Shape's width; operands are aligned
 //   (extended, then shifted left by the fraction difference) to the result's shape before an
 //   add, sub, compare or select; products use smul/umul at the full product width (an unsigned
-//   operand of a signed product is zero-extended by one bit); quantize is an optional rounding
+//   operand of a signed product is zero-extended by one bit), or, wider than the target's
+//   multiplier, a sum of partial products that each fit it; quantize is an optional rounding
 //   add, an arithmetic/logical shift, then saturation (two compares and selects) or wrap (a bit
 //   slice); sqrt is an unrolled digit-by-digit recurrence; log addresses are a priority chain
 //   over the bits; ROM reads are array_index into a literal array with a select for "beyond".
@@ -24,7 +25,11 @@ namespace hls {
 
 class XlsFunctionEmitter {
  public:
-  explicit XlsFunctionEmitter(const TraceGraph& graph) : graph_(graph) {}
+  // `multiplier_width`: the widest product the target's multiplier takes in one piece (18 for
+  // the ECP5's MULT18X18D); wider products are lowered as partial products of at most that
+  // width so that the scheduler can pipeline them. 0: every product as one smul/umul.
+  explicit XlsFunctionEmitter(const TraceGraph& graph, int multiplier_width = 0)
+      : graph_(graph), multiplier_width_(multiplier_width) {}
 
   // The IR text of package `package` with the function `name`: parameters are the graph's
   // inputs in order of creation, the result a tuple of the outputs in order. With `stream`, the
@@ -273,7 +278,11 @@ class XlsFunctionEmitter {
           if (s.is_signed && !f.shape.is_signed) return extend(names_[n.operands[k]], f.shape, f.shape.width + 1);
           return names_[n.operands[k]];
         };
-        names_[id] = line(s.width, std::string(s.is_signed ? "smul(" : "umul(") + factor(0) + ", " + factor(1) + ")");
+        auto factor_shape = [&](int k) {
+          const Shape& f = graph_.nodes[n.operands[k]].shape;
+          return s.is_signed && !f.is_signed ? Shape{f.width + 1, 0, true} : Shape{f.width, 0, f.is_signed};
+        };
+        names_[id] = product(factor(0), factor_shape(0), factor(1), factor_shape(1), s.width);
         return;
       }
       case TraceOp::Less: {
@@ -319,6 +328,86 @@ class XlsFunctionEmitter {
     throw std::invalid_argument("xls front end: node " + std::to_string(id) + " has an operation it cannot lower");
   }
 
+  // A piece of a factor: bits [offset, offset + width) of it, signed only for the top piece of
+  // a signed factor (x = sum of piece * 2^offset, exactly).
+  struct Piece {
+    std::string name;
+    int width;
+    bool is_signed;
+    int offset;
+  };
+
+  std::vector<Piece> pieces(const std::string& x, const Shape& shape) {
+    const int limit = multiplier_width_;
+    if (shape.width <= limit) return {{x, shape.width, shape.is_signed, 0}};
+    // Unsigned pieces below a signed top one are a bit narrower, so that each still fits the
+    // multiplier once zero-extended into a signed product.
+    const int lower = shape.is_signed ? limit - 1 : limit;
+    std::vector<Piece> out;
+    int offset = 0;
+    auto slice = [&](int start, int width) {
+      return line(width, "bit_slice(" + x + ", start=" + std::to_string(start) + ", width=" + std::to_string(width) + ")");
+    };
+    while (shape.width - offset > limit) {
+      out.push_back({slice(offset, lower), lower, false, offset});
+      offset += lower;
+    }
+    out.push_back({slice(offset, shape.width - offset), shape.width - offset, shape.is_signed, offset});
+    return out;
+  }
+
+  // One partial product, `width` bits. A piece of at most kThinPiece bits multiplies as a sum of
+  // shifted copies of the other (LUTs), not a multiplier of its own.
+  static constexpr int kThinPiece = 4;
+  std::string partial(const Piece& a, const Piece& b, int width) {
+    const bool is_signed = a.is_signed || b.is_signed;
+    auto operand = [&](const Piece& p, int to) { return extend(p.name, {p.width, 0, p.is_signed}, to); };
+    if (std::min(a.width, b.width) > kThinPiece) {
+      const int wa = a.width + (is_signed && !a.is_signed), wb = b.width + (is_signed && !b.is_signed);
+      const std::string full = line(wa + wb, std::string(is_signed ? "smul(" : "umul(") + operand(a, wa) + ", " + operand(b, wb) + ")");
+      return extend(full, {wa + wb, 0, is_signed}, width);
+    }
+    const Piece& thin = a.width <= b.width ? a : b;
+    const Piece& wide = a.width <= b.width ? b : a;
+    const std::string other = operand(wide, width);
+    std::string sum = literal(width, 0);
+    for (int bit = 0; bit < thin.width; ++bit) {
+      const std::string set = line(1, "bit_slice(" + thin.name + ", start=" + std::to_string(bit) + ", width=1)");
+      const std::string shifted = bit ? line(width, "shll(" + other + ", " + literal(8, bit) + ")") : other;
+      const std::string term = line(width, "sel(" + set + ", cases=[" + literal(width, 0) + ", " + shifted + "])");
+      // The top bit of a signed piece weighs -2^(width - 1).
+      const bool negative = thin.is_signed && bit == thin.width - 1;
+      sum = line(width, std::string(negative ? "sub(" : "add(") + sum + ", " + term + ")");
+    }
+    return sum;
+  }
+
+  // a * b (factors of shapes `as`, `bs`: integers, both signed for a signed product) modulo
+  // 2^width, as one smul/umul or, for factors wider than the multiplier, as the sum of the
+  // pieces' partial products (exact modulo 2^width, as the product itself is).
+  std::string product(const std::string& a, const Shape& as, const std::string& b, const Shape& bs, int width) {
+    const bool is_signed = as.is_signed || bs.is_signed;
+    if (multiplier_width_ <= 0 || (as.width <= multiplier_width_ && bs.width <= multiplier_width_))
+      return line(width, std::string(is_signed ? "smul(" : "umul(") + a + ", " + b + ")");
+    std::vector<std::string> terms;
+    for (const Piece& pa : pieces(a, as))
+      for (const Piece& pb : pieces(b, bs)) {
+        const int shift = pa.offset + pb.offset;
+        if (shift >= width) continue;
+        std::string term = partial(pa, pb, width);
+        if (shift > 0) term = line(width, "shll(" + term + ", " + literal(8, shift) + ")");
+        terms.push_back(term);
+      }
+    // A balanced tree of adds, so that the scheduler can spread it over stages.
+    while (terms.size() > 1) {
+      std::vector<std::string> next;
+      for (std::size_t k = 0; k + 1 < terms.size(); k += 2) next.push_back(line(width, "add(" + terms[k] + ", " + terms[k + 1] + ")"));
+      if (terms.size() % 2) next.push_back(terms.back());
+      terms = std::move(next);
+    }
+    return terms[0];
+  }
+
   uint64_t rom_word(const TraceNode& n, int id, int node) const {
     const TraceNode& word = graph_.nodes[node];
     if (word.op != TraceOp::Literal)
@@ -330,6 +419,7 @@ class XlsFunctionEmitter {
   }
 
   const TraceGraph& graph_;
+  int multiplier_width_ = 0;
   std::vector<bool> reachable_;
   std::vector<std::string> names_;
   std::ostringstream body_;
@@ -340,9 +430,11 @@ inline std::string emit_xls_function(const TraceGraph& graph, const std::string&
   return XlsFunctionEmitter(graph).emit(package, name, false);
 }
 
-// The function and a streaming proc around it (see XlsFunctionEmitter::emit).
-inline std::string emit_xls_stream(const TraceGraph& graph, const std::string& package, const std::string& name) {
-  return XlsFunctionEmitter(graph).emit(package, name, true);
+// The function and a streaming proc around it (see XlsFunctionEmitter::emit); products wider than
+// `multiplier_width` as partial products (see XlsFunctionEmitter).
+inline std::string emit_xls_stream(const TraceGraph& graph, const std::string& package, const std::string& name,
+                                   int multiplier_width = 0) {
+  return XlsFunctionEmitter(graph, multiplier_width).emit(package, name, true);
 }
 
 }  // namespace hls

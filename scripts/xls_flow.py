@@ -60,6 +60,7 @@ def main():
     clock_ps, delay_model = flow["clock_ps"], flow["delay_model"]
     rtl_frame = flow.get("rtl_frame", False)
     report = {"scene": flow["scene"], "profile": flow["profile"], "clock_ps": clock_ps, "delay_model": delay_model,
+              "multiplier_width": flow["multiplier_width"],
               "lanes": pipeline.top.lanes, "units": {}, "timings_s": {}}
     started = time.time()
     verilog_paths = {}
@@ -119,6 +120,9 @@ def main():
                                     os.path.join(out, "ecp5", "sss_top_glue_%d" % l))
                      for l in glue_lanes} if flow.get("ecp5", True) else {}
         top_bench = pool.submit(bench) if flow.get("cosim", True) else None
+        # The whole top, all lanes, RAMs and control, synthesised, placed and routed (slow).
+        top_routed = pool.submit(synthesis.ecp5_place_and_route, top_paths[0], "sss_top", os.path.join(out, "ecp5", "sss_top"),
+                                 top_paths[1:] + unit_files) if flow.get("route_top") else None
         for name in verilog_paths:
             kernel = report["units"][name]
             kernel["resources_xc7"] = synthesised[name].result()
@@ -137,10 +141,16 @@ def main():
                   flush=True)
         glue_result = {l: {"xc7": glue[l].result(), "ecp5": glue_ecp5[l].result() if l in glue_ecp5 else None} for l in glue_lanes}
         top_result = top_bench.result() if top_bench else None
+        top_routed_result = top_routed.result() if top_routed else None
     report["timings_s"]["yosys_cosim_ecp5"] = round(time.time() - t0, 2)
     report["kernels"] = {name: report_tools.roll_up(report["units"], units) for name, units in pipeline.kernels.items()}
     report["top"] = report_tools.top_level(pipeline, report["units"], pipeline.top.lanes, glue_result, top_parameters, top_lint,
                                            top_result)
+    if top_routed_result:
+        report["top"]["ecp5_routed"] = top_routed_result
+        print("xls_flow: %-20s routed on the LFE5U-85F: %.1f MHz, %s %% of its LUT4/FF/MULT18/DP16KD (%.0f s)"
+              % ("sss_top", top_routed_result["fmax_mhz"] or 0, "/".join(str(v) for v in top_routed_result["utilisation_percent"].values()),
+                 top_routed_result["seconds"]), flush=True)
     if top_result:
         cosim["top"] = top_result
         print("xls_flow: %-20s co-simulation of a %dx%d frame: %d pixels, %d mismatches, %d cycles, %.2f pixel-entry pairs/cycle"

@@ -19,8 +19,10 @@ const std::vector<OptionSpec>& hls_options() {
       {"delay-model", "NAME", "XLS delay model: asap7 (default), sky130, unit"},
       {"vectors", "N", "random test vectors per kernel, besides the frame's own (default 2000)"},
       {"lanes", "L", "accumulator lanes of the frame-time model (default: the profile's)"},
+      {"multiplier-width", "N", "products wider than N bits become partial products of N bits (default 18, the ECP5's; 0: off)"},
       {"no-ecp5", "", "skip ECP5 synthesis and place-and-route (no fmax, no frame model)"},
       {"no-cosim", "", "skip the Verilator co-simulation (resources only, as the sweep uses it)"},
+      {"route-top", "", "also synthesise, place and route the whole top at --lanes on the LFE5U-85F (slow; its fmax clocks the frame model)"},
       {"cosim-width", "N", "width of the frame the whole pipeline is co-simulated on (default 64; height by the aspect)"},
       {"out", "DIR", "output folder (default out/hls)"},
       {"help", "", "this text"},
@@ -54,6 +56,10 @@ int hls_command(const std::vector<std::string>& args) {
   const std::string delay_model = cli.get("delay-model").value_or("asap7");
   if (delay_model != "asap7" && delay_model != "sky130" && delay_model != "unit")
     throw std::runtime_error("--delay-model '" + delay_model + "': expected asap7, sky130 or unit");
+  const int multiplier_width = cli.get_int("multiplier-width", 18);
+  if (multiplier_width != 0 && (multiplier_width < 6 || multiplier_width > 64))
+    throw std::runtime_error("--multiplier-width " + std::to_string(multiplier_width) + ": expected 0 or 6 to 64");
+  if (cli.has("route-top") && cli.has("no-ecp5")) throw std::runtime_error("--route-top needs the ECP5 flow: drop --no-ecp5");
   const Scene scene = scene_from_options(cli);
   const auto profile = load_profile(cli.get("profile").value_or("default"));
   check_scene_fits(scene, *profile);
@@ -83,8 +89,10 @@ int hls_command(const std::vector<std::string>& args) {
   settings.delay_model = delay_model;
   settings.vectors = vectors;
   settings.lanes = lanes;
+  settings.multiplier_width = multiplier_width;
   settings.ecp5 = !cli.has("no-ecp5");
   settings.cosim = !cli.has("no-cosim");
+  settings.route_top = cli.has("route-top");
   const nlohmann::json frame_info = {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
                                      {"lights", scene.lights.size()}, {"visible_pixels", counts.pixels},
                                      {"stl_count", counts.stl}, {"asl_count", counts.asl},

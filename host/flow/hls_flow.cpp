@@ -47,13 +47,13 @@ void run_hls_flow(const std::string& out, const PreparedFrame& model, const Prof
                   pipeline_schema(description, {settings.lanes, profile.asl_depth, scene.algorithm.asl_capacity}).dump(2) + "\n");
   nlohmann::json manifest = {
       {"scene", scene.name}, {"profile", profile.name}, {"clock_ps", settings.clock_ps},
-      {"delay_model", settings.delay_model}, {"ecp5", settings.ecp5}, {"cosim", settings.cosim},
+      {"delay_model", settings.delay_model}, {"multiplier_width", settings.multiplier_width}, {"ecp5", settings.ecp5}, {"route_top", settings.route_top}, {"cosim", settings.cosim},
       {"rtl_frame", settings.rtl_frame}, {"frame", frame_info},
       {"top_frame", {{"vectors", "vectors/frame"}, {"frame", top_frame}}},
       {"units", nlohmann::json::array()}};
   for (const TracedUnit& traced : units) {
     const std::string& name = traced.unit.name;
-    write_text_file(out + "/ir/" + name + ".ir", hls::emit_xls_stream(traced.graph, name, name));
+    write_text_file(out + "/ir/" + name + ".ir", hls::emit_xls_stream(traced.graph, name, name, settings.multiplier_width));
     std::vector<std::vector<hls::Fixed>> inputs, outputs;
     const std::size_t in_count = traced.unit.inputs.size();
     for (const auto& row : traced.vectors) {

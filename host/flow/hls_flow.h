@@ -19,8 +19,12 @@ struct HlsFlowSettings {
   std::string delay_model = "asap7";
   int vectors = 2000;  // random vectors per unit, besides the frame's own
   int lanes = 1;
+  // Products wider than this are lowered as partial products that each fit the target's
+  // multiplier (18: the LFE5U's MULT18X18D), so that XLS can pipeline them; 0: one smul/umul each.
+  int multiplier_width = 18;
   bool ecp5 = true;    // ECP5 synthesis, place and route (fmax)
   bool cosim = true;   // Verilator co-simulation of every unit and of the whole pipeline
+  bool route_top = false;  // synthesise, place and route the whole top on the LFE5U-85F (slow)
   bool rtl_frame = false;  // only the Verilog and the whole pipeline's frame (render --mode rtl)
 };
 

@@ -126,7 +126,8 @@ def frame_model(pipeline, report, frame):
     fmax = [x["ecp5"]["fmax_mhz"] for x in k.values() if x.get("ecp5") and x["ecp5"].get("fmax_mhz")]
     if not fmax or any("latency_cycles" not in x for x in k.values()):
         return None  # needs both the routed clock and the co-simulated latencies
-    clock_mhz = min(fmax)
+    routed = top.get("ecp5_routed") or {}
+    clock_mhz = routed.get("fmax_mhz") or min(fmax)
     lanes, slots = report["lanes"], top["parameters"]["slots"]
     latency = {name: x["latency_cycles"] for name, x in k.items()}
     cycles = lambda l, pixels=frame["visible_pixels"]: pipeline.frame_cycles(latency, frame["stl_count"], frame["asl_count"],
@@ -161,7 +162,8 @@ def frame_model(pipeline, report, frame):
         "scene": frame["scene"], "width": frame["width"], "height": frame["height"], "lights": frame["lights"],
         "visible_pixels": frame["visible_pixels"], "stl_count": frame["stl_count"], "asl_count": frame["asl_count"],
         "lanes": lanes, "slots": slots, "clock_ps": round(1e6 / clock_mhz), "clock_mhz": clock_mhz,
-        "clock_source": "slowest kernel's ECP5 (LFE5U-85F) place-and-route fmax",
+        "clock_source": ("the whole top's ECP5 (LFE5U-85F) place-and-route fmax at %d lanes" % lanes if routed.get("fmax_mhz")
+                         else "slowest kernel's ECP5 (LFE5U-85F) place-and-route fmax"),
         "pass1_cycles": pass1, "pass2_cycles": pass2, "frame_ms": round(frame_ms, 3), "fps": round(1000.0 / frame_ms, 2),
         "cycle_model_check": check,
         "lanes_for_60_fps": lanes_for_60, "best_within_one_device": best,

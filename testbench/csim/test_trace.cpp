@@ -6,13 +6,17 @@
 #include "hls/kernels/sampler.h"
 #include "hls/trace.h"
 #include "hls/trace_program.h"
+#include "hls/xls_ir.h"
 #include "host/accel/profile.h"
 #include "host/accel/traced_accumulator.h"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <map>
 #include <random>
+#include <regex>
+#include <sstream>
 
 using namespace hls;
 using sss::load_profile;
@@ -300,5 +304,41 @@ TEST_CASE("trace program: the traced accumulator equals hls::accumulator<hls::Fi
       check_traced_accumulator(*profile, profile->formats.accumulator, mapping, interpolate, pixels, asl, true);
       check_traced_accumulator(*profile, narrow, mapping, interpolate, pixels, asl, true);
     }
+  }
+}
+
+TEST_CASE("xls front end: products wider than the multiplier become partial products that fit it", "[trace]") {
+  // Signed x signed, signed x unsigned, unsigned x unsigned, and thin top pieces (19 = 17 + 2 bits).
+  const std::vector<std::pair<Format, Format>> cases = {
+      {{30, 10, true}, {30, 12, true}}, {{25, 16, true}, {24, 16, false}}, {{24, 16, false}, {36, 20, false}},
+      {{19, 16, true}, {19, 16, true}}};
+  for (const auto& [fa, fb] : cases) {
+    TraceGraph graph;
+    {
+      TraceScope scope(graph);
+      const Traced a = Traced::input("a", fa), b = Traced::input("b", fb);
+      (a * b).output("p");
+    }
+    // The width of every multiply's operands, from the IR's declarations.
+    auto multiplies = [](const std::string& ir) {
+      std::map<std::string, int> widths;
+      std::vector<std::pair<int, int>> found;
+      std::istringstream lines(ir);
+      for (std::string line; std::getline(lines, line);) {
+        std::smatch m;
+        const std::regex declaration(R"((\w+): bits\[(\d+)\])");  // values and the function's parameters
+        for (auto it = std::sregex_iterator(line.begin(), line.end(), declaration); it != std::sregex_iterator(); ++it)
+          widths[(*it)[1]] = std::stoi((*it)[2]);
+        if (std::regex_search(line, m, std::regex(R"([su]mul\((\w+), (\w+)\))"))) found.push_back({widths[m[1]], widths[m[2]]});
+      }
+      return found;
+    };
+    INFO(fa.width << " x " << fb.width);
+    const auto whole = multiplies(emit_xls_stream(graph, "p", "p", 0));
+    REQUIRE(whole.size() == 1);
+    CHECK(std::max(whole[0].first, whole[0].second) > 18);
+    const auto split = multiplies(emit_xls_stream(graph, "p", "p", 18));
+    CHECK(split.size() >= 1);
+    for (const auto& [wa, wb] : split) CHECK((wa <= 18 && wb <= 18));
   }
 }
