@@ -95,6 +95,7 @@ struct PipelineSetup {
   int slots = 1;  // the C-simulation walks the top's order for any slots (hls/pipeline/schedule.h)
   RdEvaluation rd_evaluation = RdEvaluation::Table;
   std::string golden_vectors_dir;  // fixed mode: dump every kernel's streams here (host/accel/golden_vectors.h)
+  const std::vector<PixelHit>* output_points = nullptr;  // what pass 2 evaluates; null: every visible pixel
 };
 
 // The streams of one frame, for the golden-vector dump (defined for hls::Fixed only).
@@ -193,9 +194,10 @@ std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const PipelineIn
 
 // The pixel records of a frame in the kernels' normalised units.
 template <class Num>
-std::vector<hls::PixelRecord<Num>> pixel_records(const PreparedFrame& frame, const PipelineRegisters& k, const hls::AccumulatorFormats& f) {
+std::vector<hls::PixelRecord<Num>> pixel_records(const std::vector<PixelHit>& hits, const PipelineRegisters& k,
+                                                 const hls::AccumulatorFormats& f) {
   std::vector<hls::PixelRecord<Num>> records;
-  for (const PixelHit& hit : frame.pixels)
+  for (const PixelHit& hit : hits)
     records.push_back({to_kernel<Num>((glm::dvec3(hit.position) - k.center) / k.half_extent, f.position),
                        hls::constant<Num>(glm::dot(hit.normal, hit.view), f.cos)});
   return records;
@@ -254,14 +256,15 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   const hls::RdRom<Num> rom = rd_rom<Num>(table, k, formats.rd_rom);
   const hls::AccumulatorFormats& af = formats.accumulator;
   const hls::AccumulatorConfig<Num> config = accumulator_config<Num>(scene, k, af);
-  const std::vector<hls::PixelRecord<Num>> records = pixel_records<Num>(frame, k, af);
+  const std::vector<PixelHit>& hits = setup.output_points ? *setup.output_points : frame.pixels;
+  const std::vector<hls::PixelRecord<Num>> records = pixel_records<Num>(hits, k, af);
   std::vector<hls::Rgb<Num>> kernel_out(records.size());
   // Fixed mode runs the accumulator's recorded step, compiled, over batches of pixels: the same
   // bits as hls::accumulator<hls::Fixed> several times faster (host/accel/traced_accumulator.h).
   std::optional<TracedAccumulator> traced;
   if constexpr (std::is_same_v<Num, hls::Fixed>) traced.emplace(rom, config, formats.sampler.position, formats.compactor.flux);
-  Progress progress("pass 2", frame.pixels.size());
-  parallel_for(frame.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
+  Progress progress("pass 2", hits.size());
+  parallel_for(hits.size(), 256, [&](std::size_t begin, std::size_t end) {
     hls::Stream<hls::PixelRecord<Num>> pixels("pixels");
     for (std::size_t p = begin; p < end; ++p) pixels.write(records[p]);
     hls::Stream<hls::Rgb<Num>> out("l_sss");
@@ -279,7 +282,7 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
     }
     for (std::size_t p = begin; p < end; ++p) kernel_out[p] = out.read();
   }, &progress);
-  result.radiance.resize(frame.pixels.size());
+  result.radiance.resize(hits.size());
   for (std::size_t p = 0; p < kernel_out.size(); ++p)
     for (int c = 0; c < 3; ++c) result.radiance[p][c] = radiance_from_kernel(kernel_out[p][c], k.radiance_scale);
   result.pass2_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();

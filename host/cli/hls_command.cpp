@@ -2,6 +2,7 @@
 #include "host/cli/commands.h"
 #include "host/flow/hls_flow.h"
 #include "host/accel/kernel_pipeline.h"
+#include "host/render/output_points.h"
 #include "host/render/render.h"
 #include "host/cli/scene_options.h"
 
@@ -78,11 +79,12 @@ int hls_command(const std::vector<std::string>& args) {
     const PreparedFrame small_inputs = prepare_frame(small);
     std::filesystem::create_directories(out);
     const RenderedFrame small_frame = render_frame(small_inputs, Mode::Fixed, profile.get(), hls_frame_vectors_dir(out));
-    top_frame.update({{"visible_pixels", small_inputs.pixels.size()}, {"fixed_ms", small_frame.total_ms}});
+    top_frame.update({{"visible_pixels", small_frame.output_points["evaluated"]}, {"fixed_ms", small_frame.total_ms}});
   }
 
   const PreparedFrame inputs = prepare_frame(scene);
-  const hls::pipeline::FrameCounts counts = fixed_point_frame_counts(inputs, profile->formats);
+  hls::pipeline::FrameCounts counts = fixed_point_frame_counts(inputs, profile->formats);
+  counts.pixels = static_cast<long>(choose_output_points(inputs).evaluated.size());  // what pass 2 evaluates
   const RenderedFrame floating = render_frame(inputs, Mode::Float);  // the C-simulation's time, beside the model
   HlsFlowSettings settings;
   settings.clock_ps = clock_ps;

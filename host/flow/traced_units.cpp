@@ -153,7 +153,7 @@ std::vector<TracedUnit> trace_units(const hls::pipeline::Description& descriptio
   const PipelineRegisters& k = prepared.registers;
   const int words = hls::visibility_words(static_cast<int>(scene.lights.size()));
   const auto entries = stl_entries<Fixed>(scene, prepared, f);
-  const auto records = pixel_records<Fixed>(frame, k, af);
+  const auto records = pixel_records<Fixed>(frame.pixels, k, af);
   const auto fixed_rom = rd_rom<Fixed>(prepared.table, k, f.rd_rom);
   const auto fixed_sampler = sampler_config<Fixed>(scene, k, f.sampler);
   std::map<std::string, UnitCall> calls;

@@ -4,6 +4,7 @@
 #include "host/accel/kernel_pipeline.h"
 #include "host/physics/reference.h"
 #include "host/physics/shading.h"
+#include "host/render/output_points.h"
 
 #include <unistd.h>
 
@@ -63,6 +64,11 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   RenderedFrame frame;
   frame.mode = mode;
   PipelineSetup setup;
+  // The kernel modes evaluate pass 2 at the output points only (every pixel at stride 1).
+  const OutputPoints points = mode == Mode::Reference ? OutputPoints{} : choose_output_points(inputs);
+  std::vector<PixelHit> evaluated;
+  for (std::size_t p : points.evaluated) evaluated.push_back(inputs.pixels[p]);
+  setup.output_points = &evaluated;
   switch (mode) {
     case Mode::Reference: frame.sss = reference_subsurface(inputs); break;
     case Mode::Float: frame.sss = kernel_subsurface<float>(inputs, setup); break;
@@ -90,6 +96,8 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   }
 
   if (mode != Mode::Reference) {
+    frame.output_points = {{"stride", points.stride}, {"evaluated", points.evaluated.size()}, {"visible", inputs.pixels.size()}};
+    frame.sss.radiance = interpolate_output(points, frame.sss.radiance);
     frame.sample_spacing = sample_spacing_report(inputs, frame.sss);
     const nlohmann::json& spacing = frame.sample_spacing;
     if (!spacing["reached"].get<bool>())
@@ -158,6 +166,7 @@ nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& fr
                                         {"footprint", {{"shape", footprint_name(scene.algorithm.footprint)},
                                                        {"sigma_mm", frame.sss.footprint_sigma_mm}}}}},
       {"visible_pixels", inputs.pixels.size()},
+      {"output_points", frame.output_points},
       {"time_ms", {{"load", inputs.load_ms}, {"bvh", inputs.bvh_ms}, {"primary_rays", inputs.primary_ms},
                    {"pass1", frame.sss.pass1_ms}, {"pass2", frame.sss.pass2_ms}, {"shade", frame.shade_ms},
                    {"total", total}}},

@@ -30,6 +30,7 @@ struct RenderedFrame {
   SubsurfaceResult sss;
   nlohmann::json rtl;  // rtl mode: the whole-pipeline co-simulation of the frame
   nlohmann::json sample_spacing;  // the kernel modes: sample_spacing_report of the frame
+  nlohmann::json output_points;   // the kernel modes: {stride, evaluated, visible} (host/render/output_points.h)
   double shade_ms = 0.0, total_ms = 0.0;
 };
 

@@ -148,7 +148,7 @@ Camera parse_camera(const json& value, const std::string& where) {
 AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
   require_known_keys(value, {"stl_capacity", "sampling", "grid_cells", "normal_bins", "seed", "virtual_points",
                              "asl_capacity", "threshold", "table_size", "table_range_mm", "table_mapping",
-                             "table_interpolation", "table_log_mantissa_bits", "footprint", "reference_tolerance", "relaxation_steps"},
+                             "table_interpolation", "table_log_mantissa_bits", "footprint", "reference_tolerance", "relaxation_steps", "output_stride"},
                      where);
   AlgorithmParams a;
   if (value.contains("stl_capacity")) a.stl_capacity = integer(value["stl_capacity"], where + ".stl_capacity", 1, 1 << 24);
@@ -168,6 +168,7 @@ AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
   if (value.contains("relaxation_steps"))
     a.relaxation_steps = integer(value["relaxation_steps"], where + ".relaxation_steps", 0, 64);
   if (value.contains("footprint")) a.footprint = parse_footprint(value["footprint"].get<std::string>());
+  if (value.contains("output_stride")) a.output_stride = integer(value["output_stride"], where + ".output_stride", 1, 16);
   if (value.contains("reference_tolerance")) {
     a.reference_tolerance = number(value["reference_tolerance"], where + ".reference_tolerance");
     if (!(a.reference_tolerance >= 1e-5 && a.reference_tolerance <= 0.5))

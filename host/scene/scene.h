@@ -53,6 +53,7 @@ struct AlgorithmParams {
   int table_log_mantissa_bits = -1;  // log_r2: 2^m bins per octave; -1: automatic (16 octaves)
   SampleFootprint footprint = SampleFootprint::Gaussian;
   double reference_tolerance = 0.01;  // the reference's bound on its quadrature error, relative to B
+  int output_stride = 1;  // pass 2 evaluates every output_stride-th pixel and row; the host interpolates
 };
 
 struct Shape {
