@@ -84,7 +84,8 @@ int hls_command(const std::vector<std::string>& args) {
 
   const PreparedFrame inputs = prepare_frame(scene);
   hls::pipeline::FrameCounts counts = fixed_point_frame_counts(inputs, profile->formats);
-  counts.pixels = static_cast<long>(choose_output_points(inputs).evaluated.size());  // what pass 2 evaluates
+  if (scene.algorithm.output_stride > 1)  // what pass 2 evaluates
+    counts.pixels = static_cast<long>(choose_output_points(inputs).evaluated.size());
   const RenderedFrame floating = render_frame(inputs, Mode::Float);  // the C-simulation's time, beside the model
   HlsFlowSettings settings;
   settings.clock_ps = clock_ps;

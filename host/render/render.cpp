@@ -64,11 +64,13 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   RenderedFrame frame;
   frame.mode = mode;
   PipelineSetup setup;
-  // The kernel modes evaluate pass 2 at the output points only (every pixel at stride 1).
-  const OutputPoints points = mode == Mode::Reference ? OutputPoints{} : choose_output_points(inputs);
+  // The kernel modes evaluate pass 2 at the output points only; at stride 1 those are every
+  // visible pixel, and nothing is chosen, copied or interpolated.
+  const bool sparse = mode != Mode::Reference && inputs.scene.algorithm.output_stride > 1;
+  const OutputPoints points = sparse ? choose_output_points(inputs) : OutputPoints{};
   std::vector<PixelHit> evaluated;
   for (std::size_t p : points.evaluated) evaluated.push_back(inputs.pixels[p]);
-  setup.output_points = &evaluated;
+  if (sparse) setup.output_points = &evaluated;
   switch (mode) {
     case Mode::Reference: frame.sss = reference_subsurface(inputs); break;
     case Mode::Float: frame.sss = kernel_subsurface<float>(inputs, setup); break;
@@ -96,8 +98,10 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   }
 
   if (mode != Mode::Reference) {
-    frame.output_points = {{"stride", points.stride}, {"evaluated", points.evaluated.size()}, {"visible", inputs.pixels.size()}};
-    frame.sss.radiance = interpolate_output(points, frame.sss.radiance);
+    frame.output_points = {{"stride", points.stride},
+                           {"evaluated", sparse ? points.evaluated.size() : inputs.pixels.size()},
+                           {"visible", inputs.pixels.size()}};
+    if (sparse) frame.sss.radiance = interpolate_output(points, frame.sss.radiance);
     frame.sample_spacing = sample_spacing_report(inputs, frame.sss);
     const nlohmann::json& spacing = frame.sample_spacing;
     if (!spacing["reached"].get<bool>())
