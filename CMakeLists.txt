@@ -1,5 +1,5 @@
 cmake_minimum_required(VERSION 3.22)
-project(translucent_fpga LANGUAGES CXX VERSION 0.1)
+project(translucent_fpga LANGUAGES CXX VERSION 0.1.0)
 
 set(CMAKE_CXX_STANDARD 20)
 set(CMAKE_CXX_STANDARD_REQUIRED ON)
@@ -24,8 +24,15 @@ find_package(Catch2 2 REQUIRED)
 find_package(Threads REQUIRED)
 
 add_compile_options(-Wall -Wextra)
-# The project's data folder, so the executable finds data/materials.json from any working directory.
-add_compile_definitions(SSS_DATA_DIR="${CMAKE_SOURCE_DIR}/data" SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}")
+# The source tree, where the executable finds data/ and scripts/ when it runs from the build tree;
+# an installed executable finds them relative to itself (host/support/install_paths.h).
+add_compile_definitions(SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SSS_VERSION="${PROJECT_VERSION}")
+# The commit the binary is built from, refreshed at every build (host/support/provenance.h).
+add_custom_target(sss_build_info
+                  COMMAND ${CMAKE_COMMAND} -DSOURCE_DIR=${CMAKE_SOURCE_DIR} -DOUTPUT=${CMAKE_BINARY_DIR}/generated/sss_build_info.h
+                          -P ${CMAKE_SOURCE_DIR}/cmake/build_info.cmake
+                  BYPRODUCTS ${CMAKE_BINARY_DIR}/generated/sss_build_info.h
+                  COMMENT "Recording the source commit")
 
 # HLS kernels and their support library: header-only templates (one source for every backend).
 add_library(hls INTERFACE)
@@ -53,6 +60,8 @@ foreach(layer IN LISTS HOST_LAYERS)
   set(LAYER_BELOW sss_${layer})
 endforeach()
 target_link_libraries(sss_support PUBLIC oiio glm::glm nlohmann_json::nlohmann_json Threads::Threads)
+target_include_directories(sss_support PRIVATE ${CMAKE_BINARY_DIR}/generated)
+add_dependencies(sss_support sss_build_info)
 target_link_libraries(sss_scene PUBLIC embree)
 add_library(host INTERFACE)
 target_link_libraries(host INTERFACE sss_cli)

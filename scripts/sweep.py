@@ -355,7 +355,7 @@ def sweep_scene(args, scene, out):
     rows.sort(key=lambda r: config_id({k: r[k] for k in r if k in ("mode", "table_size", "table_mapping", "interpolate",
                                                                      "stl_size", "sampling", "threshold", "profile", "widths",
                                                                      "lanes")}))
-    write_results(rows, out, {"scene": scene, "size": size})
+    write_results(rows, out, {"scene": scene, "size": size, "provenance": json.loads(args.provenance)})
     plot(rows, out)
     return rows
 
@@ -384,6 +384,7 @@ def main():
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--resources", action="store_true",
                         help="also synthesise every distinct design (xc7 LUT/FF/DSP/BRAM of the whole pipeline; cached)")
+    parser.add_argument("--provenance", default="{}", help="JSON: the sss version, commit and command line (from sss sweep)")
     args = parser.parse_args()
     scenes = [s for s in args.scene.split(",") if s]
     if len(scenes) == 1:

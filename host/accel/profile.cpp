@@ -1,4 +1,5 @@
 #include "host/accel/profile.h"
+#include "host/support/install_paths.h"
 
 #include "host/scene/material.h"
 
@@ -84,14 +85,14 @@ hls::Format parse_format(const json& value, const hls::Format& defaults, const s
 
 std::string profile_path(const std::string& name_or_path) {
   if (name_or_path.find('/') != std::string::npos || name_or_path.ends_with(".json")) return name_or_path;
-  return default_data_dir() + "/profiles/" + name_or_path + ".json";
+  return data_dir() + "/profiles/" + name_or_path + ".json";
 }
 
 }  // namespace
 
 std::vector<std::string> profile_names() {
   std::vector<std::string> names;
-  for (const auto& entry : std::filesystem::directory_iterator(default_data_dir() + "/profiles"))
+  for (const auto& entry : std::filesystem::directory_iterator(data_dir() + "/profiles"))
     if (entry.path().extension() == ".json") names.push_back(entry.path().stem().string());
   std::sort(names.begin(), names.end());
   return names;

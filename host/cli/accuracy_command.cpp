@@ -3,6 +3,8 @@
 // error on a coarsely sampled slab, the marble sphere, the default scene and the bunny, for each
 // way of representing a sample (point or footprint, relaxed or not, more samples).
 #include "host/cli/cli.h"
+#include "host/support/files.h"
+#include "host/support/install_paths.h"
 #include "host/cli/commands.h"
 #include "host/physics/dipole.h"
 #include "host/support/metrics.h"
@@ -93,9 +95,9 @@ int accuracy_command(const std::vector<std::string>& args) {
   const int size = cli.get_int("width", 256);
   if (size < 16 || size > 4096) throw std::runtime_error("--width must be in [16, 4096]");
   const std::string out = cli.get("out").value_or("out/accuracy");
+  prepare_output_directory(out);
   if (const auto mesh = cli.get("mesh"); mesh && !std::filesystem::exists(*mesh))
     throw std::runtime_error(*mesh + ": no such mesh file");
-  std::filesystem::create_directories(out);
   nlohmann::json report = {{"slab_reference", nlohmann::json::array()}, {"float", nlohmann::json::array()}};
   std::string md = "# sss accuracy\n\n## The reference against the lit slab's closed form\n\n"
                    "Largest |L_sss - Ft(1)^2 I Rd_total / pi| / that, over the lit face's pixels whose edge "
@@ -160,7 +162,7 @@ int accuracy_command(const std::vector<std::string>& args) {
       {"default scene", "default", image, 0.0},
   };
   if (const auto mesh = cli.get("mesh"))
-    cases.push_back({"bunny", default_data_dir() + "/scenes/bunny.json", [image, mesh](nlohmann::json& root) {
+    cases.push_back({"bunny", data_dir() + "/scenes/bunny.json", [image, mesh](nlohmann::json& root) {
                        image(root);
                        root["mesh"] = std::filesystem::absolute(*mesh).string();
                      }, 0.0});

@@ -1,4 +1,7 @@
 #include "host/cli/cli.h"
+#include "host/support/provenance.h"
+#include "host/support/files.h"
+#include "host/support/install_paths.h"
 #include "host/cli/commands.h"
 #include "host/support/metrics.h"
 #include "host/accel/profile.h"
@@ -52,6 +55,8 @@ int bench_command(const std::vector<std::string>& args) {
                        bench_options());
     return 0;
   }
+  const std::string out = cli.get("out").value_or("out/bench");
+  prepare_output_directory(out);
   const std::string width = std::to_string(cli.get_int("width", 512)), height = std::to_string(cli.get_int("height", 512));
   std::vector<std::unique_ptr<Profile>> profiles;
   for (const std::string& name : split(cli.get("profiles").value_or("default,wide"), ','))
@@ -59,7 +64,7 @@ int bench_command(const std::vector<std::string>& args) {
   std::vector<std::vector<std::string>> runs = {{"--scene", "default", "--width", width, "--height", height}};
   if (const auto mesh = cli.get("mesh")) {
     if (!std::filesystem::exists(*mesh)) throw std::runtime_error(*mesh + ": no such mesh file");
-    runs.push_back({"--scene", default_data_dir() + "/scenes/bunny.json", "--mesh", *mesh, "--width", width,
+    runs.push_back({"--scene", data_dir() + "/scenes/bunny.json", "--mesh", *mesh, "--width", width,
                     "--height", height});
   }
 
@@ -122,9 +127,7 @@ int bench_command(const std::vector<std::string>& args) {
     results.push_back(result);
   }
 
-  const std::string out = cli.get("out").value_or("out/bench");
-  std::filesystem::create_directories(out);
-  write_text_file(out + "/bench.json", results.dump(2) + "\n");
+  write_text_file(out + "/bench.json", nlohmann::json{{"provenance", provenance()}, {"runs", results}}.dump(2) + "\n");
   const std::string markdown =
       "# sss bench\n\nAll modes on the same inputs, one after the other in one run. Pass-2 times (the accumulator); "
       "reference = double, analytic Rd, the surface integral converged independently of the samples; "

@@ -7,14 +7,19 @@ namespace sss {
 
 CommandLine::CommandLine(const std::vector<std::string>& args, const std::vector<OptionSpec>& specs) {
   for (std::size_t i = 0; i < args.size(); ++i) {
-    const std::string& arg = args[i];
+    // "-h" is "--help"; "--name=value" is "--name value" (the value may then start with "--").
+    const std::string arg = args[i] == "-h" ? "--help" : args[i];
     if (arg.rfind("--", 0) != 0) throw std::runtime_error("unexpected argument '" + arg + "' (options start with --)");
-    const std::string name = arg.substr(2);
+    const std::size_t equals = arg.find('=');
+    const std::string name = arg.substr(2, equals == std::string::npos ? std::string::npos : equals - 2);
     const OptionSpec* spec = nullptr;
     for (const OptionSpec& s : specs)
       if (s.name == name) spec = &s;
-    if (!spec) throw std::runtime_error("unknown option '" + arg + "' (see --help)");
-    if (spec->value_name.empty()) {
+    if (!spec) throw std::runtime_error("unknown option '--" + name + "' (see --help)");
+    if (equals != std::string::npos) {
+      if (spec->value_name.empty()) throw std::runtime_error("option '--" + name + "' takes no value (got '" + arg + "')");
+      values_[name] = arg.substr(equals + 1);
+    } else if (spec->value_name.empty()) {
       values_[name] = "";
     } else if (i + 1 < args.size() && args[i + 1].rfind("--", 0) != 0) {
       values_[name] = args[++i];

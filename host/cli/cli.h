@@ -1,5 +1,5 @@
-// A small command-line parser: "--name value" and "--flag" options, with the value of an
-// option optional where declared, and errors that name the option.
+// A small command-line parser: "--name value", "--name=value" and "--flag" options ("-h" for
+// "--help"), with the value of an option optional where declared, and errors that name the option.
 #pragma once
 
 #include <map>

@@ -16,7 +16,7 @@ int compare_command(const std::vector<std::string>& args) {
       {"test", "FILE", "the image to judge (EXR)"},
       {"reference", "FILE", "the yardstick image (EXR)"},
       {"json", "FILE", "also write the metrics to FILE"},
-      {"diff", "FILE", "also write the false-colour difference |test - reference| as a PNG (red = 1/10 of the peak)"},
+      {"diff", "FILE", "also write the false-colour difference |test - reference| as a PNG (full scale, the bright end, = 1/10 of the peak)"},
       {"help", "", "this text"},
   };
   const CommandLine cli(args, specs);
@@ -28,9 +28,7 @@ int compare_command(const std::vector<std::string>& args) {
   const Image test = read_image(*cli.get("test")), reference = read_image(*cli.get("reference"));
   const ImageError error = image_error(test, reference);
   if (const auto path = cli.get("diff")) {
-    float peak = 0.0f;
-    for (glm::vec3 v : reference.pixels) peak = std::max(peak, std::max(v.r, std::max(v.g, v.b)));
-    write_png(false_colour_difference(test, reference, 0.1f * std::max(peak, 1e-30f)), *path, 1.0f);
+    write_png(false_colour_difference(test, reference, 0.1f * std::max(peak_value(reference), 1e-30f)), *path, 1.0f);
   }
   const nlohmann::json report = to_json(error);
   if (const auto path = cli.get("json")) write_text_file(*path, report.dump(2) + "\n");

@@ -1,4 +1,6 @@
 #include "host/cli/cli.h"
+#include "host/support/provenance.h"
+#include "host/support/files.h"
 #include "host/cli/commands.h"
 #include "host/accel/kernel_pipeline.h"
 #include "host/flow/fit.h"
@@ -137,6 +139,8 @@ int fit_command(const std::vector<std::string>& args) {
   const int clock_ps = cli.get_int("clock-ps", 4000);
   if (clock_ps < 100 || clock_ps > 1000000) throw std::runtime_error("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
   const std::string out = cli.get("out").value();
+  // The report is written beside `out` and renamed into place at the end.
+  prepare_output_directory(fs::path(out).parent_path().empty() ? "." : fs::path(out).parent_path().string());
   const std::string cache = cli.get("design-cache").value_or("out/design_cache");
   const Scene scene = scene_from_options(cli);
   const auto generic = load_profile("default");
@@ -261,7 +265,7 @@ int fit_command(const std::vector<std::string>& args) {
   write_frame_images(*fitted, partial + "/fitted", scene.exposure);
   write_frame_images(reference, partial + "/reference", scene.exposure);
 
-  json report = {{"scene", scene.name}, {"max_error", bound}, {"measured_error", error}, {"error_metric", metric},
+  json report = {{"provenance", provenance()}, {"scene", scene.name}, {"max_error", bound}, {"measured_error", error}, {"error_metric", metric},
                  {"float_error", float_error}, {"guard_bits", guard},
                  {"fitted", {{"profile", "profile.json"}, {"scene", "scene.json"}, {"table_size", sizes.table_size},
                              {"table_range_mm", sizes.table_range_mm}, {"lanes", sizes.lanes}, {"asl_depth", sizes.asl_depth},

@@ -1,6 +1,6 @@
 // sss: the translucent-rendering pipeline's one executable.
 #include "host/cli/commands.h"
-
+#include "host/support/provenance.h"
 
 #include <cstdio>
 #include <exception>
@@ -10,7 +10,7 @@
 namespace {
 
 constexpr const char* kUsage =
-    "usage: sss COMMAND [options]   (sss COMMAND --help for its options)\n\n"
+    "usage: sss COMMAND [options]   (sss COMMAND --help for its options; sss --version)\n\n"
     "commands:\n"
     "  render   render a scene (reference, float, float-analytic or fixed) into images and report.json\n"
     "  bench    time and compare every mode side by side on the same inputs\n"
@@ -25,7 +25,12 @@ constexpr const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
+  sss::record_command_line(argc, argv);
   const std::vector<std::string> args(argv + 1, argv + argc);
+  if (!args.empty() && args[0] == "--version") {
+    std::printf("sss %s (commit %s)\n", sss::version().c_str(), sss::commit().c_str());
+    return 0;
+  }
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {
     std::fputs(kUsage, args.empty() ? stderr : stdout);
     return args.empty() ? 2 : 0;

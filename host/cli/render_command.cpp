@@ -1,7 +1,9 @@
 #include "host/cli/commands.h"
+#include "host/support/files.h"
 #include "host/cli/cli.h"
 #include "host/support/metrics.h"
 #include "host/render/render.h"
+#include "host/render/render_page.h"
 #include "host/cli/scene_options.h"
 
 #include <cmath>
@@ -61,7 +63,8 @@ int render_command(const std::vector<std::string>& args) {
   const CommandLine cli(args, render_options());
   if (cli.has("help")) {
     std::cout << usage("render", "Renders a scene with the paper's two-pass subsurface algorithm and writes\n"
-                                 "beauty.png/.exr, sss.exr, surface.png and report.json into --out.",
+                                 "beauty.png/.exr, sss.png/.exr, surface.png, report.json and report.md (a page with the\n"
+                                 "images, the differences against --compare and the numbers) into --out.",
                        render_options());
     return 0;
   }
@@ -74,6 +77,7 @@ int render_command(const std::vector<std::string>& args) {
   }
   const Scene scene = scene_from_options(cli);
   const std::string out = cli.get("out").value_or("out");
+  prepare_output_directory(out);
   std::unique_ptr<Profile> profile;
   if (mode == Mode::Fixed || mode == Mode::Rtl || compare == Mode::Fixed || compare == Mode::Rtl) {
     profile = load_profile(cli.get("profile").value_or("default"));
@@ -103,19 +107,9 @@ int render_command(const std::vector<std::string>& args) {
   }
 
   write_frame_images(frame, out, scene.exposure);
-  if (yardstick) {
-    // Full scale of the false colour: a tenth of the yardstick's peak value.
-    auto peak = [](const Image& image) {
-      float p = 0.0f;
-      for (glm::vec3 v : image.pixels) p = std::max(p, std::max(v.r, std::max(v.g, v.b)));
-      return std::max(p, 1e-30f);
-    };
-    const float beauty_scale = 0.1f * peak(yardstick->beauty), sss_scale = 0.1f * peak(yardstick->subsurface);
-    write_png(false_colour_difference(frame.beauty, yardstick->beauty, beauty_scale), out + "/diff_beauty.png", 1.0f);
-    write_png(false_colour_difference(frame.subsurface, yardstick->subsurface, sss_scale), out + "/diff_sss.png", 1.0f);
-    report["compare"]["diff_full_scale"] = {{"beauty", beauty_scale}, {"sss", sss_scale}};
-  }
+  if (yardstick) report["compare"]["diff_full_scale"] = write_difference_images(frame, *yardstick, out);
   write_text_file(out + "/report.json", report.dump(2) + "\n");
+  write_render_page(out, report);
 
   std::string overflow;
   if (frame.sss.asl_overflow) overflow = " (" + std::to_string(frame.sss.asl_overflow) + " over capacity)";
@@ -131,8 +125,8 @@ int render_command(const std::vector<std::string>& args) {
                 mode_name(*compare).c_str(), psnr("beauty"), report["compare"]["beauty"]["rel_rmse"].get<double>(),
                 psnr("sss"), report["compare"]["sss"]["rel_rmse"].get<double>());
   }
-  std::printf("wrote %s/beauty.png, beauty.exr, sss.exr, surface.png%s and report.json\n", out.c_str(),
-              compare ? ", diff_beauty.png, diff_sss.png" : "");
+  std::printf("wrote %s/beauty.png, beauty.exr, sss.png, sss.exr, surface.png%s, report.json and report.md\n", out.c_str(),
+              compare ? ", diff_beauty.png, diff_sss.png (colour bars colour_bar_*.svg)" : "");
   return 0;
 }
 

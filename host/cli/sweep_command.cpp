@@ -1,4 +1,6 @@
 #include "host/cli/cli.h"
+#include "host/support/provenance.h"
+#include "host/support/files.h"
 #include "host/cli/commands.h"
 #include "host/flow/project_script.h"
 
@@ -36,8 +38,11 @@ int sweep_command(const std::vector<std::string>& args) {
   }
   char self[PATH_MAX] = {};
   if (readlink("/proc/self/exe", self, sizeof self - 1) <= 0) throw std::runtime_error("cannot find the sss executable");
-  std::vector<std::string> script_args = {self, cli.get("out").value_or("out/sweep"), "--scene",
+  const std::string out = cli.get("out").value_or("out/sweep");
+  prepare_output_directory(out);
+  std::vector<std::string> script_args = {self, out, "--scene",
                                           cli.get("scene").value_or("default")};
+  script_args.insert(script_args.end(), {"--provenance", provenance().dump()});
   if (cli.has("quick")) script_args.push_back("--quick");
   if (cli.has("resources")) script_args.push_back("--resources");
   if (cli.has("jobs")) script_args.insert(script_args.end(), {"--jobs", std::to_string(cli.get_int("jobs", 2))});

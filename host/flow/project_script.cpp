@@ -1,5 +1,7 @@
 #include "host/flow/project_script.h"
 
+#include "host/support/install_paths.h"
+
 #include <cstdio>
 #include <cstdlib>
 #include <stdexcept>
@@ -7,8 +9,7 @@
 namespace sss {
 
 void run_project_script(const std::string& script, const std::vector<std::string>& args) {
-  const std::string source = SSS_SOURCE_DIR;
-  std::string command = "\"" + source + "/.venv/bin/python\" \"" + source + "/scripts/" + script + "\"";
+  std::string command = "\"" + python_interpreter() + "\" \"" + project_root() + "/scripts/" + script + "\"";
   for (const std::string& arg : args) command += " \"" + arg + "\"";
   std::fprintf(stderr, "sss: %s\n", command.c_str());
   const int status = std::system(command.c_str());

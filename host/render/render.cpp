@@ -1,4 +1,5 @@
 #include "host/render/render.h"
+#include "host/support/provenance.h"
 
 #include "host/flow/hls_flow.h"
 #include "host/accel/kernel_pipeline.h"
@@ -140,6 +141,7 @@ void write_frame_images(const RenderedFrame& frame, const std::string& dir, floa
   write_png(frame.beauty, dir + "/beauty.png", exposure);
   write_exr(frame.beauty, dir + "/beauty.exr");
   write_exr(frame.subsurface, dir + "/sss.exr");
+  write_png(frame.subsurface, dir + "/sss.png", exposure);
   write_png(frame.surface, dir + "/surface.png", exposure);
   if (!frame.sss.radiance_error.empty()) write_exr(frame.subsurface_error, dir + "/sss_error.exr");
 }
@@ -148,6 +150,7 @@ nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& fr
   const Scene& scene = inputs.scene;
   const double total = inputs.load_ms + inputs.bvh_ms + inputs.primary_ms + frame.total_ms;
   nlohmann::json report = {
+      {"provenance", provenance()},
       {"mode", mode_name(frame.mode)},
       {"scene", scene.name},
       {"width", scene.camera.width},

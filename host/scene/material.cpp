@@ -1,5 +1,7 @@
 #include "host/scene/material.h"
 
+#include "host/support/install_paths.h"
+
 #include <nlohmann/json.hpp>
 
 #include <cmath>
@@ -9,15 +11,10 @@
 
 namespace sss {
 
-std::string default_data_dir() {
-  if (const char* dir = std::getenv("SSS_DATA_DIR")) return dir;
-  return SSS_DATA_DIR;
-}
-
 namespace {
 
 nlohmann::json load_presets(const std::string& materials_path) {
-  const std::string path = materials_path.empty() ? default_data_dir() + "/materials.json" : materials_path;
+  const std::string path = materials_path.empty() ? data_dir() + "/materials.json" : materials_path;
   std::ifstream file(path);
   if (!file) throw std::runtime_error(path + ": cannot open the materials file");
   try {

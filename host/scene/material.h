@@ -26,6 +26,4 @@ Material material_from_json(const nlohmann::json& value, const std::string& wher
 // Finite, sigma_s' > 0, sigma_a >= 0, eta > 0; throws std::runtime_error naming `where`.
 void validate_material(const Material& material, const std::string& where);
 
-std::string default_data_dir();
-
 }  // namespace sss

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <vector>
 
 namespace sss {
 
@@ -19,6 +20,27 @@ inline void write_text_file(const std::string& path, const std::string& text) {
     if (!out) throw std::runtime_error(path + ": cannot write");
   }
   std::filesystem::rename(temporary, path);
+}
+
+// Proves that the output folder `dir` can be created and written, before any work is done (a
+// render or a flow of minutes must not find out at its end that it cannot save its results),
+// and leaves nothing behind: the folders it had to create for the probe are removed again.
+inline void prepare_output_directory(const std::string& dir) {
+  namespace fs = std::filesystem;
+  std::vector<fs::path> created;
+  for (fs::path p = fs::absolute(dir).lexically_normal(); !p.empty() && !fs::exists(p); p = p.parent_path()) {
+    created.push_back(p);
+    if (p == p.parent_path()) break;
+  }
+  std::error_code error;
+  fs::create_directories(dir, error);
+  const std::string probe = dir + "/.write_test" + std::to_string(getpid());
+  const bool writable = !error && fs::is_directory(dir) && static_cast<bool>(std::ofstream(probe));
+  fs::remove(probe, error);
+  for (const fs::path& p : created) fs::remove(p, error);  // innermost first
+  if (!writable)
+    throw std::runtime_error(dir + ": cannot create or write the output folder" +
+                             (fs::exists(dir) && !fs::is_directory(dir) ? std::string(" (it is a file)") : std::string()));
 }
 
 }  // namespace sss

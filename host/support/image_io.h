@@ -23,9 +23,17 @@ void write_exr(const Image& image, const std::string& path);
 void write_png(const Image& image, const std::string& path, float exposure);
 Image read_image(const std::string& path);
 
-// |a - b| per pixel (largest channel), mapped through a perceptual colour ramp
-// (black - blue - green - yellow - red - white) with `full_scale` at the red end: the paper's
-// Fig. 4 difference image, in false colour.
+// The largest channel value of any pixel.
+float peak_value(const Image& image);
+
+// The difference colour map, t in [0, 1] (clamped): perceptually ordered, dark to bright.
+glm::vec3 difference_colour(float t);
+
+// |a - b| per pixel (largest channel) through difference_colour, `full_scale` at the bright end:
+// the paper's Fig. 4 difference image, in false colour.
 Image false_colour_difference(const Image& a, const Image& b, float full_scale);
+
+// The colour bar of a difference image (SVG, 0 to full_scale, with `label` under it).
+void write_colour_bar_svg(const std::string& path, float full_scale, const std::string& label);
 
 }  // namespace sss

@@ -7,7 +7,8 @@ out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 
 "$sss" render --width 48 --height 48 --out "$out/a" --compare >/dev/null 2>&1
-for f in beauty.png beauty.exr sss.exr surface.png diff_beauty.png diff_sss.png report.json compare_reference/report.json; do
+for f in beauty.png beauty.exr sss.png sss.exr surface.png diff_beauty.png diff_sss.png colour_bar_beauty.svg colour_bar_sss.svg \
+         report.json report.md compare_reference/report.json; do
   [ -s "$out/a/$f" ] || { echo "missing $f"; exit 1; }
 done
 /usr/bin/python3 - "$out/a/report.json" <<'PY'
@@ -29,7 +30,22 @@ assert r["width"] == 48 and r["mode"] == "float"
 s = r["sampling"]["spacing"]
 assert s["mean_mm"] > 0 and s["needed_mm"] > 0 and s["reached"] == (s["mean_mm"] <= s["needed_mm"])
 assert r["rd_table"]["footprint"]["shape"] == "gaussian" and r["rd_table"]["footprint"]["sigma_mm"] >= 0
+p = r["provenance"]
+assert p["program"] == "sss" and p["version"] and p["commit"] and "--compare" in p["command_line"], p
 PY
+# report.md shows every image it names, and the numbers of report.json.
+/usr/bin/python3 - "$out/a" <<'PY'
+import json, os, re, sys
+d = sys.argv[1]
+page, r = open(os.path.join(d, "report.md")).read(), json.load(open(os.path.join(d, "report.json")))
+images = re.findall(r"!\[[^]]*\]\(([^)]+)\)", page)
+assert {"beauty.png", "compare_reference/beauty.png", "diff_beauty.png", "diff_sss.png", "colour_bar_sss.svg"} <= set(images), images
+for image in images:
+    assert os.path.getsize(os.path.join(d, image)) > 0, image
+assert "%.4f" % r["compare"]["sss"]["rel_rmse"] in page and r["provenance"]["commit"] in page
+PY
+# The images carry the provenance as metadata.
+oiiotool --info -v "$out/a/beauty.exr" | grep -q "sss:commit" || { echo "beauty.exr has no sss:commit attribute"; exit 1; }
 # The reference reports its resolution and estimated error, and writes the error image.
 [ -s "$out/a/compare_reference/sss_error.exr" ] || { echo "missing compare_reference/sss_error.exr"; exit 1; }
 /usr/bin/python3 - "$out/a/compare_reference/report.json" <<'PY'
@@ -83,6 +99,16 @@ PY
 "$sss" render --width 48 --height 48 --out "$out/a" --compare >/dev/null 2>&1
 /usr/bin/python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['compare']['cached'] is True" "$out/a/report.json"
 
+# The version; -h; --name=value.
+"$sss" --version | grep -q "^sss [0-9][0-9.]* (commit " || { echo "sss --version printed no version and commit"; exit 1; }
+"$sss" render -h | grep -q "^usage: sss render" || { echo "sss render -h printed no usage"; exit 1; }
+"$sss" render --width=16 --height=16 --out="$out/eq" >/dev/null 2>&1
+/usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert (r['width'], r['height']) == (16, 16)" "$out/eq/report.json"
+# An output folder that cannot be written is refused before the render starts.
+if "$sss" render --out /etc/passwd/out >"$out/log" 2>&1; then echo "accepted an output folder inside a file"; exit 1; fi
+grep -q "/etc/passwd/out: cannot create or write the output folder" "$out/log" || { echo "unwritable --out:"; cat "$out/log"; exit 1; }
+if grep -q "rendering" "$out/log"; then echo "the unwritable --out was found only after rendering"; exit 1; fi
+
 # Bad input: non-zero exit, a message naming the input, no output folder.
 expect_failure() {
   local pattern="$1"; shift
@@ -98,6 +124,7 @@ expect_failure "no such precision profile" render --mode fixed --profile nonexis
 expect_failure "needs an ASL of 4096" render --mode fixed --asl-size 4096
 expect_failure "table_size" render --table-size 0
 expect_failure "needs a value" render --width
+expect_failure "takes no value" render --help=yes
 expect_failure "unknown command" frobnicate
 expect_failure "needs --mode fixed" render --dump-vectors "$out/x"
 expect_failure "unknown sample footprint 'blob'" render --footprint blob
