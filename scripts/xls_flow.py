@@ -9,8 +9,13 @@ docs/pipeline_schema.md, DIR/flow.json, the run's settings, DIR/ir and the vecto
    co-simulate with Verilator against the C-simulation's vectors (testbench/cosim/stream_tb.cpp);
 5. generate the whole-pipeline top level from DIR/pipeline.json (scripts/flow/top.py), lint it,
    synthesise its glue and co-simulate it on a whole frame against `render --mode fixed`
-   (the vector set DIR/vectors/frame);
+   (the vector set DIR/vectors/frame); generate its AXI4-Stream wrapper (scripts/flow/axi_stream.py),
+   lint it (and with "axi_stream" in flow.json co-simulate the frame through it) and a FuseSoC core
+   DIR/sss_top.core (scripts/flow/fusesoc.py);
 6. write DIR/hls_report.json, DIR/hls_report.md and DIR/cosim_report.json.
+
+"trace" in flow.json (a unit's name or "top") dumps that bench's runs as FST waveforms into
+DIR/cosim/<name>/; a run with a mismatch always gets one around its first mismatch.
 
 With "rtl_frame" in flow.json only the Verilog and the whole-pipeline bench are built, and the
 frame's L_sss from the RTL goes to the vector set DIR/top/l_sss (what `render --mode rtl` reads).
@@ -25,7 +30,7 @@ import time
 
 import xls
 
-from flow import benches, schema, synthesis, top, vectors, xls_units
+from flow import axi_stream, benches, fusesoc, ports, schema, synthesis, top, vectors, xls_units
 from flow import report as report_tools
 
 
@@ -59,9 +64,15 @@ def main():
     os.makedirs(os.path.join(out, "yosys"), exist_ok=True)
     clock_ps, delay_model = flow["clock_ps"], flow["delay_model"]
     rtl_frame = flow.get("rtl_frame", False)
+    trace = flow.get("trace", "")
+    if trace and trace != "top" and trace not in pipeline.units:
+        sys.exit("xls_flow: %s: trace '%s' is no unit and not 'top' (units: %s)"
+                 % (os.path.join(out, "flow.json"), trace, ", ".join(pipeline.units)))
     report = {"scene": flow["scene"], "profile": flow["profile"], "clock_ps": clock_ps, "delay_model": delay_model,
               "multiplier_width": flow["multiplier_width"],
               "lanes": pipeline.top.lanes, "units": {}, "timings_s": {}}
+    if flow.get("provenance"):
+        report["provenance"] = flow["provenance"]
     started = time.time()
     verilog_paths = {}
     for traced in flow["units"]:
@@ -94,7 +105,8 @@ def main():
     top_lint = synthesis.lint_files(top_paths + unit_files, "sss_top")
     frame_dir = os.path.join(out, flow["top_frame"]["vectors"])
     bench = lambda rtl_output=None: benches.top_cosimulation(os.path.join(out, "cosim", "top"), frame_dir, flow["top_frame"]["frame"],
-                                                             top_paths + unit_files, {"LANES": pipeline.top.lanes}, rtl_output)
+                                                             top_paths + unit_files, {"LANES": pipeline.top.lanes}, rtl_output,
+                                                             trace=trace == "top")
     if rtl_frame:
         t0 = time.time()
         result = bench(os.path.join(out, "top", "l_sss"))
@@ -102,12 +114,20 @@ def main():
         print("xls_flow: sss_top frame: %d pixels in %d cycles, %d mismatches against the C-simulation (%.1f s)"
               % (result["pixels"], result["cycles"], result["mismatches"], time.time() - t0), flush=True)
         return
+    wrapper_path = os.path.join(out, "verilog", "sss_top_axis.v")
+    open(wrapper_path, "w").write(axi_stream.generate_wrapper(pipeline))
+    wrapper = {"verilog": os.path.relpath(wrapper_path, out),
+               "lint": synthesis.lint_files([wrapper_path] + top_paths + unit_files, "sss_top_axis"),
+               "fusesoc_core": os.path.relpath(fusesoc.write_core(out, pipeline, unit_files, top_paths[0], wrapper_path,
+                                                                  "sss_top for scene %s, profile %s" % (flow["scene"], flow["profile"])), out),
+               "fusesoc_targets": list(fusesoc.TARGETS)}
     t0 = time.time()
     cosim = {"units": {}}
     with concurrent.futures.ThreadPoolExecutor(max_workers=os.cpu_count() or 2) as pool:
         synthesised = {name: pool.submit(synthesis.yosys_resources, path, name, os.path.join(out, "yosys", name + ".log"))
                        for name, path in verilog_paths.items()}
-        unit_benches = {name: pool.submit(benches.cosimulate, path, name, vectors_dir(out, name), os.path.join(out, "cosim", name))
+        unit_benches = {name: pool.submit(benches.cosimulate, path, name, vectors_dir(out, name), os.path.join(out, "cosim", name),
+                                          name == trace)
                         for name, path in verilog_paths.items()} if flow.get("cosim", True) else {}
         routed = {name: pool.submit(synthesis.ecp5_place_and_route, path, name, os.path.join(out, "ecp5", name))
                   for name, path in verilog_paths.items()} if flow.get("ecp5", True) else {}
@@ -120,6 +140,9 @@ def main():
                                     os.path.join(out, "ecp5", "sss_top_glue_%d" % l))
                      for l in glue_lanes} if flow.get("ecp5", True) else {}
         top_bench = pool.submit(bench) if flow.get("cosim", True) else None
+        axi_bench = pool.submit(benches.top_cosimulation, os.path.join(out, "cosim", "axi_stream"), frame_dir,
+                                flow["top_frame"]["frame"], [wrapper_path] + top_paths + unit_files, {"LANES": pipeline.top.lanes},
+                                axi_stream=True) if flow.get("cosim", True) and flow.get("axi_stream") else None
         # The whole top, all lanes, RAMs and control, synthesised, placed and routed (slow).
         top_routed = pool.submit(synthesis.ecp5_place_and_route, top_paths[0], "sss_top", os.path.join(out, "ecp5", "sss_top"),
                                  top_paths[1:] + unit_files) if flow.get("route_top") else None
@@ -139,13 +162,18 @@ def main():
             print("xls_flow: %-20s co-simulation %d vectors, %d mismatches, latency %d cycles, %.3f items/cycle"
                   % (name, result["vectors"], result["mismatches"], result["latency_cycles"], result["items_per_cycle"]),
                   flush=True)
+            if result["mismatches"]:
+                print("xls_flow: %-20s first mismatch: %s" % (name, report_tools.describe_mismatch(result["first_mismatch"])),
+                      flush=True)
         glue_result = {l: {"xc7": glue[l].result(), "ecp5": glue_ecp5[l].result() if l in glue_ecp5 else None} for l in glue_lanes}
         top_result = top_bench.result() if top_bench else None
+        axi_result = axi_bench.result() if axi_bench else None
         top_routed_result = top_routed.result() if top_routed else None
     report["timings_s"]["yosys_cosim_ecp5"] = round(time.time() - t0, 2)
     report["kernels"] = {name: report_tools.roll_up(report["units"], units) for name, units in pipeline.kernels.items()}
     report["top"] = report_tools.top_level(pipeline, report["units"], pipeline.top.lanes, glue_result, top_parameters, top_lint,
                                            top_result)
+    report["top"]["axi_stream"] = wrapper
     if top_routed_result:
         report["top"]["ecp5_routed"] = top_routed_result
         print("xls_flow: %-20s routed on the LFE5U-85F: %.1f MHz, %s %% of its LUT4/FF/MULT18/DP16KD (%.0f s)"
@@ -156,17 +184,32 @@ def main():
         print("xls_flow: %-20s co-simulation of a %dx%d frame: %d pixels, %d mismatches, %d cycles, %.2f pixel-entry pairs/cycle"
               % ("sss_top", top_result["frame"]["width"], top_result["frame"]["height"], top_result["pixels"],
                  top_result["mismatches"], top_result["cycles"], top_result["pairs_per_cycle"]), flush=True)
+        if top_result["mismatches"]:
+            print("xls_flow: %-20s first mismatch: %s" % ("sss_top", report_tools.describe_mismatch(top_result["first_mismatch"])),
+                  flush=True)
+    if axi_result:
+        cosim["axi_stream"] = axi_result
+        wrapper["cosimulation"] = {k: axi_result[k] for k in ("pixels", "cycles", "mismatches", "tlast_errors", "framing_error")}
+        print("xls_flow: %-20s co-simulation of the frame through the AXI4-Stream wrapper: %d pixels, %d mismatches, "
+              "%d tlast errors" % ("sss_top_axis", axi_result["pixels"], axi_result["mismatches"], axi_result["tlast_errors"]),
+              flush=True)
     if cosim["units"]:
         cosim["kernels"] = {name: report_tools.roll_up_cosim(cosim["units"], units) for name, units in pipeline.kernels.items()}
         json.dump(cosim, open(os.path.join(out, "cosim_report.json"), "w"), indent=2)
     report["frame_model"] = report_tools.frame_model(pipeline, report, flow["frame"])
+    for entry in list(report["units"].values()) + list(report["kernels"].values()) + [report["top"]]:
+        report_tools.add_percentages(entry)
+    report["ports"] = ports.port_maps(pipeline)
+    report["waveforms"] = report_tools.waveforms(cosim)
     report["timings_s"]["total"] = round(time.time() - started, 2)
     json.dump(report, open(os.path.join(out, "hls_report.json"), "w"), indent=2)
-    report_tools.write_markdown(report, os.path.join(out, "hls_report.md"))
+    report_tools.write_markdown(report, cosim, os.path.join(out, "hls_report.md"))
     failed = [n for n, k in report["units"].items()
               if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"].get(n, {}).get("mismatches")]
     if not top_lint["clean"] or (top_result and top_result["mismatches"]):
         failed.append("sss_top")
+    if not wrapper["lint"]["clean"] or (axi_result and axi_result["mismatches"]):
+        failed.append("sss_top_axis")
     print("xls_flow: wrote %s/hls_report.json and hls_report.md (%.1f s)" % (out, report["timings_s"]["total"]))
     if failed:
         sys.exit("xls_flow: IR or co-simulation mismatches, or lint warnings, in: " + ", ".join(failed))

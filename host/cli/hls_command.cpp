@@ -25,6 +25,8 @@ const std::vector<OptionSpec>& hls_options() {
       {"no-cosim", "", "skip the Verilator co-simulation (resources only, as the sweep uses it)"},
       {"route-top", "", "also synthesise, place and route the whole top at --lanes on the LFE5U-85F (slow; its fmax clocks the frame model)"},
       {"cosim-width", "N", "width of the frame the whole pipeline is co-simulated on (default 64; height by the aspect)"},
+      {"trace", "UNIT|top", "dump that unit's co-simulation, or the whole top's (sss_top), as FST waveforms into DIR/cosim/<name>/ (a run with a mismatch always gets a window around its first one)"},
+      {"axi-stream", "", "also co-simulate the frame through the AXI4-Stream wrapper sss_top_axis (always generated and linted)"},
       {"out", "DIR", "output folder (default out/hls)"},
       {"help", "", "this text"},
   });
@@ -44,8 +46,8 @@ int hls_command(const std::vector<std::string>& args) {
                        "as 'sss cosim'). Then chains the units into the whole pipeline (sss_top: ASL RAM,\n"
                        "interleaved accumulator lanes), lints and synthesises it, and co-simulates a small\n"
                        "frame of the scene through it against 'render --mode fixed'. Writes DIR/ir, DIR/vectors,\n"
-                       "DIR/verilog, DIR/cosim, DIR/yosys, DIR/hls_report.json, DIR/hls_report.md and\n"
-                       "DIR/cosim_report.json.",
+                       "DIR/verilog (with the AXI4-Stream wrapper sss_top_axis.v), DIR/cosim, DIR/yosys,\n"
+                       "DIR/sss_top.core (FuseSoC), DIR/hls_report.json, DIR/hls_report.md and DIR/cosim_report.json.",
                        hls_options());
     return 0;
   }
@@ -66,6 +68,18 @@ int hls_command(const std::vector<std::string>& args) {
   check_scene_fits(scene, *profile);
   const int lanes = cli.get_int("lanes", profile->lanes);
   if (lanes < 1 || lanes > 4096) throw std::runtime_error("--lanes " + std::to_string(lanes) + ": expected 1 to 4096");
+  const std::string trace = cli.get("trace").value_or("");
+  if (!trace.empty()) {
+    if (cli.has("no-cosim")) throw std::runtime_error("--trace needs the co-simulation: drop --no-cosim");
+    std::string names = "top";
+    bool known = trace == "top";
+    for (const auto& unit : describe_pipeline(scene, *profile).units) {
+      names += ", " + unit.name;
+      known = known || trace == unit.name;
+    }
+    if (!known) throw std::runtime_error("--trace '" + trace + "': expected one of " + names);
+  }
+  if (cli.has("axi-stream") && cli.has("no-cosim")) throw std::runtime_error("--axi-stream co-simulates the wrapper: drop --no-cosim");
 
   // The whole pipeline is co-simulated on a small frame of the same scene (its streams dumped by
   // fixed mode; not needed without co-simulation).
@@ -96,6 +110,8 @@ int hls_command(const std::vector<std::string>& args) {
   settings.ecp5 = !cli.has("no-ecp5");
   settings.cosim = !cli.has("no-cosim");
   settings.route_top = cli.has("route-top");
+  settings.trace = trace;
+  settings.axi_stream = cli.has("axi-stream");
   const nlohmann::json frame_info = {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},
                                      {"lights", scene.lights.size()}, {"visible_pixels", counts.pixels},
                                      {"stl_count", counts.stl}, {"asl_count", counts.asl},

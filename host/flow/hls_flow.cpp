@@ -48,7 +48,7 @@ void run_hls_flow(const std::string& out, const PreparedFrame& model, const Prof
   nlohmann::json manifest = {
       {"scene", scene.name}, {"profile", profile.name}, {"clock_ps", settings.clock_ps},
       {"delay_model", settings.delay_model}, {"multiplier_width", settings.multiplier_width}, {"ecp5", settings.ecp5}, {"route_top", settings.route_top}, {"cosim", settings.cosim},
-      {"rtl_frame", settings.rtl_frame}, {"frame", frame_info},
+      {"rtl_frame", settings.rtl_frame}, {"trace", settings.trace}, {"axi_stream", settings.axi_stream}, {"frame", frame_info},
       {"top_frame", {{"vectors", "vectors/frame"}, {"frame", top_frame}}},
       {"units", nlohmann::json::array()}};
   for (const TracedUnit& traced : units) {

@@ -26,6 +26,8 @@ struct HlsFlowSettings {
   bool cosim = true;   // Verilator co-simulation of every unit and of the whole pipeline
   bool route_top = false;  // synthesise, place and route the whole top on the LFE5U-85F (slow)
   bool rtl_frame = false;  // only the Verilog and the whole pipeline's frame (render --mode rtl)
+  std::string trace;       // a unit or "top": its co-simulation dumped as FST waveforms; empty: none
+  bool axi_stream = false; // also co-simulate the frame through the AXI4-Stream wrapper
 };
 
 // The pipeline description of a scene with a profile: its light count and Rd table size.

@@ -1,7 +1,12 @@
 """The HLS report: the units, the design card's kernels as chains of units, the whole pipeline
-(the units' sums plus the top's own logic), and the frame-time model from the schema's cycle
-model at the routed clock; DIR/hls_report.json and a readable DIR/hls_report.md."""
+(the units' sums plus the top's own logic), resources also as a share of one LFE5U-85F and one
+XC7K325T, the co-simulation's results and throughput, the port maps, and the frame-time model
+from the schema's cycle model at the routed clock (or, without place and route, at the XLS clock
+target, an estimate); DIR/hls_report.json and a readable DIR/hls_report.md."""
 import os
+
+from . import ports
+from .synthesis import LFE5U_85F, XC7K325T, percent_of_part
 
 
 RESOURCE_KEYS = ("lut", "ff", "dsp", "bram")
@@ -85,9 +90,19 @@ def roll_up_cosim(units, names):
 
 # The devices the model checks a design against: (LUT, FF, multipliers, block RAMs).
 DEVICES = {
-    "LFE5U-85F": {"lut": 83640, "ff": 83640, "mult": 156, "bram": 208, "units": "LUT4, FF, MULT18X18D, DP16KD"},
-    "XC7K325T": {"lut": 203800, "ff": 407600, "mult": 840, "bram": 890, "units": "LUT6, FF, DSP48E1, RAMB18E1"},
+    "LFE5U-85F": {"lut": LFE5U_85F["lut4"], "ff": LFE5U_85F["ff"], "mult": LFE5U_85F["mult18x18d"], "bram": LFE5U_85F["dp16kd"],
+                  "units": "LUT4, FF, MULT18X18D, DP16KD"},
+    "XC7K325T": {"lut": XC7K325T["lut"], "ff": XC7K325T["ff"], "mult": XC7K325T["dsp"], "bram": XC7K325T["bram"],
+                 "units": "LUT6, FF, DSP48E1, RAMB18E1"},
 }
+
+
+def add_percentages(entry):
+    """A unit's, kernel's or the top's resources also as a share of the parts: xc7 of the
+    XC7K325T, ECP5 of the LFE5U-85F."""
+    entry["resources_xc7_percent_of_XC7K325T"] = percent_of_part(entry["resources_xc7"], XC7K325T)
+    if entry.get("ecp5"):
+        entry["ecp5"]["utilisation_percent"] = percent_of_part(entry["ecp5"], LFE5U_85F)
 # The seed paper's Table 1 (Java, one thread, Core 2 Quad Q9650, 512x512): seconds per frame.
 PAPER_TABLE1 = {"bunny_without_sss_s": 3.497, "bunny_s": 6.775, "bunny_without_rd_table_s": 47.525,
                 "bunny_2_lights_s": 10.427, "bunny_3_lights_s": 12.330, "buddha_s": 11.787, "lucy_s": 14.674}
@@ -120,16 +135,34 @@ def pipeline_resources(pipeline, units, top, family, lanes):
 
 def frame_model(pipeline, report, frame):
     """Frame time from the whole pipeline's cycle model (checked against the co-simulated frame
-    of sss_top) at the slowest unit's ECP5 place-and-route fmax: the design runs on one clock."""
+    of sss_top) at the routed clock: the whole top's, else the slowest unit's ECP5 place-and-route
+    fmax (the design runs on one clock). Without place and route (--no-ecp5) the clock is the XLS
+    clock target, and without co-simulation a unit's latency is its stages plus the flopped input:
+    both estimates, and labelled so."""
     k = report["units"]
     top = report["top"]
     fmax = [x["ecp5"]["fmax_mhz"] for x in k.values() if x.get("ecp5") and x["ecp5"].get("fmax_mhz")]
-    if not fmax or any("latency_cycles" not in x for x in k.values()):
-        return None  # needs both the routed clock and the co-simulated latencies
     routed = top.get("ecp5_routed") or {}
-    clock_mhz = routed.get("fmax_mhz") or min(fmax)
+    estimated = []
+    if routed.get("fmax_mhz"):
+        clock_mhz = routed["fmax_mhz"]
+        clock_source = "the whole top's ECP5 (LFE5U-85F) place-and-route fmax at %d lanes" % report["lanes"]
+    elif fmax:
+        clock_mhz = min(fmax)
+        clock_source = "slowest kernel's ECP5 (LFE5U-85F) place-and-route fmax"
+    else:
+        clock_mhz = 1e6 / report["clock_ps"]
+        clock_source = ("estimate: the XLS clock target (%d ps, %s delay model), not a routed clock (run without --no-ecp5 "
+                        "for one)" % (report["clock_ps"], report["delay_model"]))
+        estimated.append("clock")
+    if all("latency_cycles" in x for x in k.values()):
+        latency = {name: x["latency_cycles"] for name, x in k.items()}
+        latency_source = "co-simulated"
+    else:  # as write_top sizes the lanes' slots (xls_flow.py)
+        latency = {name: x["stages"] + 1 for name, x in k.items()}
+        latency_source = "estimate: each unit's stages + 1 (the flopped input), not co-simulated"
+        estimated.append("latency")
     lanes, slots = report["lanes"], top["parameters"]["slots"]
-    latency = {name: x["latency_cycles"] for name, x in k.items()}
     cycles = lambda l, pixels=frame["visible_pixels"]: pipeline.frame_cycles(latency, frame["stl_count"], frame["asl_count"],
                                                                               pixels, l, slots)
     pass1, pass2 = cycles(lanes)
@@ -161,9 +194,8 @@ def frame_model(pipeline, report, frame):
     return {
         "scene": frame["scene"], "width": frame["width"], "height": frame["height"], "lights": frame["lights"],
         "visible_pixels": frame["visible_pixels"], "stl_count": frame["stl_count"], "asl_count": frame["asl_count"],
-        "lanes": lanes, "slots": slots, "clock_ps": round(1e6 / clock_mhz), "clock_mhz": clock_mhz,
-        "clock_source": ("the whole top's ECP5 (LFE5U-85F) place-and-route fmax at %d lanes" % lanes if routed.get("fmax_mhz")
-                         else "slowest kernel's ECP5 (LFE5U-85F) place-and-route fmax"),
+        "lanes": lanes, "slots": slots, "clock_ps": round(1e6 / clock_mhz), "clock_mhz": round(clock_mhz, 2),
+        "clock_source": clock_source, "latency_source": latency_source, "estimated": estimated,
         "pass1_cycles": pass1, "pass2_cycles": pass2, "frame_ms": round(frame_ms, 3), "fps": round(1000.0 / frame_ms, 2),
         "cycle_model_check": check,
         "lanes_for_60_fps": lanes_for_60, "best_within_one_device": best,
@@ -172,54 +204,138 @@ def frame_model(pipeline, report, frame):
     }
 
 
-def write_markdown(report, path):
-    lines = ["# HLS report", "",
-             "Scene `%s`, profile `%s`, clock target %d ps (%s delay model), Yosys synth_xilinx (7-series); ECP5 "
-             "columns from nextpnr on an LFE5U-85F. The units first, then the design card's kernels as chains of "
-             "units (**bold**; the accumulator includes its lane's Rd ROM units) and the whole pipeline."
-             % (report["scene"], report["profile"], report["clock_ps"], report["delay_model"]), "",
-             "| kernel | stages | latency (cycles) | II | critical path ps | IR check (vectors / mismatches) | lint | LUT | FF | DSP | BRAM18 | ECP5 fmax MHz | LUT4 | FF | MULT18 | DP16KD |",
+def with_percent(value, percent):
+    return "%d (%.2f %%)" % (value, percent)
+
+
+def resources_table(report):
+    """The units, the kernels (bold) and the top, each resource with its share of the part."""
+    lines = ["| kernel | stages | latency (cycles) | II | critical path ps | IR check (vectors / mismatches) | lint | LUT | FF | DSP | BRAM18 | ECP5 fmax MHz | LUT4 | FF | MULT18 | DP16KD |",
              "|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|"]
-    for name, k in list(report["units"].items()) + [("**" + n + "**", v) for n, v in report["kernels"].items()] + [("**top (%d lanes)**" % report["top"]["lanes"], report["top"])]:
-        r = k["resources_xc7"]
+    rows = (list(report["units"].items()) + [("**" + n + "**", v) for n, v in report["kernels"].items()]
+            + [("**top (%d lanes)**" % report["top"]["lanes"], report["top"])])
+    for name, k in rows:
+        r, rp = k["resources_xc7"], k["resources_xc7_percent_of_XC7K325T"]
         e = k.get("ecp5") or {}
-        lines.append("| %s | %d | %s | %d | %s | %d / %d | %s | %d | %d | %d | %d | %s | %s | %s | %s | %s |" % (
-            name, k["stages"], k.get("latency_cycles", "-"), k["ii"] or 1, k.get("critical_path_ps") or "-", k["ir_check"]["vectors"], k["ir_check"]["mismatches"],
-            "clean" if k["lint"]["clean"] else "warnings", r["lut"], r["ff"], r["dsp"], r["bram"],
-            "%.1f" % e["fmax_mhz"] if e.get("fmax_mhz") else "-", e.get("lut4", "-"), e.get("ff", "-"),
-            e.get("mult18x18d", "-"), e.get("dp16kd", "-")))
+        ecp5 = ["%.1f" % e["fmax_mhz"] if e.get("fmax_mhz") else "-"] + (
+            [with_percent(e[key], e["utilisation_percent"][key]) for key in ECP5_KEYS] if e else ["-"] * 4)
+        lines.append("| %s | %d | %s | %d | %s | %d / %d | %s | %s | %s |" % (
+            name, k["stages"], k.get("latency_cycles", "-"), k["ii"] or 1, k.get("critical_path_ps") or "-",
+            k["ir_check"]["vectors"], k["ir_check"]["mismatches"], "clean" if k["lint"]["clean"] else "warnings",
+            " | ".join(with_percent(r[key], rp[key]) for key in RESOURCE_KEYS), " | ".join(ecp5)))
+    return lines
+
+
+def cosimulation_section(cosim):
+    """The benches' results and throughput: per unit (its full-rate run, and both runs' mismatches)
+    and the whole top's frame, with the waveforms and the first mismatch field by field."""
+    lines = ["", "## Co-simulation (Verilator against the C-simulation, bit for bit)", "",
+             "Each bench runs twice: at full rate (cycles, latency and items/cycle below) and with random valid gaps, "
+             "random backpressure and a reset mid-stream; mismatches count both runs.", "",
+             "| unit | vectors | mismatches | latency (cycles) | items/cycle | cycles | waveforms |", "|---|---|---|---|---|---|---|"]
+    for name, c in cosim["units"].items():
+        lines.append("| %s | %d | %d | %d | %.3f | %d | %s |" % (name, c["vectors"], c["mismatches"], c["latency_cycles"],
+                                                               c["items_per_cycle"], c["cycles"], waveform_list(c)))
+    benches = [("sss_top", cosim.get("top")), ("sss_top_axis (AXI4-Stream)", cosim.get("axi_stream"))]
+    if any(b for _, b in benches):
+        lines += ["", "| whole pipeline | frame | pixels | ASL | cycles | pairs/cycle | first L_sss (cycles) | mismatches | waveforms |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for name, t in benches:
+            if t:
+                lines.append("| %s | %dx%d | %d | %d | %d | %.2f | %d | %d | %s |" % (
+                    name, t["frame"]["width"], t["frame"]["height"], t["pixels"], t["asl_count"], t["cycles"],
+                    t["pairs_per_cycle"], t["latency_cycles"], t["mismatches"], waveform_list(t)))
+    for name, c in list(cosim["units"].items()) + [(n, b) for n, b in benches if b]:
+        if c["mismatches"]:
+            lines += ["", "**%s: %d mismatches.** First: %s" % (name, c["mismatches"], describe_mismatch(c["first_mismatch"]))]
+    return lines
+
+
+def waveform_list(result):
+    """The FST files of a bench's runs (whole runs with --trace, windows around a first mismatch)."""
+    files = [r["waveform"] for r in result["runs"].values() if r.get("waveform")]
+    files += ["%s (cycles %d-%d)" % (w["fst"], w["first_cycle"], w["last_cycle"])
+              for w in (r.get("mismatch_waveform") for r in result["runs"].values()) if w]
+    return ", ".join("`%s`" % f for f in files) or "-"
+
+
+def describe_mismatch(first):
+    if not first:
+        return "see the bench's messages"
+    fields = "; ".join("%s %s: expected %s (%.6g) received %s (%.6g)" % (f["name"], f["format"], f["expected"],
+                                                                           f["expected_value"], f["received"], f["received_value"])
+                       for f in first["fields"] if f["differs"])
+    return "record %d at cycle %d: %s" % (first["vector"], first["cycle"], fields or first["what"])
+
+
+def waveforms(cosim):
+    """Every FST file the benches wrote, relative to DIR."""
+    results = list(cosim.get("units", {}).values()) + [cosim[k] for k in ("top", "axi_stream") if cosim.get(k)]
+    return [w for r in results for run in r["runs"].values()
+            for w in [run.get("waveform"), (run.get("mismatch_waveform") or {}).get("fst")] if w]
+
+
+def frame_model_section(m):
+    estimate = " **An estimate**: the %s not measured." % " and the ".join(m["estimated"]) if m["estimated"] else ""
+    lines = ["", "## Frame-time model", "",
+             "Scene `%s` %dx%d, %d light(s): %d visible pixels, STL %d, ASL %d; clock %.1f MHz (%s); unit latencies %s.%s"
+             % (m["scene"], m["width"], m["height"], m["lights"], m["visible_pixels"], m["stl_count"], m["asl_count"],
+                m["clock_mhz"], m["clock_source"], m["latency_source"], estimate), "",
+             "| lanes | pass-1 cycles | pass-2 cycles | frame ms | fps |", "|---|---|---|---|---|",
+             "| %d | %d | %d | %.3f | %.2f |" % (m["lanes"], m["pass1_cycles"], m["pass2_cycles"], m["frame_ms"], m["fps"]),
+             "", "The cycle model against the co-simulated frame: %s." % (
+                 "%d modelled, %d measured (%+.3f %%)" % (m["cycle_model_check"]["modelled_cycles"], m["cycle_model_check"]["cycles"],
+                                                          m["cycle_model_check"]["error_percent"])
+                 if m["cycle_model_check"] else "not co-simulated"),
+             "", "60 fps needs %s lanes. Best within one device:" % m["lanes_for_60_fps"], ""]
+    for family, b in m["best_within_one_device"].items():
+        lines.append("* %s: %d lanes, %.1f fps (limited by %s; %s)" % (family, b["lanes"], b["fps"],
+                                                                     ", ".join(b["limited_by"]) or "-", b["units"]))
+    return lines + ["", "C-simulation (float mode) of the same frame: %.0f ms. The paper's Table 1 (Java, 512x512): "
+                    "bunny %.3f s with subsurface scattering." % (m["csim_float_ms"], PAPER_TABLE1["bunny_s"])]
+
+
+def write_markdown(report, cosim, path):
+    provenance = report.get("provenance")
+    lines = ["# HLS report", ""]
+    if provenance:
+        lines += ["Made by " + ", ".join("%s `%s`" % kv for kv in provenance.items()) + ".", ""]
+    lines += ["Scene `%s`, profile `%s`, clock target %d ps (%s delay model), Yosys synth_xilinx (7-series; %% of one XC7K325T: "
+              "203,800 LUT, 407,600 FF, 840 DSP48E1, 890 RAMB18 = 445 RAMB36); ECP5 columns from nextpnr on an LFE5U-85F "
+              "(%% of its 83,640 LUT4, 83,640 FF, 156 MULT18X18D, 208 DP16KD; a unit's include its pin harness). The units "
+              "first, then the design card's kernels as chains of units (**bold**; the accumulator includes its lane's Rd ROM "
+              "units) and the whole pipeline." % (report["scene"], report["profile"], report["clock_ps"], report["delay_model"]), ""]
+    lines += resources_table(report)
     top = report["top"]
     p = top["parameters"]
+    glue, glue_percent = top["glue_xc7"], percent_of_part(top["glue_xc7"], XC7K325T)
     lines += ["", "## Whole pipeline (sss_top)", "",
               "%d lanes x %d slots (a lane interleaves %d pixels, so B's loop through its %d-cycle chain takes an item a "
               "cycle), an ASL RAM of %d words (capacity %d), pass-1 FIFOs of %d. Lint: %s. The top's own logic (ASL RAM, "
-              "FIFOs, lane buffers, control) adds %d LUT, %d FF, %d BRAM18 (7-series) to the units."
+              "FIFOs, lane buffers, control) adds %s LUT, %s FF, %s BRAM18 (7-series, %% of the XC7K325T) to the units."
               % (p["lanes"], p["slots"], p["slots"], p["lane_latency"], p["asl_depth"], p["asl_capacity"], p["fifo_depth"],
-                 "clean" if top["lint"]["clean"] else "warnings", top["glue_xc7"]["lut"], top["glue_xc7"]["ff"],
-                 top["glue_xc7"]["bram"])]
-    measured = top.get("frame_cycles_measured")
-    if measured:
-        lines += ["", "Co-simulated frame %dx%d: %d pixels, ASL %d, %d cycles, first L_sss after %d cycles."
-                  % (measured["frame"]["width"], measured["frame"]["height"], measured["pixels"], measured["asl_count"],
-                     measured["cycles"], top["latency_cycles"])]
-    m = report.get("frame_model")
-    if m:
-        lines += ["", "## Frame-time model", "",
-                  "Scene `%s` %dx%d, %d light(s): %d visible pixels, STL %d, ASL %d; clock %.1f MHz (%s)."
-                  % (m["scene"], m["width"], m["height"], m["lights"], m["visible_pixels"], m["stl_count"],
-                     m["asl_count"], m["clock_mhz"], m["clock_source"]), "",
-                  "| lanes | pass-1 cycles | pass-2 cycles | frame ms | fps |", "|---|---|---|---|---|",
-                  "| %d | %d | %d | %.3f | %.2f |" % (m["lanes"], m["pass1_cycles"], m["pass2_cycles"], m["frame_ms"], m["fps"]),
-                  "", "The cycle model against the co-simulated frame: %s." % (
-                      "%d modelled, %d measured (%+.3f %%)" % (m["cycle_model_check"]["modelled_cycles"],
-                                                               m["cycle_model_check"]["cycles"],
-                                                               m["cycle_model_check"]["error_percent"])
-                      if m["cycle_model_check"] else "not co-simulated"),
-                  "", "60 fps needs %s lanes. Best within one device:" % m["lanes_for_60_fps"], ""]
-        for family, b in m["best_within_one_device"].items():
-            lines.append("* %s: %d lanes, %.1f fps (limited by %s; %s)" % (family, b["lanes"], b["fps"],
-                                                                         ", ".join(b["limited_by"]) or "-", b["units"]))
-        lines += ["", "C-simulation (float mode) of the same frame: %.0f ms. The paper's Table 1 (Java, 512x512): "
-                  "bunny %.3f s with subsurface scattering." % (m["csim_float_ms"], PAPER_TABLE1["bunny_s"])]
-    lines += ["", "Timings (s): " + ", ".join("%s %.1f" % kv for kv in report["timings_s"].items()), ""]
+                 "clean" if top["lint"]["clean"] else "warnings", with_percent(glue["lut"], glue_percent["lut"]),
+                 with_percent(glue["ff"], glue_percent["ff"]), with_percent(glue["bram"], glue_percent["bram"]))]
+    routed = top.get("ecp5_routed")
+    if routed:
+        u = routed["utilisation_percent"]
+        lines += ["", "Routed whole on the LFE5U-85F: %.1f MHz; %s LUT4, %s FF, %s MULT18X18D, %s DP16KD." % (
+            routed["fmax_mhz"] or 0, *(with_percent(routed[key], u[key]) for key in ECP5_KEYS))]
+    wrapper = top.get("axi_stream")
+    if wrapper:
+        lines += ["", "AXI4-Stream wrapper `sss_top_axis` (`%s`): lint %s; FuseSoC core `%s` (targets %s)."
+                  % (wrapper["verilog"], "clean" if wrapper["lint"]["clean"] else "warnings", wrapper["fusesoc_core"],
+                     ", ".join(wrapper["fusesoc_targets"]))]
+    if cosim.get("units") or cosim.get("top"):
+        lines += cosimulation_section(cosim)
+    if report.get("frame_model"):
+        lines += frame_model_section(report["frame_model"])
+    lines += ["", "## Port maps", "",
+              "Every bus with its fields (element 0 in the most significant bits; format s/u<integer bits>.<fraction bits>, "
+              "the integer bits include the sign) and where the top takes each input from.", ""]
+    maps = report["ports"]
+    lines += ports.markdown("sss_top", maps["sss_top"]) + ports.markdown("sss_top_axis", maps["sss_top_axis"])
+    for name, unit_ports in maps["units"].items():
+        lines += ports.markdown(name, unit_ports)
+    lines += ["Timings (s): " + ", ".join("%s %.1f" % kv for kv in report["timings_s"].items()), ""]
     open(path, "w").write("\n".join(lines))
