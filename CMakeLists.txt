@@ -69,17 +69,33 @@ target_link_libraries(host INTERFACE sss_cli)
 add_executable(sss host/cli/main.cpp)
 target_link_libraries(sss PRIVATE host)
 
+# `cmake --install build --prefix P`: P/bin/sss and, in P/share/sss, what it reads at run time (the
+# data, the flow's scripts, its benches and RTL modules, the headers those benches include). The
+# executable finds them relative to itself, so the installed tree can be moved as a whole.
+include(GNUInstallDirs)
+set(SSS_INSTALL_SHARE ${CMAKE_INSTALL_DATADIR}/sss)
+file(RELATIVE_PATH SSS_SHARE_FROM_BIN /${CMAKE_INSTALL_BINDIR} /${SSS_INSTALL_SHARE})
+target_compile_definitions(sss_support PRIVATE SSS_SHARE_FROM_BIN="${SSS_SHARE_FROM_BIN}")
+install(TARGETS sss RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
+install(DIRECTORY data scripts DESTINATION ${SSS_INSTALL_SHARE} PATTERN __pycache__ EXCLUDE)
+install(DIRECTORY hls/rtl DESTINATION ${SSS_INSTALL_SHARE}/hls)
+install(DIRECTORY testbench/cosim DESTINATION ${SSS_INSTALL_SHARE}/testbench)
+install(FILES host/support/vector_set.h host/support/files.h DESTINATION ${SSS_INSTALL_SHARE}/host/support)
+install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
+
 enable_testing()
 file(GLOB TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_SOURCE_DIR}/testbench/csim/*.cpp)
 add_executable(csim_tests ${TEST_SOURCES})
 target_link_libraries(csim_tests PRIVATE host Catch2::Catch2)
 target_compile_definitions(csim_tests PRIVATE SSS_BUNNY_PATH="${CMAKE_SOURCE_DIR}/../shared/models/bunny.ply")
 include(Catch)
-catch_discover_tests(csim_tests)
+catch_discover_tests(csim_tests PROPERTIES LABELS unit)
 
 # The command line, end to end.
 add_test(NAME cli_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_render.sh $<TARGET_FILE:sss>)
 add_test(NAME cli_help COMMAND sss render --help)
+# `cmake --install` gives a tree that still works after it is moved.
+add_test(NAME install_relocatable COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_install.sh ${CMAKE_BINARY_DIR})
 # The layer check refuses an include from a layer above.
 add_test(NAME layers_refuse_upward_include COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_layers.sh ${CMAKE_SOURCE_DIR})
 # The tracing front end refuses data-dependent control at compile time.
@@ -103,3 +119,10 @@ add_test(NAME fit_default COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_
 add_test(NAME fit_bunny COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_fit.sh $<TARGET_FILE:sss>
                                 ${CMAKE_SOURCE_DIR}/data/scenes/bunny.json 0.1 ${CMAKE_BINARY_DIR}/fit_design_cache)
 set_tests_properties(fit_default fit_bunny PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+
+# CTest labels: unit (the C-simulation's Catch2 tests and the build's own checks, seconds), cli
+# (the command line end to end, a minute or two), flow (XLS, Verilator, Yosys, nextpnr: minutes
+# each). `ctest --preset quick` runs unit and cli; CI runs everything.
+set_tests_properties(layers_refuse_upward_include trace_rejects_data_dependent_branch PROPERTIES LABELS unit)
+set_tests_properties(cli_render cli_help accuracy_small install_relocatable PROPERTIES LABELS cli)
+set_tests_properties(hls_flow rtl_render route_top_small sweep_quick fit_default fit_bunny PROPERTIES LABELS flow)

@@ -1,5 +1,6 @@
 // sss: the translucent-rendering pipeline's one executable.
 #include "host/cli/commands.h"
+#include "host/support/install_paths.h"
 #include "host/support/provenance.h"
 
 #include <cstdio>
@@ -28,7 +29,7 @@ int main(int argc, char** argv) {
   sss::record_command_line(argc, argv);
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (!args.empty() && args[0] == "--version") {
-    std::printf("sss %s (commit %s)\n", sss::version().c_str(), sss::commit().c_str());
+    std::printf("sss %s (commit %s)\nfiles: %s\n", sss::version().c_str(), sss::commit().c_str(), sss::project_root().c_str());
     return 0;
   }
   if (args.empty() || args[0] == "--help" || args[0] == "-h" || args[0] == "help") {

@@ -13,7 +13,7 @@ std::string project_root() {
     std::error_code error;
     const fs::path executable = fs::read_symlink("/proc/self/exe", error);
     if (!error) {
-      const fs::path installed = executable.parent_path().parent_path() / "share" / "sss";
+      const fs::path installed = (executable.parent_path() / SSS_SHARE_FROM_BIN).lexically_normal();
       if (fs::exists(installed / "data" / "materials.json")) return installed.string();
     }
     return std::string(SSS_SOURCE_DIR);

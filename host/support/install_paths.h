@@ -8,7 +8,8 @@
 
 namespace sss {
 
-// PREFIX/share/sss when the executable is installed there, else the source tree it was built from.
+// PREFIX/share/sss when the executable is installed as PREFIX/bin/sss (the install layout of
+// CMakeLists.txt), else the source tree it was built from.
 std::string project_root();
 
 // $SSS_DATA_DIR, else project_root()/data: materials.json, profiles/, scenes/.
