@@ -104,6 +104,10 @@ add_test(NAME trace_rejects_data_dependent_branch
 # The HLS flow: XLS IR, Verilog, lint, Yosys and Verilator co-simulation of every kernel.
 add_test(NAME hls_flow COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_hls.sh $<TARGET_FILE:sss>)
 set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)
+# --trace, the field-by-field mismatch report and its automatic FST window (a corrupted vector set).
+add_test(NAME cosim_mismatch_report COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_cosim_mismatch.sh $<TARGET_FILE:sss>)
+# The AXI4-Stream wrapper co-simulated on a frame, and the FuseSoC core's lint and synthesis targets.
+add_test(NAME axi_stream_wrapper COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_axi_stream.sh $<TARGET_FILE:sss>)
 add_test(NAME rtl_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_rtl.sh $<TARGET_FILE:sss>)
 set_tests_properties(rtl_render PROPERTIES TIMEOUT 1200)
 # The whole top at one lane, placed and routed on the LFE5U-85F (a few minutes).

@@ -302,7 +302,7 @@ def write_markdown(report, cosim, path):
         lines += ["Made by " + ", ".join("%s `%s`" % kv for kv in provenance.items()) + ".", ""]
     lines += ["Scene `%s`, profile `%s`, clock target %d ps (%s delay model), Yosys synth_xilinx (7-series; %% of one XC7K325T: "
               "203,800 LUT, 407,600 FF, 840 DSP48E1, 890 RAMB18 = 445 RAMB36); ECP5 columns from nextpnr on an LFE5U-85F "
-              "(%% of its 83,640 LUT4, 83,640 FF, 156 MULT18X18D, 208 DP16KD; a unit's include its pin harness). The units "
+              "(%% of its 83,640 LUT4, 83,640 FF, 156 MULT18X18D, 208 DP16KD; a unit's figures include its pin harness). The units "
               "first, then the design card's kernels as chains of units (**bold**; the accumulator includes its lane's Rd ROM "
               "units) and the whole pipeline." % (report["scene"], report["profile"], report["clock_ps"], report["delay_model"]), ""]
     lines += resources_table(report)

@@ -128,8 +128,9 @@ def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seed=1):
               "mult18x18d": used.get("MULT18X18D", 0), "dp16kd": used.get("DP16KD", 0),
               "device": "LFE5U-85F-CABGA381", "includes": "the harness's two shift registers (FFs and a mux per output bit)",
               "seconds": round(time.time() - started, 2), "synth_seconds": round(synth_s, 2),
-              "log": os.path.relpath(log, os.path.dirname(work)),
-              "report": os.path.relpath(os.path.join(work, "nextpnr_report.json"), os.path.dirname(work))}
+              # Relative to the flow's DIR (work is DIR/ecp5/<name>), as the report names every file.
+              "log": os.path.relpath(log, os.path.dirname(os.path.dirname(work))),
+              "report": os.path.relpath(os.path.join(work, "nextpnr_report.json"), os.path.dirname(os.path.dirname(work)))}
     result["utilisation_percent"] = percent_of_part(result, LFE5U_85F)
     result["critical_path"] = critical_path(report)
     return result

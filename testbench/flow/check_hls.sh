@@ -26,6 +26,17 @@ for name, k in report["kernels"].items():
 for name, u in report["units"].items():
     # The scheduled critical path fits the clock it was scheduled at.
     assert u["critical_path_ps"] and 0 < u["critical_path_ps"] <= report["clock_ps"], (name, u["critical_path_ps"])
+    # nextpnr's report: the routed critical path's delay is the period of the fmax it reports
+    # (two parts of its JSON), split into logic and routing; utilisation of the LFE5U-85F's
+    # 83,640 LUT4 and 156 MULT18X18D.
+    e = u["ecp5"]
+    path = e["critical_path"]
+    assert e["fmax_mhz"] > 0 and abs(path["total_ns"] - 1000.0 / e["fmax_mhz"]) < 0.02 * path["total_ns"], (name, e["fmax_mhz"], path)
+    assert path["logic_ns"] > 0 and path["routing_ns"] > 0 and abs(path["logic_ns"] + path["routing_ns"] - path["total_ns"]) < 0.01, path
+    assert e["lut4"] > 0 and abs(e["utilisation_percent"]["lut4"] - 100.0 * e["lut4"] / 83640) < 0.01, (name, e)
+    assert abs(e["utilisation_percent"]["mult18x18d"] - 100.0 * e["mult18x18d"] / 156) < 0.01, (name, e)
+    assert os.path.exists(os.path.join(d, e["report"])) and os.path.exists(os.path.join(d, e["log"])), e
+assert report["frame_model"]["estimated"] == [], report["frame_model"]["estimated"]  # routed clock, co-simulated latencies
 
 top, lanes = report["top"], report["lanes"]
 for key in ("stages", "latency_cycles", "ii", "clock_ps", "critical_path_ps", "lut", "ff", "dsp", "bram"):
