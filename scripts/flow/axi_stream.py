@@ -5,9 +5,10 @@ with tlast at the frame's end, aclk and an active-low aresetn. tdata is a whole 
 (the AXI4-Stream rule): the record sits in its low bits, the rest is zero on the output and
 ignored on the inputs. tvalid/tready are sss_top's valid/ready unchanged: they already follow
 the AXI handshake (a transfer when both are high; sss_top's output holds its valid until it is
-taken, and none of its readies waits for a valid), so the wrapper adds no cycle and no buffer. The frame's sizes stay plain inputs (stl_count, pixel_count), as
-sss_top needs them before the first record; the inputs' tlast is checked against them
-(framing_error, sticky until reset) and m_axis_l_sss_tlast marks the frame's last L_sss.
+taken, and none of its readies waits for a valid), so the wrapper adds no cycle and no buffer.
+The frame's sizes stay plain inputs (stl_count, pixel_count), as sss_top needs them before the
+first record; the inputs' tlast is checked against them (framing_error, sticky until reset) and
+m_axis_l_sss_tlast marks the frame's last L_sss.
 """
 from . import ports
 

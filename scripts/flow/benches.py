@@ -96,7 +96,8 @@ def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
         command = [binary, vectors_dir] + arguments[label]
         if trace:
             path = os.path.join(work, "%s_%s.fst" % (name, label))
-            runs[label] = dict(run_bench(command + fst_arguments(path, WHOLE_RUN), "cosim of %s (%s)" % (name, label)), waveform=in_flow_dir(path, work))
+            runs[label] = dict(run_bench(command + fst_arguments(path, WHOLE_RUN), "cosim of %s (%s)" % (name, label)),
+                               waveform=in_flow_dir(path, work))
         else:
             runs[label] = run_bench(command, "cosim of %s (%s)" % (name, label))
     if any(r["mismatches"] for r in runs.values()):
@@ -141,7 +142,8 @@ def top_cosimulation(work, frame_dir, frame, verilog_paths, parameters, rtl_outp
         if not trace:
             return run_bench(command, "top co-simulation (%s)" % label)
         path = os.path.join(work, "%s_%s.fst" % (prefix, label))
-        return dict(run_bench(command + fst_arguments(path, WHOLE_RUN), "top co-simulation (%s)" % label), waveform=in_flow_dir(path, work))
+        return dict(run_bench(command + fst_arguments(path, WHOLE_RUN), "top co-simulation (%s)" % label),
+                    waveform=in_flow_dir(path, work))
 
     full = run("full_rate")
     if full["asl_overflow"] != notes["asl_overflow"]:  # survivors beyond the capacity, as counted by the C-simulation
