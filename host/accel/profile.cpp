@@ -1,4 +1,5 @@
 #include "host/accel/profile.h"
+#include "host/support/errors.h"
 #include "host/support/install_paths.h"
 
 #include "host/scene/material.h"
@@ -43,12 +44,12 @@ std::vector<std::pair<std::string, hls::Format*>> format_fields(hls::KernelForma
 
 void require_known(const json& object, const std::set<std::string>& known, const std::string& where) {
   for (auto it = object.begin(); it != object.end(); ++it)
-    if (!known.count(it.key())) throw std::runtime_error(where + ": unknown field '" + it.key() + "'");
+    if (!known.count(it.key())) throw InputError(where + ": unknown field '" + it.key() + "'");
 }
 
 int integer_in(const json& value, const std::string& where, int lo, int hi) {
   if (!value.is_number_integer() || value.get<long long>() < lo || value.get<long long>() > hi)
-    throw std::runtime_error(where + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
+    throw InputError(where + ": expected an integer in [" + std::to_string(lo) + ", " + std::to_string(hi) + "]");
   return value.get<int>();
 }
 
@@ -56,26 +57,26 @@ hls::Quantization parse_quantization(const json& value, const std::string& where
   const std::string name = value.get<std::string>();
   if (name == "truncate") return hls::Quantization::Truncate;
   if (name == "round") return hls::Quantization::RoundHalfUp;
-  throw std::runtime_error(where + ": quantization '" + name + "' is not 'truncate' or 'round'");
+  throw InputError(where + ": quantization '" + name + "' is not 'truncate' or 'round'");
 }
 
 hls::Overflow parse_overflow(const json& value, const std::string& where) {
   const std::string name = value.get<std::string>();
   if (name == "saturate") return hls::Overflow::Saturate;
   if (name == "wrap") return hls::Overflow::Wrap;
-  throw std::runtime_error(where + ": overflow '" + name + "' is not 'saturate' or 'wrap'");
+  throw InputError(where + ": overflow '" + name + "' is not 'saturate' or 'wrap'");
 }
 
 hls::Format parse_format(const json& value, const hls::Format& defaults, const std::string& where) {
-  if (!value.is_object()) throw std::runtime_error(where + ": expected {\"int\", \"frac\", \"signed\"}");
+  if (!value.is_object()) throw InputError(where + ": expected {\"int\", \"frac\", \"signed\"}");
   require_known(value, {"int", "frac", "signed", "quantization", "overflow"}, where);
   hls::Format format = defaults;
-  if (!value.contains("int") || !value.contains("frac")) throw std::runtime_error(where + ": needs 'int' and 'frac'");
+  if (!value.contains("int") || !value.contains("frac")) throw InputError(where + ": needs 'int' and 'frac'");
   const int int_bits = integer_in(value["int"], where + ".int", -64, 62);
   format.frac = integer_in(value["frac"], where + ".frac", -64, 124);
   format.width = int_bits + format.frac;
   if (format.width < 1 || format.width > hls::kMaxFixedWidth)
-    throw std::runtime_error(where + ": int + frac = " + std::to_string(format.width) + " bits, must be in [1, " +
+    throw InputError(where + ": int + frac = " + std::to_string(format.width) + " bits, must be in [1, " +
                              std::to_string(hls::kMaxFixedWidth) + "]");
   if (value.contains("signed")) format.is_signed = value["signed"].get<bool>();
   if (value.contains("quantization")) format.quantization = parse_quantization(value["quantization"], where);
@@ -104,14 +105,14 @@ std::unique_ptr<Profile> load_profile(const std::string& name_or_path) {
   if (!file) {
     std::string known;
     for (const std::string& n : profile_names()) known += (known.empty() ? "" : ", ") + n;
-    throw std::runtime_error(path + ": no such precision profile (known: " + known + ")");
+    throw InputError(path + ": no such precision profile (known: " + known + ")");
   }
   const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
   json root;
   try {
     root = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw std::runtime_error(path + ": not valid JSON: " + e.what());
+    throw InputError(path + ": not valid JSON: " + e.what());
   }
   auto profile = std::make_unique<Profile>();
   profile->path = path;
@@ -145,20 +146,20 @@ std::unique_ptr<Profile> load_profile(const std::string& name_or_path) {
       if (r.contains("octaves")) c.octaves = integer_in(r["octaves"], path + ": rsqrt.octaves", 1, 120);
       if (r.contains("newton_steps")) c.newton_steps = integer_in(r["newton_steps"], path + ": rsqrt.newton_steps", 0, 8);
     }
-    if (!root.contains("formats") || !root["formats"].is_object()) throw std::runtime_error(path + ": needs an object 'formats'");
+    if (!root.contains("formats") || !root["formats"].is_object()) throw InputError(path + ": needs an object 'formats'");
     const json& formats = root["formats"];
     const auto fields = format_fields(profile->formats);
     std::set<std::string> known;
     for (const auto& [key, format] : fields) known.insert(key);
     require_known(formats, known, path + ": formats");
     for (const auto& [key, format] : fields) {
-      if (!formats.contains(key)) throw std::runtime_error(path + ": formats: missing '" + key + "'");
+      if (!formats.contains(key)) throw InputError(path + ": formats: missing '" + key + "'");
       *format = parse_format(formats[key], defaults, path + ": formats." + key);
       profile->counter_names.push_back(key);
       format->counter = &profile->counters.emplace_back();
     }
   } catch (const json::exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
+    throw InputError(path + ": " + e.what());
   }
   return profile;
 }

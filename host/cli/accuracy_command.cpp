@@ -3,6 +3,7 @@
 // error on a coarsely sampled slab, the marble sphere, the default scene and the bunny, for each
 // way of representing a sample (point or footprint, relaxed or not, more samples).
 #include "host/cli/cli.h"
+#include "host/support/errors.h"
 #include "host/support/files.h"
 #include "host/support/install_paths.h"
 #include "host/cli/commands.h"
@@ -93,11 +94,11 @@ int accuracy_command(const std::vector<std::string>& args) {
     return 0;
   }
   const int size = cli.get_int("width", 256);
-  if (size < 16 || size > 4096) throw std::runtime_error("--width must be in [16, 4096]");
+  if (size < 16 || size > 4096) throw InputError("--width must be in [16, 4096]");
   const std::string out = cli.get("out").value_or("out/accuracy");
   prepare_output_directory(out);
   if (const auto mesh = cli.get("mesh"); mesh && !std::filesystem::exists(*mesh))
-    throw std::runtime_error(*mesh + ": no such mesh file");
+    throw InputError(*mesh + ": no such mesh file");
   nlohmann::json report = {{"slab_reference", nlohmann::json::array()}, {"float", nlohmann::json::array()}};
   std::string md = "# sss accuracy\n\n## The reference against the lit slab's closed form\n\n"
                    "Largest |L_sss - Ft(1)^2 I Rd_total / pi| / that, over the lit face's pixels whose edge "

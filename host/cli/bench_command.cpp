@@ -1,4 +1,5 @@
 #include "host/cli/cli.h"
+#include "host/support/errors.h"
 #include "host/support/provenance.h"
 #include "host/support/files.h"
 #include "host/support/install_paths.h"
@@ -63,7 +64,7 @@ int bench_command(const std::vector<std::string>& args) {
     profiles.push_back(load_profile(name));
   std::vector<std::vector<std::string>> runs = {{"--scene", "default", "--width", width, "--height", height}};
   if (const auto mesh = cli.get("mesh")) {
-    if (!std::filesystem::exists(*mesh)) throw std::runtime_error(*mesh + ": no such mesh file");
+    if (!std::filesystem::exists(*mesh)) throw InputError(*mesh + ": no such mesh file");
     runs.push_back({"--scene", data_dir() + "/scenes/bunny.json", "--mesh", *mesh, "--width", width,
                     "--height", height});
   }

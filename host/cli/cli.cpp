@@ -1,4 +1,5 @@
 #include "host/cli/cli.h"
+#include "host/support/errors.h"
 
 #include <sstream>
 #include <stdexcept>
@@ -9,15 +10,15 @@ CommandLine::CommandLine(const std::vector<std::string>& args, const std::vector
   for (std::size_t i = 0; i < args.size(); ++i) {
     // "-h" is "--help"; "--name=value" is "--name value" (the value may then start with "--").
     const std::string arg = args[i] == "-h" ? "--help" : args[i];
-    if (arg.rfind("--", 0) != 0) throw std::runtime_error("unexpected argument '" + arg + "' (options start with --)");
+    if (arg.rfind("--", 0) != 0) throw InputError("unexpected argument '" + arg + "' (options start with --)");
     const std::size_t equals = arg.find('=');
     const std::string name = arg.substr(2, equals == std::string::npos ? std::string::npos : equals - 2);
     const OptionSpec* spec = nullptr;
     for (const OptionSpec& s : specs)
       if (s.name == name) spec = &s;
-    if (!spec) throw std::runtime_error("unknown option '--" + name + "' (see --help)");
+    if (!spec) throw InputError("unknown option '--" + name + "' (see --help)");
     if (equals != std::string::npos) {
-      if (spec->value_name.empty()) throw std::runtime_error("option '--" + name + "' takes no value (got '" + arg + "')");
+      if (spec->value_name.empty()) throw InputError("option '--" + name + "' takes no value (got '" + arg + "')");
       values_[name] = arg.substr(equals + 1);
     } else if (spec->value_name.empty()) {
       values_[name] = "";
@@ -26,7 +27,7 @@ CommandLine::CommandLine(const std::vector<std::string>& args, const std::vector
     } else if (spec->value_optional) {
       values_[name] = "";
     } else {
-      throw std::runtime_error("option '" + arg + "' needs a value (" + spec->value_name + ")");
+      throw InputError("option '" + arg + "' needs a value (" + spec->value_name + ")");
     }
   }
 }
@@ -48,7 +49,7 @@ T parse_whole(const std::string& option, const std::string& text, Parse parse, c
     if (used == text.size()) return value;
   } catch (const std::exception&) {
   }
-  throw std::runtime_error("option '--" + option + "': '" + text + "' is not " + kind);
+  throw InputError("option '--" + option + "': '" + text + "' is not " + kind);
 }
 
 }  // namespace

@@ -1,6 +1,7 @@
 // sss compare: the error metrics of one image against another (any two EXR renders of a scene,
 // e.g. two reference tolerances), as in render --compare.
 #include "host/cli/cli.h"
+#include "host/support/errors.h"
 #include "host/cli/commands.h"
 #include "host/support/metrics.h"
 #include "host/render/render.h"
@@ -24,7 +25,7 @@ int compare_command(const std::vector<std::string>& args) {
     std::fputs(usage("compare", "error metrics of one image against a yardstick image", specs).c_str(), stdout);
     return 0;
   }
-  if (!cli.has("test") || !cli.has("reference")) throw std::runtime_error("compare needs --test FILE and --reference FILE");
+  if (!cli.has("test") || !cli.has("reference")) throw InputError("compare needs --test FILE and --reference FILE");
   const Image test = read_image(*cli.get("test")), reference = read_image(*cli.get("reference"));
   const ImageError error = image_error(test, reference);
   if (const auto path = cli.get("diff")) {

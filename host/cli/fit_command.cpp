@@ -1,4 +1,5 @@
 #include "host/cli/cli.h"
+#include "host/support/errors.h"
 #include "host/support/provenance.h"
 #include "host/support/files.h"
 #include "host/cli/commands.h"
@@ -126,18 +127,18 @@ int fit_command(const std::vector<std::string>& args) {
     return 0;
   }
   // Every input is checked before anything is rendered or written.
-  if (!cli.has("out") || cli.get("out")->empty()) throw std::runtime_error("--out DIR is required");
-  if (!cli.has("max-error")) throw std::runtime_error("--max-error E is required");
+  if (!cli.has("out") || cli.get("out")->empty()) throw InputError("--out DIR is required");
+  if (!cli.has("max-error")) throw InputError("--max-error E is required");
   const double bound = cli.get_double("max-error", 0.0);
   if (!(bound > 0.0) || !std::isfinite(bound))
-    throw std::runtime_error("--max-error " + *cli.get("max-error") + ": must be a finite number > 0");
+    throw InputError("--max-error " + *cli.get("max-error") + ": must be a finite number > 0");
   const std::string metric = cli.get("metric").value_or("sss_rel_rmse");
   if (std::find(kMetrics.begin(), kMetrics.end(), metric) == kMetrics.end())
-    throw std::runtime_error("--metric '" + metric + "': unknown (known: sss_rel_rmse, beauty_rel_rmse)");
+    throw InputError("--metric '" + metric + "': unknown (known: sss_rel_rmse, beauty_rel_rmse)");
   const double fps = cli.get_double("fps", 0.0);
-  if (cli.has("fps") && !(fps > 0.0)) throw std::runtime_error("--fps " + *cli.get("fps") + ": must be > 0");
+  if (cli.has("fps") && !(fps > 0.0)) throw InputError("--fps " + *cli.get("fps") + ": must be > 0");
   const int clock_ps = cli.get_int("clock-ps", 4000);
-  if (clock_ps < 100 || clock_ps > 1000000) throw std::runtime_error("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
+  if (clock_ps < 100 || clock_ps > 1000000) throw InputError("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
   const std::string out = cli.get("out").value();
   // The report is written beside `out` and renamed into place at the end.
   prepare_output_directory(fs::path(out).parent_path().empty() ? "." : fs::path(out).parent_path().string());
@@ -163,7 +164,7 @@ int fit_command(const std::vector<std::string>& args) {
     char message[256];
     std::snprintf(message, sizeof message, "--max-error %g is tighter than float mode itself reaches on scene '%s': %s = %.4g",
                   bound, scene.name.c_str(), metric.c_str(), float_error);
-    throw std::runtime_error(message);
+    throw InputError(message);
   }
   note("scene '" + scene.name + "', bound " + metric + " <= " + std::to_string(bound) + "; float mode reaches " +
        std::to_string(float_error));
@@ -202,7 +203,7 @@ int fit_command(const std::vector<std::string>& args) {
   if (fps > 0.0) {
     sizes.lanes = lanes_for_frame_rate(describe_pipeline(scene, *generic), bounds, fps, 1e12 / clock_ps, nominal_unit_latency());
     if (sizes.lanes < 1 || sizes.lanes > 1024)
-      throw std::runtime_error("--fps " + *cli.get("fps") + ": out of reach at " + std::to_string(clock_ps) + " ps");
+      throw InputError("--fps " + *cli.get("fps") + ": out of reach at " + std::to_string(clock_ps) + " ps");
     note("lanes " + std::to_string(sizes.lanes) + ": the fewest that reach " + *cli.get("fps") +
          " fps in the cycle model (hls/pipeline/schedule.h) with the nominal unit latencies");
   } else {

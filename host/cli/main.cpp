@@ -1,5 +1,6 @@
 // sss: the translucent-rendering pipeline's one executable.
 #include "host/cli/commands.h"
+#include "host/support/errors.h"
 #include "host/support/install_paths.h"
 #include "host/support/provenance.h"
 
@@ -47,7 +48,10 @@ int main(int argc, char** argv) {
     if (args[0] == "accuracy") return sss::accuracy_command(rest);
     std::fprintf(stderr, "sss: unknown command '%s'\n\n%s", args[0].c_str(), kUsage);
     return 2;
-  } catch (const std::exception& e) {
+  } catch (const sss::InputError& e) {  // bad input or usage
+    std::fprintf(stderr, "sss %s: error: %s\n", args[0].c_str(), e.what());
+    return 2;
+  } catch (const std::exception& e) {  // an internal failure
     std::fprintf(stderr, "sss %s: error: %s\n", args[0].c_str(), e.what());
     return 1;
   }

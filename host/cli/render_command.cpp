@@ -1,4 +1,5 @@
 #include "host/cli/commands.h"
+#include "host/support/errors.h"
 #include "host/support/files.h"
 #include "host/cli/cli.h"
 #include "host/support/metrics.h"
@@ -73,7 +74,7 @@ int render_command(const std::vector<std::string>& args) {
   if (cli.has("compare")) {
     const std::string name = cli.get("compare").value();
     compare = parse_mode(name.empty() ? "reference" : name);
-    if (*compare == mode) throw std::runtime_error("--compare " + mode_name(mode) + ": a mode compared with itself");
+    if (*compare == mode) throw InputError("--compare " + mode_name(mode) + ": a mode compared with itself");
   }
   const Scene scene = scene_from_options(cli);
   const std::string out = cli.get("out").value_or("out");
@@ -88,7 +89,7 @@ int render_command(const std::vector<std::string>& args) {
                scene.camera.height, mode_name(mode).c_str());
   const PreparedFrame inputs = prepare_frame(scene);
   const std::string dump_dir = cli.get("dump-vectors").value_or("");
-  if (!dump_dir.empty() && mode != Mode::Fixed) throw std::runtime_error("--dump-vectors needs --mode fixed");
+  if (!dump_dir.empty() && mode != Mode::Fixed) throw InputError("--dump-vectors needs --mode fixed");
   const RenderedFrame frame = render_frame(inputs, mode, profile.get(), mode == Mode::Rtl ? cli.get("rtl-dir").value_or(out + "/rtl") : dump_dir);
   nlohmann::json report = frame_report(inputs, frame, profile.get());
   report["scene_key"] = scene_key(scene, mode, profile.get());

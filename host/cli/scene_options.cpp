@@ -1,4 +1,5 @@
 #include "host/cli/scene_options.h"
+#include "host/support/errors.h"
 
 #include <cstdint>
 #include <cstdio>
@@ -44,9 +45,9 @@ nlohmann::json lights_override(const nlohmann::json& current, const std::string&
     } catch (const std::exception&) {
     }
     if (used != value.size() || count < 0)
-      throw std::runtime_error("--lights '" + value + "': expected a count or light specs");
+      throw InputError("--lights '" + value + "': expected a count or light specs");
     if (!current.is_array() || count > static_cast<int>(current.size()))
-      throw std::runtime_error("--lights " + value + ": the scene has only " +
+      throw InputError("--lights " + value + ": the scene has only " +
                                std::to_string(current.is_array() ? current.size() : 0) + " lights");
     return nlohmann::json(std::vector<nlohmann::json>(current.begin(), current.begin() + count));
   }
@@ -63,7 +64,7 @@ nlohmann::json lights_override(const nlohmann::json& current, const std::string&
 Scene scene_from_options(const CommandLine& cli) {
   SceneSource source = read_scene_source(cli.get("scene").value_or("default"));
   nlohmann::json& root = source.root;
-  if (!root.is_object()) throw std::runtime_error(source.where + ": the scene must be a JSON object");
+  if (!root.is_object()) throw InputError(source.where + ": the scene must be a JSON object");
   if (const auto mesh = cli.get("mesh")) {
     root.erase("shape");
     root["mesh"] = std::filesystem::absolute(*mesh).string();

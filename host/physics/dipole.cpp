@@ -1,4 +1,5 @@
 #include "host/physics/dipole.h"
+#include "host/support/errors.h"
 
 #include "host/support/parallel.h"
 
@@ -191,14 +192,14 @@ std::vector<double> bin_edges(int size, double r_max_mm, hls::TableMapping mappi
 
 RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
                        int log_mantissa_bits, double footprint_sigma_mm) {
-  if (size < 1) throw std::runtime_error("Rd table size must be at least 1, got " + std::to_string(size));
+  if (size < 1) throw InputError("Rd table size must be at least 1, got " + std::to_string(size));
   if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
-    throw std::runtime_error("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
+    throw InputError("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
   if (mapping == hls::TableMapping::LogRadiusSquared) {
     if (log_mantissa_bits < 0 || log_mantissa_bits > 16 || size % (1 << log_mantissa_bits) != 0)
-      throw std::runtime_error("Rd table size " + std::to_string(size) + " is not a whole number of octaves of " +
+      throw InputError("Rd table size " + std::to_string(size) + " is not a whole number of octaves of " +
                                std::to_string(1 << log_mantissa_bits) + " bins (log mapping)");
-    if (interpolate) throw std::runtime_error("Rd table interpolation is not available with the log mapping");
+    if (interpolate) throw InputError("Rd table interpolation is not available with the log mapping");
   }
   RdTable table;
   table.r_max_mm = r_max_mm;
@@ -207,7 +208,7 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
   table.log_mantissa_bits = log_mantissa_bits;
   table.footprint_sigma_mm = footprint_sigma_mm;
   if (!(footprint_sigma_mm >= 0.0) || !std::isfinite(footprint_sigma_mm))
-    throw std::runtime_error("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
+    throw InputError("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
   table.edges_mm = bin_edges(size, r_max_mm, mapping, log_mantissa_bits);
   table.entries.resize(size);
   const std::array<DipoleChannel, 3> channels = dipole_channels(material);

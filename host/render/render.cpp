@@ -1,4 +1,5 @@
 #include "host/render/render.h"
+#include "host/support/errors.h"
 #include "host/support/provenance.h"
 
 #include "host/flow/hls_flow.h"
@@ -24,7 +25,7 @@ Mode parse_mode(const std::string& name) {
   if (name == "float-analytic") return Mode::FloatAnalytic;
   if (name == "fixed") return Mode::Fixed;
   if (name == "rtl") return Mode::Rtl;
-  throw std::runtime_error("unknown mode '" + name + "' (available: reference, float, float-analytic, fixed, rtl)");
+  throw InputError("unknown mode '" + name + "' (available: reference, float, float-analytic, fixed, rtl)");
 }
 
 std::string mode_name(Mode mode) {
@@ -41,7 +42,7 @@ std::string mode_name(Mode mode) {
 void check_scene_fits(const Scene& scene, const Profile& profile) {
   const AlgorithmParams& a = scene.algorithm;
   auto refuse = [&](const std::string& what, long long asked, long long has) {
-    throw std::runtime_error("scene '" + scene.name + "' needs " + what + " of " + std::to_string(asked) +
+    throw InputError("scene '" + scene.name + "' needs " + what + " of " + std::to_string(asked) +
                              " but profile '" + profile.name + "' has " + std::to_string(has));
   };
   if (a.stl_capacity > profile.stl_depth) refuse("an STL", a.stl_capacity, profile.stl_depth);

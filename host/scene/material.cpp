@@ -1,4 +1,5 @@
 #include "host/scene/material.h"
+#include "host/support/errors.h"
 
 #include "host/support/install_paths.h"
 
@@ -16,20 +17,20 @@ namespace {
 nlohmann::json load_presets(const std::string& materials_path) {
   const std::string path = materials_path.empty() ? data_dir() + "/materials.json" : materials_path;
   std::ifstream file(path);
-  if (!file) throw std::runtime_error(path + ": cannot open the materials file");
+  if (!file) throw InputError(path + ": cannot open the materials file");
   try {
     return nlohmann::json::parse(file);
   } catch (const nlohmann::json::exception& e) {
-    throw std::runtime_error(path + ": " + e.what());
+    throw InputError(path + ": " + e.what());
   }
 }
 
 std::array<double, 3> rgb_field(const nlohmann::json& value, const std::string& where) {
   if (!value.is_array() || value.size() != 3)
-    throw std::runtime_error(where + ": expected an array of three numbers (R, G, B)");
+    throw InputError(where + ": expected an array of three numbers (R, G, B)");
   std::array<double, 3> rgb{};
   for (int c = 0; c < 3; ++c) {
-    if (!value[c].is_number()) throw std::runtime_error(where + ": expected a number");
+    if (!value[c].is_number()) throw InputError(where + ": expected a number");
     rgb[c] = value[c].get<double>();
   }
   return rgb;
@@ -45,7 +46,7 @@ Material material_preset(const std::string& name, const std::string& materials_p
   if (!table.contains(key)) {
     std::string known;
     for (auto it = table.begin(); it != table.end(); ++it) known += (known.empty() ? "" : ", ") + it.key();
-    throw std::runtime_error("unknown material preset '" + name + "' (known: " + known + ")");
+    throw InputError("unknown material preset '" + name + "' (known: " + known + ")");
   }
   const nlohmann::json& entry = table[key];
   Material material;
@@ -67,13 +68,13 @@ Material material_from_json(const nlohmann::json& value, const std::string& wher
       material.sigma_s_prime = rgb_field(value["sigma_s_prime"], where + ".sigma_s_prime");
     if (value.contains("sigma_a")) material.sigma_a = rgb_field(value["sigma_a"], where + ".sigma_a");
     if (value.contains("eta")) {
-      if (!value["eta"].is_number()) throw std::runtime_error(where + ".eta: expected a number");
+      if (!value["eta"].is_number()) throw InputError(where + ".eta: expected a number");
       material.eta = value["eta"].get<double>();
     }
     if (!value.contains("preset") && !(value.contains("sigma_s_prime") && value.contains("sigma_a")))
-      throw std::runtime_error(where + ": give a preset name or both sigma_s_prime and sigma_a");
+      throw InputError(where + ": give a preset name or both sigma_s_prime and sigma_a");
   } else {
-    throw std::runtime_error(where + ": expected a preset name or an object");
+    throw InputError(where + ": expected a preset name or an object");
   }
   validate_material(material, where);
   return material;
@@ -82,12 +83,12 @@ Material material_from_json(const nlohmann::json& value, const std::string& wher
 void validate_material(const Material& material, const std::string& where) {
   for (int c = 0; c < 3; ++c) {
     if (!std::isfinite(material.sigma_s_prime[c]) || material.sigma_s_prime[c] <= 0.0)
-      throw std::runtime_error(where + ": sigma_s_prime must be finite and > 0");
+      throw InputError(where + ": sigma_s_prime must be finite and > 0");
     if (!std::isfinite(material.sigma_a[c]) || material.sigma_a[c] < 0.0)
-      throw std::runtime_error(where + ": sigma_a must be finite and >= 0");
+      throw InputError(where + ": sigma_a must be finite and >= 0");
   }
   if (!std::isfinite(material.eta) || material.eta <= 0.0)
-    throw std::runtime_error(where + ": eta must be finite and > 0");
+    throw InputError(where + ": eta must be finite and > 0");
 }
 
 }  // namespace sss

@@ -2,6 +2,8 @@
 // area-weighted vertex normals and per-vertex areas.
 #pragma once
 
+#include "host/support/errors.h"
+
 #include <glm/glm.hpp>
 
 #include <array>
@@ -19,9 +21,9 @@ struct Mesh {
 };
 
 // Raised for unreadable or malformed input; what() names the file and the problem.
-class MeshError : public std::runtime_error {
+class MeshError : public InputError {
  public:
-  using std::runtime_error::runtime_error;
+  using InputError::InputError;
 };
 
 // Loads a PLY or OBJ file (chosen by extension, case-insensitive). Polygons with more than three

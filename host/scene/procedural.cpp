@@ -1,4 +1,5 @@
 #include "host/scene/procedural.h"
+#include "host/support/errors.h"
 
 #include <cmath>
 #include <functional>
@@ -80,8 +81,8 @@ Mesh make_slab(double width, double thickness, int resolution) {
 }  // namespace
 
 Mesh make_shape(const Shape& shape) {
-  if (!(shape.size > 0.0)) throw std::runtime_error("shape.size must be > 0");
-  if (shape.resolution < 3 || shape.resolution > 4096) throw std::runtime_error("shape.resolution must be in [3, 4096]");
+  if (!(shape.size > 0.0)) throw InputError("shape.size must be > 0");
+  if (shape.resolution < 3 || shape.resolution > 4096) throw InputError("shape.resolution must be in [3, 4096]");
   if (shape.type == "bulb") {
     // Thick near t = 0.3, tapering towards the tip at t = 1.
     const double length = shape.size, r0 = 0.23 * shape.size;
@@ -96,10 +97,10 @@ Mesh make_shape(const Shape& shape) {
                    shape.resolution, shape.resolution / 2);
   }
   if (shape.type == "slab") {
-    if (!(shape.thickness > 0.0)) throw std::runtime_error("shape.thickness must be > 0");
+    if (!(shape.thickness > 0.0)) throw InputError("shape.thickness must be > 0");
     return make_slab(shape.size, shape.thickness, shape.resolution);
   }
-  throw std::runtime_error("unknown shape type '" + shape.type + "' (known: bulb, sphere, slab)");
+  throw InputError("unknown shape type '" + shape.type + "' (known: bulb, sphere, slab)");
 }
 
 }  // namespace sss

@@ -1,4 +1,5 @@
 #include "host/scene/sampling.h"
+#include "host/support/errors.h"
 
 #include "host/support/parallel.h"
 
@@ -238,7 +239,7 @@ int largest_fitting_grid(const Mesh& mesh, int capacity) {
 int normal_k(int bins) {
   const int k = static_cast<int>(std::lround(std::sqrt(bins / 2.0)));
   if (k < 1 || 2 * k * k != bins)
-    throw std::runtime_error("normal_bins must be 2 k^2 (2, 8, 18, 32, ...), got " + std::to_string(bins));
+    throw InputError("normal_bins must be 2 k^2 (2, 8, 18, 32, ...), got " + std::to_string(bins));
   return k;
 }
 

@@ -1,4 +1,5 @@
 #include "host/scene/scene.h"
+#include "host/support/errors.h"
 
 #include <nlohmann/json.hpp>
 
@@ -64,20 +65,20 @@ void require_known_keys(const json& object, const std::set<std::string>& known, 
     if (!known.count(it.key())) {
       std::string list;
       for (const std::string& k : known) list += (list.empty() ? "" : ", ") + k;
-      throw std::runtime_error(where + ": unknown field '" + it.key() + "' (known: " + list + ")");
+      throw InputError(where + ": unknown field '" + it.key() + "' (known: " + list + ")");
     }
 }
 
 double number(const json& value, const std::string& where) {
-  if (!value.is_number()) throw std::runtime_error(where + ": expected a number");
+  if (!value.is_number()) throw InputError(where + ": expected a number");
   return value.get<double>();
 }
 
 int integer(const json& value, const std::string& where, int lo, int hi) {
-  if (!value.is_number_integer()) throw std::runtime_error(where + ": expected an integer");
+  if (!value.is_number_integer()) throw InputError(where + ": expected an integer");
   const long long v = value.get<long long>();
   if (v < lo || v > hi)
-    throw std::runtime_error(where + ": " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
+    throw InputError(where + ": " + std::to_string(v) + " is outside [" + std::to_string(lo) + ", " +
                              std::to_string(hi) + "]");
   return static_cast<int>(v);
 }
@@ -87,7 +88,7 @@ glm::vec3 vec3(const json& value, const std::string& where) {
     const float s = static_cast<float>(value.get<double>());
     return {s, s, s};
   }
-  if (!value.is_array() || value.size() != 3) throw std::runtime_error(where + ": expected [x, y, z]");
+  if (!value.is_array() || value.size() != 3) throw InputError(where + ": expected [x, y, z]");
   return {static_cast<float>(number(value[0], where)), static_cast<float>(number(value[1], where)),
           static_cast<float>(number(value[2], where))};
 }
@@ -113,18 +114,18 @@ Light parse_light(const json& value, const std::string& where) {
   if (type == "directional") {
     light.type = Light::Type::Directional;
     light.direction = vec3(value.at("direction"), where + ".direction");
-    if (glm::length(light.direction) <= 0.0f) throw std::runtime_error(where + ".direction: must not be zero");
+    if (glm::length(light.direction) <= 0.0f) throw InputError(where + ".direction: must not be zero");
     light.direction = glm::normalize(light.direction);
   } else if (type == "point") {
     light.type = Light::Type::Point;
     light.position = vec3(value.at("position"), where + ".position");
   } else {
-    throw std::runtime_error(where + ".type: '" + type + "' is not 'directional' or 'point'");
+    throw InputError(where + ".type: '" + type + "' is not 'directional' or 'point'");
   }
   if (value.contains("intensity")) light.intensity = vec3(value["intensity"], where + ".intensity");
   for (int c = 0; c < 3; ++c)
     if (!(light.intensity[c] >= 0.0f) || !std::isfinite(light.intensity[c]))
-      throw std::runtime_error(where + ".intensity: must be finite and >= 0");
+      throw InputError(where + ".intensity: must be finite and >= 0");
   return light;
 }
 
@@ -138,10 +139,10 @@ Camera parse_camera(const json& value, const std::string& where) {
   if (value.contains("width")) camera.width = integer(value["width"], where + ".width", 1, 16384);
   if (value.contains("height")) camera.height = integer(value["height"], where + ".height", 1, 16384);
   if (!(camera.fov_y_degrees > 0.0f && camera.fov_y_degrees < 180.0f))
-    throw std::runtime_error(where + ".fov_y: must be in (0, 180) degrees");
-  if (glm::length(camera.target - camera.eye) <= 0.0f) throw std::runtime_error(where + ": eye equals target");
+    throw InputError(where + ".fov_y: must be in (0, 180) degrees");
+  if (glm::length(camera.target - camera.eye) <= 0.0f) throw InputError(where + ": eye equals target");
   if (glm::length(glm::cross(camera.target - camera.eye, camera.up)) <= 0.0f)
-    throw std::runtime_error(where + ".up: parallel to the viewing direction");
+    throw InputError(where + ".up: parallel to the viewing direction");
   return camera;
 }
 
@@ -172,10 +173,10 @@ AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
   if (value.contains("reference_tolerance")) {
     a.reference_tolerance = number(value["reference_tolerance"], where + ".reference_tolerance");
     if (!(a.reference_tolerance >= 1e-5 && a.reference_tolerance <= 0.5))
-      throw std::runtime_error(where + ".reference_tolerance: must be in [1e-5, 0.5]");
+      throw InputError(where + ".reference_tolerance: must be in [1e-5, 0.5]");
   }
-  if (!(a.table_range_mm >= 0.0)) throw std::runtime_error(where + ".table_range_mm: must be >= 0 (0 = automatic)");
-  if (!(a.threshold >= 0.0)) throw std::runtime_error(where + ".threshold: must be >= 0");
+  if (!(a.table_range_mm >= 0.0)) throw InputError(where + ".table_range_mm: must be >= 0 (0 = automatic)");
+  if (!(a.threshold >= 0.0)) throw InputError(where + ".threshold: must be >= 0");
   return a;
 }
 
@@ -188,7 +189,7 @@ SamplingStrategy parse_strategy(const std::string& name) {
       {"normal", SamplingStrategy::Normal}, {"grid+normal", SamplingStrategy::GridNormal}};
   const auto it = names.find(name);
   if (it == names.end())
-    throw std::runtime_error("unknown sampling strategy '" + name + "' (known: auto, linear, random, grid, normal, grid+normal)");
+    throw InputError("unknown sampling strategy '" + name + "' (known: auto, linear, random, grid, normal, grid+normal)");
   return it->second;
 }
 
@@ -202,7 +203,7 @@ int log_mantissa_bits(const AlgorithmParams& params) {
 SampleFootprint parse_footprint(const std::string& name) {
   if (name == "point") return SampleFootprint::Point;
   if (name == "gaussian") return SampleFootprint::Gaussian;
-  throw std::runtime_error("unknown sample footprint '" + name + "' (known: point, gaussian)");
+  throw InputError("unknown sample footprint '" + name + "' (known: point, gaussian)");
 }
 
 std::string footprint_name(SampleFootprint footprint) { return footprint == SampleFootprint::Point ? "point" : "gaussian"; }
@@ -211,7 +212,7 @@ hls::TableMapping parse_table_mapping(const std::string& name) {
   if (name == "r") return hls::TableMapping::Radius;
   if (name == "r2") return hls::TableMapping::RadiusSquared;
   if (name == "log_r2") return hls::TableMapping::LogRadiusSquared;
-  throw std::runtime_error("unknown table mapping '" + name + "' (known: r, r2, log_r2)");
+  throw InputError("unknown table mapping '" + name + "' (known: r, r2, log_r2)");
 }
 
 std::string table_mapping_name(hls::TableMapping mapping) {
@@ -245,7 +246,7 @@ Scene parse_scene(const SceneSource& source) {
   const json& root = source.root;
   const std::string& where = source.where;
   const std::string& base_dir = source.base_dir;
-  if (!root.is_object()) throw std::runtime_error(where + ": the scene must be a JSON object");
+  if (!root.is_object()) throw InputError(where + ": the scene must be a JSON object");
   require_known_keys(root, {"name", "mesh", "shape", "transform", "mm_per_unit", "material", "surface", "lights",
                             "camera", "algorithm", "background", "exposure"},
                      where);
@@ -253,7 +254,7 @@ Scene parse_scene(const SceneSource& source) {
     Scene scene;
     scene.name = root.value("name", std::filesystem::path(where).stem().string());
     if (root.contains("mesh") == root.contains("shape"))
-      throw std::runtime_error(where + ": give exactly one of 'mesh' (a file) or 'shape' (built-in)");
+      throw InputError(where + ": give exactly one of 'mesh' (a file) or 'shape' (built-in)");
     if (root.contains("mesh")) {
       std::filesystem::path mesh = root["mesh"].get<std::string>();
       if (mesh.is_relative() && !base_dir.empty()) mesh = std::filesystem::path(base_dir) / mesh;
@@ -269,7 +270,7 @@ Scene parse_scene(const SceneSource& source) {
     if (root.contains("transform")) scene.transform = parse_transform(root["transform"], where + ".transform");
     if (root.contains("mm_per_unit")) scene.mm_per_unit = number(root["mm_per_unit"], where + ".mm_per_unit");
     if (!(scene.mm_per_unit > 0.0) || !std::isfinite(scene.mm_per_unit))
-      throw std::runtime_error(where + ".mm_per_unit: must be finite and > 0");
+      throw InputError(where + ".mm_per_unit: must be finite and > 0");
     scene.material = material_from_json(root.value("material", json("marble")), where + ".material");
     if (root.contains("surface")) {
       const json& s = root["surface"];
@@ -279,7 +280,7 @@ Scene parse_scene(const SceneSource& source) {
       if (s.contains("shininess")) scene.surface.shininess = static_cast<float>(number(s["shininess"], where + ".surface.shininess"));
     }
     if (!root.contains("lights") || !root["lights"].is_array())
-      throw std::runtime_error(where + ".lights: expected an array of lights");
+      throw InputError(where + ".lights: expected an array of lights");
     for (std::size_t i = 0; i < root["lights"].size(); ++i)
       scene.lights.push_back(parse_light(root["lights"][i], where + ".lights[" + std::to_string(i) + "]"));
     if (root.contains("camera")) scene.camera = parse_camera(root["camera"], where + ".camera");
@@ -289,7 +290,7 @@ Scene parse_scene(const SceneSource& source) {
     scene.source_text = root.dump();
     return scene;
   } catch (const json::exception& e) {
-    throw std::runtime_error(where + ": " + e.what());
+    throw InputError(where + ": " + e.what());
   }
 }
 
@@ -305,7 +306,7 @@ SceneSource read_scene_source(const std::string& name_or_path) {
     if (!file) {
       std::string names;
       for (const auto& [name, body] : scenes) names += (names.empty() ? "" : ", ") + name;
-      throw std::runtime_error(name_or_path + ": no such scene file, and not a built-in scene (" + names + ")");
+      throw InputError(name_or_path + ": no such scene file, and not a built-in scene (" + names + ")");
     }
     std::stringstream buffer;
     buffer << file.rdbuf();
@@ -316,7 +317,7 @@ SceneSource read_scene_source(const std::string& name_or_path) {
   try {
     source.root = json::parse(text);
   } catch (const json::parse_error& e) {
-    throw std::runtime_error(source.where + ": not valid JSON: " + e.what());
+    throw InputError(source.where + ": not valid JSON: " + e.what());
   }
   return source;
 }
@@ -335,14 +336,14 @@ json light_spec_json(const std::string& spec) {
         values.push_back(std::stof(item, &used));
         if (used != item.size()) throw std::invalid_argument(item);
       } catch (const std::exception&) {
-        throw std::runtime_error("--lights '" + spec + "': '" + item + "' is not a number");
+        throw InputError("--lights '" + spec + "': '" + item + "' is not a number");
       }
     }
-    if (values.size() != 3) throw std::runtime_error("--lights '" + spec + "': expected three comma-separated numbers");
+    if (values.size() != 3) throw InputError("--lights '" + spec + "': expected three comma-separated numbers");
     return glm::vec3(values[0], values[1], values[2]);
   };
   const std::size_t colon = spec.find(':');
-  if (colon == std::string::npos) throw std::runtime_error("--lights '" + spec + "': expected dir:dx,dy,dz or point:x,y,z");
+  if (colon == std::string::npos) throw InputError("--lights '" + spec + "': expected dir:dx,dy,dz or point:x,y,z");
   const std::string kind = spec.substr(0, colon);
   std::string rest = spec.substr(colon + 1);
   const std::size_t second = rest.find(':');
@@ -350,7 +351,7 @@ json light_spec_json(const std::string& spec) {
   const glm::vec3 v = numbers(rest.substr(0, second));
   if (kind == "dir") light = {{"type", "directional"}, {"direction", {v.x, v.y, v.z}}};
   else if (kind == "point") light = {{"type", "point"}, {"position", {v.x, v.y, v.z}}};
-  else throw std::runtime_error("--lights '" + spec + "': '" + kind + "' is not 'dir' or 'point'");
+  else throw InputError("--lights '" + spec + "': '" + kind + "' is not 'dir' or 'point'");
   if (second != std::string::npos) {
     const glm::vec3 c = numbers(rest.substr(second + 1));
     light["intensity"] = {c.x, c.y, c.z};

@@ -1,6 +1,8 @@
 // Files the host writes: whole or not at all. Header-only (the co-simulation benches use it too).
 #pragma once
 
+#include "host/support/errors.h"
+
 #include <unistd.h>
 
 #include <filesystem>
@@ -39,7 +41,7 @@ inline void prepare_output_directory(const std::string& dir) {
   fs::remove(probe, error);
   for (const fs::path& p : created) fs::remove(p, error);  // innermost first
   if (!writable)
-    throw std::runtime_error(dir + ": cannot create or write the output folder" +
+    throw InputError(dir + ": cannot create or write the output folder" +
                              (fs::exists(dir) && !fs::is_directory(dir) ? std::string(" (it is a file)") : std::string()));
 }
 

@@ -1,4 +1,5 @@
 #include "host/support/image_io.h"
+#include "host/support/errors.h"
 #include "host/support/files.h"
 #include "host/support/provenance.h"
 
@@ -64,12 +65,12 @@ void write_png(const Image& image, const std::string& path, float exposure) {
 
 Image read_image(const std::string& path) {
   auto in = OIIO::ImageInput::open(path);
-  if (!in) throw std::runtime_error(path + ": cannot open the image: " + OIIO::geterror());
+  if (!in) throw InputError(path + ": cannot open the image: " + OIIO::geterror());
   const OIIO::ImageSpec& spec = in->spec();
-  if (spec.nchannels < 3) throw std::runtime_error(path + ": expected an RGB image");
+  if (spec.nchannels < 3) throw InputError(path + ": expected an RGB image");
   Image image(spec.width, spec.height);
   if (!in->read_image(0, 0, 0, 3, OIIO::TypeDesc::FLOAT, image.pixels.data()))
-    throw std::runtime_error(path + ": cannot read the image: " + in->geterror());
+    throw InputError(path + ": cannot read the image: " + in->geterror());
   return image;
 }
 
@@ -113,7 +114,7 @@ void write_colour_bar_svg(const std::string& path, float full_scale, const std::
 }
 
 Image false_colour_difference(const Image& a, const Image& b, float full_scale) {
-  if (a.width != b.width || a.height != b.height) throw std::runtime_error("difference of images of different sizes");
+  if (a.width != b.width || a.height != b.height) throw InputError("difference of images of different sizes");
   Image out(a.width, a.height);
   for (std::size_t i = 0; i < a.pixels.size(); ++i) {
     const glm::vec3 d = glm::abs(a.pixels[i] - b.pixels[i]);

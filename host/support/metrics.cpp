@@ -1,4 +1,5 @@
 #include "host/support/metrics.h"
+#include "host/support/errors.h"
 
 #include <algorithm>
 #include <cmath>
@@ -16,7 +17,7 @@ double quantile(std::vector<double> values, double q) {
 
 ImageError image_error(const Image& test, const Image& reference) {
   if (test.width != reference.width || test.height != reference.height)
-    throw std::runtime_error("cannot compare a " + std::to_string(test.width) + "x" + std::to_string(test.height) +
+    throw InputError("cannot compare a " + std::to_string(test.width) + "x" + std::to_string(test.height) +
                              " image with a " + std::to_string(reference.width) + "x" +
                              std::to_string(reference.height) + " one");
   double squared = 0.0, reference_squared = 0.0, peak = 0.0, max_abs = 0.0;

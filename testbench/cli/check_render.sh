@@ -105,14 +105,17 @@ PY
 "$sss" render --width=16 --height=16 --out="$out/eq" >/dev/null 2>&1
 /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert (r['width'], r['height']) == (16, 16)" "$out/eq/report.json"
 # An output folder that cannot be written is refused before the render starts.
-if "$sss" render --out /etc/passwd/out >"$out/log" 2>&1; then echo "accepted an output folder inside a file"; exit 1; fi
+status=0; "$sss" render --out /etc/passwd/out >"$out/log" 2>&1 || status=$?
+[ "$status" -eq 2 ] || { echo "an output folder inside a file: exit status $status, not 2"; exit 1; }
 grep -q "/etc/passwd/out: cannot create or write the output folder" "$out/log" || { echo "unwritable --out:"; cat "$out/log"; exit 1; }
 if grep -q "rendering" "$out/log"; then echo "the unwritable --out was found only after rendering"; exit 1; fi
 
-# Bad input: non-zero exit, a message naming the input, no output folder.
+# Bad input: exit status 2, a message naming the input, no output folder.
 expect_failure() {
   local pattern="$1"; shift
-  if "$sss" "$@" --out "$out/bad" >"$out/log" 2>&1; then echo "accepted: $*"; exit 1; fi
+  local status=0
+  "$sss" "$@" --out "$out/bad" >"$out/log" 2>&1 || status=$?
+  [ "$status" -eq 2 ] || { echo "'$*' exited with $status, not 2 (bad input)"; cat "$out/log"; exit 1; }
   grep -q -- "$pattern" "$out/log" || { echo "message for '$*' lacks '$pattern':"; cat "$out/log"; exit 1; }
   [ ! -e "$out/bad" ] || { echo "'$*' left files behind"; exit 1; }
 }
@@ -130,6 +133,7 @@ expect_failure "needs --mode fixed" render --dump-vectors "$out/x"
 expect_failure "unknown sample footprint 'blob'" render --footprint blob
 expect_failure "reference_tolerance" render --mode reference --reference-tolerance 0
 expect_failure "relaxation_steps" render --relax 100
-if "$sss" compare --test "$out/missing.exr" --reference "$out/a/sss.exr" >"$out/log" 2>&1; then echo "compare accepted a missing image"; exit 1; fi
+status=0; "$sss" compare --test "$out/missing.exr" --reference "$out/a/sss.exr" >"$out/log" 2>&1 || status=$?
+[ "$status" -eq 2 ] || { echo "compare of a missing image: exit status $status, not 2"; exit 1; }
 grep -q "missing.exr" "$out/log" || { echo "compare's message lacks the missing file:"; cat "$out/log"; exit 1; }
 echo "check_render: all checks passed"

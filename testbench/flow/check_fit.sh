@@ -2,7 +2,7 @@
 # `sss fit` on one scene: the fitted profile meets the bound - recomputed here from the images of
 # a separate `sss render` of the fitted scene and profile, with oiiotool rather than the project's
 # metric code - and each of its xc7 resources is at most the generic profile's, one strictly
-# fewer. For the default scene, bad input is refused with a message naming it, a non-zero exit
+# fewer. For the default scene, bad input is refused with a message naming it, exit status 2
 # and no output folder.
 # usage: check_fit.sh SSS SCENE BOUND CACHE_DIR   (exit 77, a CTest skip, when the scene's mesh is absent)
 set -euo pipefail
@@ -19,11 +19,11 @@ out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 
 if [[ "$scene" == default ]]; then
-  refuse() {  # refuse EXPECTED_WORD ARGS...: non-zero exit, a message with the word, no folder
+  refuse() {  # refuse EXPECTED_WORD ARGS...: exit status 2 (bad input), a message with the word, no folder
     local word="$1"; shift
-    if "$sss" fit --width 48 --height 48 --out "$out/bad" --no-resources "$@" 2>"$out/err"; then
-      echo "check_fit: accepted bad input: $*"; exit 1
-    fi
+    local status=0
+    "$sss" fit --width 48 --height 48 --out "$out/bad" --no-resources "$@" 2>"$out/err" || status=$?
+    [[ "$status" -eq 2 ]] || { echo "check_fit: '$*' exited with $status, not 2 (bad input)"; cat "$out/err"; exit 1; }
     grep -q -- "$word" "$out/err" || { echo "check_fit: message for '$*' does not name '$word':"; cat "$out/err"; exit 1; }
     [[ ! -e "$out/bad" ]] && ! ls "$out" | grep -q '^bad\.partial' || { echo "check_fit: '$*' left output behind"; exit 1; }
   }
