@@ -200,10 +200,11 @@ def main():
     for entry in list(report["units"].values()) + list(report["kernels"].values()) + [report["top"]]:
         report_tools.add_percentages(entry)
     report["ports"] = ports.port_maps(pipeline)
-    report["waveforms"] = report_tools.waveforms(cosim)
+    report["cosimulation"] = report_tools.cosimulation_summary(cosim)
+    report["waveforms"] = report_tools.waveforms(report["cosimulation"])
     report["timings_s"]["total"] = round(time.time() - started, 2)
     json.dump(report, open(os.path.join(out, "hls_report.json"), "w"), indent=2)
-    report_tools.write_markdown(report, cosim, os.path.join(out, "hls_report.md"))
+    report_tools.write_markdown(report, os.path.join(out, "hls_report.md"))
     failed = [n for n, k in report["units"].items()
               if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"].get(n, {}).get("mismatches")]
     if not top_lint["clean"] or (top_result and top_result["mismatches"]):

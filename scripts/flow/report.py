@@ -226,37 +226,41 @@ def resources_table(report):
     return lines
 
 
-def cosimulation_section(cosim):
-    """The benches' results and throughput: per unit (its full-rate run, and both runs' mismatches)
-    and the whole top's frame, with the waveforms and the first mismatch field by field."""
-    lines = ["", "## Co-simulation (Verilator against the C-simulation, bit for bit)", "",
-             "Each bench runs twice: at full rate (cycles, latency and items/cycle below) and with random valid gaps, "
-             "random backpressure and a reset mid-stream; mismatches count both runs.", "",
-             "| unit | vectors | mismatches | latency (cycles) | items/cycle | cycles | waveforms |", "|---|---|---|---|---|---|---|"]
-    for name, c in cosim["units"].items():
-        lines.append("| %s | %d | %d | %d | %.3f | %d | %s |" % (name, c["vectors"], c["mismatches"], c["latency_cycles"],
-                                                               c["items_per_cycle"], c["cycles"], waveform_list(c)))
-    benches = [("sss_top", cosim.get("top")), ("sss_top_axis (AXI4-Stream)", cosim.get("axi_stream"))]
-    if any(b for _, b in benches):
-        lines += ["", "| whole pipeline | frame | pixels | ASL | cycles | pairs/cycle | first L_sss (cycles) | mismatches | waveforms |",
-                  "|---|---|---|---|---|---|---|---|---|"]
-        for name, t in benches:
-            if t:
-                lines.append("| %s | %dx%d | %d | %d | %d | %.2f | %d | %d | %s |" % (
-                    name, t["frame"]["width"], t["frame"]["height"], t["pixels"], t["asl_count"], t["cycles"],
-                    t["pairs_per_cycle"], t["latency_cycles"], t["mismatches"], waveform_list(t)))
-    for name, c in list(cosim["units"].items()) + [(n, b) for n, b in benches if b]:
-        if c["mismatches"]:
-            lines += ["", "**%s: %d mismatches.** First: %s" % (name, c["mismatches"], describe_mismatch(c["first_mismatch"]))]
-    return lines
+def bench_waveforms(result):
+    """The FST files of a bench's runs: whole runs (--trace) and windows around a first mismatch."""
+    files = []
+    for label, run in result["runs"].items():
+        if run.get("waveform"):
+            files.append({"run": label, "fst": run["waveform"], "cycles": "all"})
+        if run.get("mismatch_waveform"):
+            w = run["mismatch_waveform"]
+            files.append({"run": label, "fst": w["fst"], "cycles": [w["first_cycle"], w["last_cycle"]]})
+    return files
 
 
-def waveform_list(result):
-    """The FST files of a bench's runs (whole runs with --trace, windows around a first mismatch)."""
-    files = [r["waveform"] for r in result["runs"].values() if r.get("waveform")]
-    files += ["%s (cycles %d-%d)" % (w["fst"], w["first_cycle"], w["last_cycle"])
-              for w in (r.get("mismatch_waveform") for r in result["runs"].values()) if w]
-    return ", ".join("`%s`" % f for f in files) or "-"
+def cosimulation_summary(cosim):
+    """What hls_report shows of cosim_report.json: per unit its full-rate throughput and both runs'
+    mismatches, the whole top's frame (and through the AXI4-Stream wrapper), the waveforms and the
+    first mismatch field by field."""
+    keys = ("vectors", "mismatches", "latency_cycles", "items_per_cycle", "cycles", "first_mismatch")
+    summary = {"units": {name: dict({k: c[k] for k in keys}, waveforms=bench_waveforms(c)) for name, c in cosim["units"].items()}}
+    for name, key in (("sss_top", "top"), ("sss_top_axis", "axi_stream")):
+        if cosim.get(key):
+            t = cosim[key]
+            summary[name] = dict({k: t[k] for k in ("frame", "pixels", "asl_count", "pairs_per_cycle") + keys},
+                                 waveforms=bench_waveforms(t))
+    return summary
+
+
+def waveforms(summary):
+    """Every FST file the benches wrote, relative to DIR."""
+    benches = list(summary["units"].values()) + [summary[k] for k in ("sss_top", "sss_top_axis") if k in summary]
+    return [w["fst"] for b in benches for w in b["waveforms"]]
+
+
+def waveform_list(bench):
+    return ", ".join("`%s`%s" % (w["fst"], "" if w["cycles"] == "all" else " (cycles %d-%d)" % tuple(w["cycles"]))
+                     for w in bench["waveforms"]) or "-"
 
 
 def describe_mismatch(first):
@@ -268,11 +272,26 @@ def describe_mismatch(first):
     return "record %d at cycle %d: %s" % (first["vector"], first["cycle"], fields or first["what"])
 
 
-def waveforms(cosim):
-    """Every FST file the benches wrote, relative to DIR."""
-    results = list(cosim.get("units", {}).values()) + [cosim[k] for k in ("top", "axi_stream") if cosim.get(k)]
-    return [w for r in results for run in r["runs"].values()
-            for w in [run.get("waveform"), (run.get("mismatch_waveform") or {}).get("fst")] if w]
+def cosimulation_section(summary):
+    lines = ["", "## Co-simulation (Verilator against the C-simulation, bit for bit)", "",
+             "Each bench runs twice: at full rate (cycles, latency and items/cycle below) and with random valid gaps, "
+             "random backpressure and a reset mid-stream; mismatches count both runs.", "",
+             "| unit | vectors | mismatches | latency (cycles) | items/cycle | cycles | waveforms |", "|---|---|---|---|---|---|---|"]
+    for name, c in summary["units"].items():
+        lines.append("| %s | %d | %d | %d | %.3f | %d | %s |" % (name, c["vectors"], c["mismatches"], c["latency_cycles"],
+                                                               c["items_per_cycle"], c["cycles"], waveform_list(c)))
+    tops = [(name, summary[name]) for name in ("sss_top", "sss_top_axis") if name in summary]
+    if tops:
+        lines += ["", "| whole pipeline | frame | pixels | ASL | cycles | pairs/cycle | first L_sss (cycles) | mismatches | waveforms |",
+                  "|---|---|---|---|---|---|---|---|---|"]
+        for name, t in tops:
+            lines.append("| %s | %dx%d | %d | %d | %d | %.2f | %d | %d | %s |" % (
+                name, t["frame"]["width"], t["frame"]["height"], t["pixels"], t["asl_count"], t["cycles"],
+                t["pairs_per_cycle"], t["latency_cycles"], t["mismatches"], waveform_list(t)))
+    for name, c in list(summary["units"].items()) + tops:
+        if c["mismatches"]:
+            lines += ["", "**%s: %d mismatches.** First: %s" % (name, c["mismatches"], describe_mismatch(c["first_mismatch"]))]
+    return lines
 
 
 def frame_model_section(m):
@@ -295,7 +314,7 @@ def frame_model_section(m):
                     "bunny %.3f s with subsurface scattering." % (m["csim_float_ms"], PAPER_TABLE1["bunny_s"])]
 
 
-def write_markdown(report, cosim, path):
+def write_markdown(report, path):
     provenance = report.get("provenance")
     lines = ["# HLS report", ""]
     if provenance:
@@ -326,8 +345,8 @@ def write_markdown(report, cosim, path):
         lines += ["", "AXI4-Stream wrapper `sss_top_axis` (`%s`): lint %s; FuseSoC core `%s` (targets %s)."
                   % (wrapper["verilog"], "clean" if wrapper["lint"]["clean"] else "warnings", wrapper["fusesoc_core"],
                      ", ".join(wrapper["fusesoc_targets"]))]
-    if cosim.get("units") or cosim.get("top"):
-        lines += cosimulation_section(cosim)
+    if report["cosimulation"]["units"] or "sss_top" in report["cosimulation"]:
+        lines += cosimulation_section(report["cosimulation"])
     if report.get("frame_model"):
         lines += frame_model_section(report["frame_model"])
     lines += ["", "## Port maps", "",
