@@ -3,6 +3,7 @@
 # sss_top_axis (the same bench as sss_top: every L_sss bit for bit, tlast on the frame's last one
 # only, no framing error, at full rate and under gaps, backpressure and a reset) and it takes as
 # many cycles as sss_top (the wrapper adds none); its tdata are whole bytes holding the records;
+# a tlast too early or too late raises framing_error, a reset clears it;
 # DIR/sss_top.core passes `fusesoc core-info` and the Verilator lint target, which fails on a
 # copy with a width warning injected, and sets up the Vivado (XC7K325T) and the trellis (ECP5)
 # synthesis targets.
@@ -36,6 +37,20 @@ for port, stream in (("s_axis_stl_tdata", "sampler_in"), ("s_axis_pixel_tdata", 
     assert width % 8 == 0 and record <= width < record + 8, (port, width, record)
 print("check_axi_stream: %d pixels through sss_top_axis in %d cycles, bit for bit, tlast on the last" % (axi["pixels"], axi["cycles"]))
 PY
+
+# The wrapper's framing check, with a wrong tlast (testbench/cosim/axi_framing_tb.sv).
+widths="$("$source_dir/.venv/bin/python" - "$out/flow" <<'PY'
+import json, os, sys
+ports = {p["port"]: p["width"] for p in json.load(open(os.path.join(sys.argv[1], "hls_report.json")))["ports"]["sss_top_axis"]}
+print("-GSTL_BITS=%d -GPIXEL_BITS=%d -GL_SSS_BITS=%d" % (ports["s_axis_stl_tdata"], ports["s_axis_pixel_tdata"], ports["m_axis_l_sss_tdata"]))
+PY
+)"
+# shellcheck disable=SC2086
+verilator --binary --timing -Wall -Wno-UNUSEDSIGNAL -j 2 --top-module axi_framing_tb $widths --Mdir "$out/framing" \
+  "$source_dir/testbench/cosim/axi_framing_tb.sv" $(ls "$out"/flow/verilog/*.v | grep -v _harness.v) > "$out/framing.txt" 2>&1 \
+  || { echo "check_axi_stream: the framing bench did not build"; tail "$out/framing.txt"; exit 1; }
+"$out/framing/Vaxi_framing_tb" | tee "$out/framing_run.txt"
+grep -q "axi_framing_tb: passed" "$out/framing_run.txt"
 
 cd "$out"
 "$fusesoc" --cores-root "$out/flow" core-info sss:hls:sss_top > core_info.txt
