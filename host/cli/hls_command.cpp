@@ -5,6 +5,7 @@
 #include "host/render/output_points.h"
 #include "host/render/render.h"
 #include "host/cli/scene_options.h"
+#include "host/support/errors.h"
 
 #include <cmath>
 #include <filesystem>
@@ -53,38 +54,38 @@ int hls_command(const std::vector<std::string>& args) {
   }
   const std::string out = cli.get("out").value_or("out/hls");
   const int clock_ps = cli.get_int("clock-ps", 4000);
-  if (clock_ps < 100 || clock_ps > 1000000) throw std::runtime_error("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
+  if (clock_ps < 100 || clock_ps > 1000000) throw InputError("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
   const int vectors = cli.get_int("vectors", 2000);
-  if (vectors < 0) throw std::runtime_error("--vectors must be >= 0");
+  if (vectors < 0) throw InputError("--vectors must be >= 0");
   const std::string delay_model = cli.get("delay-model").value_or("asap7");
   if (delay_model != "asap7" && delay_model != "sky130" && delay_model != "unit")
-    throw std::runtime_error("--delay-model '" + delay_model + "': expected asap7, sky130 or unit");
+    throw InputError("--delay-model '" + delay_model + "': expected asap7, sky130 or unit");
   const int multiplier_width = cli.get_int("multiplier-width", 18);
   if (multiplier_width != 0 && (multiplier_width < 6 || multiplier_width > 64))
-    throw std::runtime_error("--multiplier-width " + std::to_string(multiplier_width) + ": expected 0 or 6 to 64");
-  if (cli.has("route-top") && cli.has("no-ecp5")) throw std::runtime_error("--route-top needs the ECP5 flow: drop --no-ecp5");
+    throw InputError("--multiplier-width " + std::to_string(multiplier_width) + ": expected 0 or 6 to 64");
+  if (cli.has("route-top") && cli.has("no-ecp5")) throw InputError("--route-top needs the ECP5 flow: drop --no-ecp5");
   const Scene scene = scene_from_options(cli);
   const auto profile = load_profile(cli.get("profile").value_or("default"));
   check_scene_fits(scene, *profile);
   const int lanes = cli.get_int("lanes", profile->lanes);
-  if (lanes < 1 || lanes > 4096) throw std::runtime_error("--lanes " + std::to_string(lanes) + ": expected 1 to 4096");
+  if (lanes < 1 || lanes > 4096) throw InputError("--lanes " + std::to_string(lanes) + ": expected 1 to 4096");
   const std::string trace = cli.get("trace").value_or("");
   if (!trace.empty()) {
-    if (cli.has("no-cosim")) throw std::runtime_error("--trace needs the co-simulation: drop --no-cosim");
+    if (cli.has("no-cosim")) throw InputError("--trace needs the co-simulation: drop --no-cosim");
     std::string names = "top";
     bool known = trace == "top";
     for (const auto& unit : describe_pipeline(scene, *profile).units) {
       names += ", " + unit.name;
       known = known || trace == unit.name;
     }
-    if (!known) throw std::runtime_error("--trace '" + trace + "': expected one of " + names);
+    if (!known) throw InputError("--trace '" + trace + "': expected one of " + names);
   }
-  if (cli.has("axi-stream") && cli.has("no-cosim")) throw std::runtime_error("--axi-stream co-simulates the wrapper: drop --no-cosim");
+  if (cli.has("axi-stream") && cli.has("no-cosim")) throw InputError("--axi-stream co-simulates the wrapper: drop --no-cosim");
 
   // The whole pipeline is co-simulated on a small frame of the same scene (its streams dumped by
   // fixed mode; not needed without co-simulation).
   const int cosim_width = cli.get_int("cosim-width", 64);
-  if (cosim_width < 1 || cosim_width > 4096) throw std::runtime_error("--cosim-width " + std::to_string(cosim_width) + ": expected 1 to 4096");
+  if (cosim_width < 1 || cosim_width > 4096) throw InputError("--cosim-width " + std::to_string(cosim_width) + ": expected 1 to 4096");
   Scene small = scene;
   small.camera.width = cosim_width;
   small.camera.height = std::max(1, static_cast<int>(std::lround(double(scene.camera.height) * cosim_width / scene.camera.width)));

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # Waveforms and the mismatch report of the co-simulation benches:
-# * `sss hls --trace nosuchunit` is refused before any work, naming the valid names;
+# * `sss hls --trace nosuchunit` is refused before any work (exit status 2), naming the valid names;
 # * `--trace top` leaves the whole top's runs as FST files, named in hls_report.json and .md;
 # * the report's port maps agree with the vector sets' fields, its percentages with the parts'
 #   published sizes, and with --no-ecp5 the frame model is there, at the XLS clock target,
@@ -15,9 +15,9 @@ source_dir="$(cd "$(dirname "$0")/../.." && pwd)"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
 
-if "$sss" hls --out "$out/refused" --trace nosuchunit 2> "$out/refused.txt"; then
-  echo "check_cosim_mismatch: --trace nosuchunit was accepted"; exit 1
-fi
+status=0
+"$sss" hls --out "$out/refused" --trace nosuchunit 2> "$out/refused.txt" || status=$?
+[ "$status" -eq 2 ] || { echo "check_cosim_mismatch: --trace nosuchunit: exit status $status, not 2 (bad input)"; exit 1; }
 grep -q "nosuchunit" "$out/refused.txt" && grep -q "rd_rom_address" "$out/refused.txt" && grep -q "top" "$out/refused.txt" \
   || { echo "check_cosim_mismatch: the refusal does not name the input and the valid names:"; cat "$out/refused.txt"; exit 1; }
 [ ! -e "$out/refused" ] || { echo "check_cosim_mismatch: the refused run wrote $out/refused"; exit 1; }
