@@ -80,7 +80,7 @@ install(TARGETS sss RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
 install(DIRECTORY data scripts DESTINATION ${SSS_INSTALL_SHARE} PATTERN __pycache__ EXCLUDE)
 install(DIRECTORY hls/rtl DESTINATION ${SSS_INSTALL_SHARE}/hls)
 install(DIRECTORY testbench/cosim DESTINATION ${SSS_INSTALL_SHARE}/testbench)
-install(FILES host/support/vector_set.h host/support/files.h DESTINATION ${SSS_INSTALL_SHARE}/host/support)
+install(FILES host/support/vector_set.h host/support/files.h host/support/errors.h DESTINATION ${SSS_INSTALL_SHARE}/host/support)
 install(FILES LICENSE README.md DESTINATION ${CMAKE_INSTALL_DOCDIR})
 
 enable_testing()
@@ -90,6 +90,18 @@ target_link_libraries(csim_tests PRIVATE host Catch2::Catch2)
 target_compile_definitions(csim_tests PRIVATE SSS_BUNNY_PATH="${CMAKE_SOURCE_DIR}/../shared/models/bunny.ply")
 include(Catch)
 catch_discover_tests(csim_tests PROPERTIES LABELS unit)
+
+# libFuzzer targets of the parsers that read untrusted bytes (testbench/fuzz; clang only: the
+# preset "sanitize"; scripts/fuzz.sh runs them).
+option(SSS_FUZZ "build the libFuzzer targets (needs clang)" OFF)
+if(SSS_FUZZ)
+  foreach(parser mesh scene profile vector_manifest)
+    add_executable(fuzz_${parser} testbench/fuzz/fuzz_${parser}.cpp)
+    target_link_libraries(fuzz_${parser} PRIVATE host)
+    target_compile_options(fuzz_${parser} PRIVATE -fsanitize=fuzzer)
+    target_link_options(fuzz_${parser} PRIVATE -fsanitize=fuzzer)
+  endforeach()
+endif()
 
 # The command line, end to end.
 add_test(NAME cli_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_render.sh $<TARGET_FILE:sss>)
@@ -129,4 +141,5 @@ set_tests_properties(fit_default fit_bunny PROPERTIES TIMEOUT 1200 SKIP_RETURN_C
 # each). `ctest --preset quick` runs unit and cli; CI runs everything.
 set_tests_properties(layers_refuse_upward_include trace_rejects_data_dependent_branch PROPERTIES LABELS unit)
 set_tests_properties(cli_render cli_help accuracy_small install_relocatable PROPERTIES LABELS cli)
-set_tests_properties(hls_flow rtl_render route_top_small sweep_quick fit_default fit_bunny PROPERTIES LABELS flow)
+set_tests_properties(hls_flow cosim_mismatch_report axi_stream_wrapper rtl_render route_top_small sweep_quick fit_default fit_bunny
+                     PROPERTIES LABELS flow)

@@ -151,18 +151,17 @@ class TracedIndex {
 class TracedWord {
  public:
   TracedWord() = default;
-  TracedWord(int node, int width) : node_(node), width_(width) {}
+  explicit TracedWord(int node) : node_(node) {}
   static TracedWord input(const std::string& name, int width) {
     TraceNode n{TraceOp::Input, {}, {width, 0, false}};
     n.format.width = width, n.format.frac = 0, n.format.is_signed = false;
     n.name = name;
-    return {trace_detail::graph().add(n), width};
+    return TracedWord(trace_detail::graph().add(n));
   }
   int node() const { return node_; }
 
  private:
   int node_ = -1;
-  int width_ = 0;
 };
 
 namespace trace_detail {

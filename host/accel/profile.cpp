@@ -1,4 +1,5 @@
 #include "host/accel/profile.h"
+#include "host/support/files.h"
 #include "host/support/errors.h"
 #include "host/support/install_paths.h"
 
@@ -107,7 +108,7 @@ std::unique_ptr<Profile> load_profile(const std::string& name_or_path) {
     for (const std::string& n : profile_names()) known += (known.empty() ? "" : ", ") + n;
     throw InputError(path + ": no such precision profile (known: " + known + ")");
   }
-  const std::string text((std::istreambuf_iterator<char>(file)), std::istreambuf_iterator<char>());
+  const std::string text = read_text_file(path, kMaxJsonFileBytes, "precision profile");
   json root;
   try {
     root = json::parse(text);

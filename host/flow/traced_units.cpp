@@ -77,7 +77,7 @@ std::vector<Num> in_port_order(const Unit& unit, const std::vector<Field>& ports
 
 // The visibility word of a port value: a plain word in C-simulation, a traced one when recording.
 uint32_t visibility_word(const Fixed& v) { return static_cast<uint32_t>(v.raw()); }
-hls::TracedWord visibility_word(const Traced& v) { return hls::TracedWord(v.node(), v.shape().width); }
+hls::TracedWord visibility_word(const Traced& v) { return hls::TracedWord(v.node()); }
 
 // A unit call: its outputs by name from its ports, for both number types.
 struct UnitCall {

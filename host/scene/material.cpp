@@ -1,4 +1,5 @@
 #include "host/scene/material.h"
+#include "host/support/files.h"
 #include "host/support/errors.h"
 
 #include "host/support/install_paths.h"
@@ -16,10 +17,9 @@ namespace {
 
 nlohmann::json load_presets(const std::string& materials_path) {
   const std::string path = materials_path.empty() ? data_dir() + "/materials.json" : materials_path;
-  std::ifstream file(path);
-  if (!file) throw InputError(path + ": cannot open the materials file");
+  const std::string text = read_text_file(path, kMaxJsonFileBytes, "materials file");
   try {
-    return nlohmann::json::parse(file);
+    return nlohmann::json::parse(text);
   } catch (const nlohmann::json::exception& e) {
     throw InputError(path + ": " + e.what());
   }

@@ -9,6 +9,7 @@
 // per-corner normals (a cube with shared corners, say) get computed area-weighted normals,
 // because the mesh keeps one normal per position.
 #include "host/scene/mesh.h"
+#include "host/support/files.h"
 
 #include <algorithm>
 #include <array>
@@ -73,6 +74,8 @@ std::string read_file(const std::string& path) {
   const auto size = std::filesystem::file_size(path, error);
   std::ifstream in(path, std::ios::binary);
   if (error || !in) fail(path, "cannot open the file for reading");
+  if (size > kMaxMeshFileBytes)
+    fail(path, "the file is " + std::to_string(size) + " bytes, more than the limit of " + std::to_string(kMaxMeshFileBytes));
   std::string bytes(size, '\0');
   in.read(bytes.data(), static_cast<std::streamsize>(size));
   if (static_cast<std::uintmax_t>(in.gcount()) != size) fail(path, "cannot read the file");

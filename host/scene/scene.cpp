@@ -1,4 +1,5 @@
 #include "host/scene/scene.h"
+#include "host/support/files.h"
 #include "host/support/errors.h"
 
 #include <nlohmann/json.hpp>
@@ -281,6 +282,9 @@ Scene parse_scene(const SceneSource& source) {
     }
     if (!root.contains("lights") || !root["lights"].is_array())
       throw InputError(where + ".lights: expected an array of lights");
+    if (root["lights"].size() > kMaxLights)
+      throw InputError(where + ".lights: " + std::to_string(root["lights"].size()) + " lights, more than the limit of " +
+                       std::to_string(kMaxLights));
     for (std::size_t i = 0; i < root["lights"].size(); ++i)
       scene.lights.push_back(parse_light(root["lights"][i], where + ".lights[" + std::to_string(i) + "]"));
     if (root.contains("camera")) scene.camera = parse_camera(root["camera"], where + ".camera");
@@ -302,15 +306,12 @@ SceneSource read_scene_source(const std::string& name_or_path) {
     source.where = "built-in scene '" + name_or_path + "'";
     text = it->second;
   } else {
-    std::ifstream file(name_or_path);
-    if (!file) {
+    if (!std::ifstream(name_or_path)) {
       std::string names;
       for (const auto& [name, body] : scenes) names += (names.empty() ? "" : ", ") + name;
       throw InputError(name_or_path + ": no such scene file, and not a built-in scene (" + names + ")");
     }
-    std::stringstream buffer;
-    buffer << file.rdbuf();
-    text = buffer.str();
+    text = read_text_file(name_or_path, kMaxJsonFileBytes, "scene file");
     source.where = name_or_path;
     source.base_dir = std::filesystem::path(name_or_path).parent_path().string();
   }

@@ -5,6 +5,7 @@
 
 #include <unistd.h>
 
+#include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
@@ -22,6 +23,28 @@ inline void write_text_file(const std::string& path, const std::string& text) {
     if (!out) throw std::runtime_error(path + ": cannot write");
   }
   std::filesystem::rename(temporary, path);
+}
+
+// Limits on inputs, checked before anything is allocated for them (README "Limits").
+inline constexpr std::uintmax_t kMaxJsonFileBytes = 1u << 20;       // a scene, profile or materials file
+inline constexpr std::uintmax_t kMaxManifestBytes = 16u << 20;      // a vector set's manifest.json
+inline constexpr std::uintmax_t kMaxMeshFileBytes = 2ull << 30;     // a PLY or OBJ mesh
+inline constexpr std::size_t kMaxLights = 256;                      // lights in one scene
+
+// The whole of the text file `path`, refused before anything is allocated when it is larger than
+// `max_bytes` (the documented limit of the input it holds, README "Limits"); `what` names it.
+inline std::string read_text_file(const std::string& path, std::uintmax_t max_bytes, const std::string& what) {
+  std::error_code error;
+  const std::uintmax_t size = std::filesystem::file_size(path, error);
+  std::ifstream in(path, std::ios::binary);
+  if (error || !in) throw InputError(path + ": cannot open the " + what);
+  if (size > max_bytes)
+    throw InputError(path + ": the " + what + " is " + std::to_string(size) + " bytes, more than the limit of " +
+                     std::to_string(max_bytes));
+  std::string text(static_cast<std::size_t>(size), '\0');
+  in.read(text.data(), static_cast<std::streamsize>(size));
+  if (static_cast<std::uintmax_t>(in.gcount()) != size) throw InputError(path + ": cannot read the " + what);
+  return text;
 }
 
 // Proves that the output folder `dir` can be created and written, before any work is done (a

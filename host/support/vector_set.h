@@ -81,9 +81,9 @@ struct VectorSet {
   nlohmann::json manifest;
 
   static VectorSet read(const std::string& dir) {
-    std::ifstream file(dir + "/manifest.json");
-    if (!file) throw std::runtime_error(dir + "/manifest.json: cannot open (not a complete vector set)");
-    VectorSet set{dir, nlohmann::json::parse(file, nullptr, false)};
+    if (!std::ifstream(dir + "/manifest.json")) throw std::runtime_error(dir + "/manifest.json: cannot open (not a complete vector set)");
+    VectorSet set{dir, nlohmann::json::parse(read_text_file(dir + "/manifest.json", kMaxManifestBytes, "vector set manifest"),
+                                             nullptr, false)};
     if (set.manifest.is_discarded() || set.manifest.value("format", "") != "sss-vectors")
       throw std::runtime_error(dir + "/manifest.json: not an sss-vectors manifest");
     return set;

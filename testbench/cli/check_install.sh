@@ -11,7 +11,7 @@ sss="$work/moved/bin/sss"
 "$sss" --version >"$work/version"
 grep -q "^files: $work/moved/share/sss$" "$work/version" || { echo "the moved install does not find its own files:"; cat "$work/version"; exit 1; }
 for f in data/materials.json scripts/xls_flow.py scripts/flow/top.py hls/rtl/sss_fifo.v testbench/cosim/top_tb.cpp \
-         host/support/vector_set.h; do
+         host/support/vector_set.h host/support/files.h host/support/errors.h; do
   [ -s "$work/moved/share/sss/$f" ] || { echo "the install lacks share/sss/$f"; exit 1; }
 done
 # Run from elsewhere, with the default scene (which reads data/materials.json) and a named profile.
