@@ -92,7 +92,10 @@ class XlsFunctionEmitter {
  private:
   static std::string bits(int width) { return "bits[" + std::to_string(width) + "]"; }
 
-  std::string fresh() { return "t" + std::to_string(counter_++); }
+  std::string fresh() {
+    std::string name = "t";  // appended, not "t" + ...: GCC 12 warns falsely (-Wrestrict) on the latter
+    return name += std::to_string(counter_++);
+  }
 
   std::string line(int width, const std::string& expression) {
     const std::string name = fresh();
