@@ -295,9 +295,10 @@ def cosimulation_section(summary):
 
 
 def frame_model_section(m):
-    estimate = " **An estimate**: the %s not measured." % " and the ".join(m["estimated"]) if m["estimated"] else ""
+    estimate = " **An estimate**: the %s %s not measured." % (" and the ".join(m["estimated"]), "are" if len(m["estimated"]) > 1 else "is") \
+        if m["estimated"] else ""
     lines = ["", "## Frame-time model", "",
-             "Scene `%s` %dx%d, %d light(s): %d visible pixels, STL %d, ASL %d; clock %.1f MHz (%s); unit latencies %s.%s"
+             "Scene `%s` %dx%d, %d light(s): %d visible pixels, STL %d, ASL %d; clock %.1f MHz (%s); unit latencies: %s.%s"
              % (m["scene"], m["width"], m["height"], m["lights"], m["visible_pixels"], m["stl_count"], m["asl_count"],
                 m["clock_mhz"], m["clock_source"], m["latency_source"], estimate), "",
              "| lanes | pass-1 cycles | pass-2 cycles | frame ms | fps |", "|---|---|---|---|---|",
