@@ -294,6 +294,11 @@ def cosimulation_section(summary):
     return lines
 
 
+def device_usage(family, usage):
+    """A whole pipeline's LUT/FF/multipliers/block RAMs with their share of the device."""
+    return ", ".join(with_percent(usage[key], 100.0 * usage[key] / DEVICES[family][key]) for key in ("lut", "ff", "mult", "bram"))
+
+
 def frame_model_section(m):
     estimate = " **An estimate**: the %s %s not measured." % (" and the ".join(m["estimated"]), "are" if len(m["estimated"]) > 1 else "is") \
         if m["estimated"] else ""
@@ -309,8 +314,12 @@ def frame_model_section(m):
                  if m["cycle_model_check"] else "not co-simulated"),
              "", "60 fps needs %s lanes. Best within one device:" % m["lanes_for_60_fps"], ""]
     for family, b in m["best_within_one_device"].items():
-        lines.append("* %s: %d lanes, %.1f fps (limited by %s; %s)" % (family, b["lanes"], b["fps"],
-                                                                     ", ".join(b["limited_by"]) or "-", b["units"]))
+        lines.append("* %s: %d lanes, %.1f fps (limited by %s; %s: %s)" % (family, b["lanes"], b["fps"],
+                                                                         ", ".join(b["limited_by"]) or "-", b["units"],
+                                                                         device_usage(family, b["usage"])))
+    at_model = ["%s %s" % (family, device_usage(family, u)) for family, u in m["usage_at_model_lanes"].items() if u]
+    if at_model:
+        lines += ["", "At the model's %d lanes (LUT, FF, multipliers, block RAMs): %s." % (m["lanes"], "; ".join(at_model))]
     return lines + ["", "C-simulation (float mode) of the same frame: %.0f ms. The paper's Table 1 (Java, 512x512): "
                     "bunny %.3f s with subsurface scattering." % (m["csim_float_ms"], PAPER_TABLE1["bunny_s"])]
 
