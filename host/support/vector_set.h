@@ -84,27 +84,51 @@ struct VectorSet {
     if (!std::ifstream(dir + "/manifest.json")) throw std::runtime_error(dir + "/manifest.json: cannot open (not a complete vector set)");
     VectorSet set{dir, nlohmann::json::parse(read_text_file(dir + "/manifest.json", kMaxManifestBytes, "vector set manifest"),
                                              nullptr, false)};
-    if (set.manifest.is_discarded() || set.manifest.value("format", "") != "sss-vectors")
+    if (!set.manifest.is_object() || set.manifest.value("format", "") != "sss-vectors" || !set.manifest.contains("streams") ||
+        !set.manifest["streams"].is_object())
       throw std::runtime_error(dir + "/manifest.json: not an sss-vectors manifest");
     return set;
   }
-  bool has(const std::string& name) const { return manifest["streams"].contains(name); }
+  bool has(const std::string& name) const { return manifest.at("streams").contains(name); }
+  // The stream `name`, every field format and every word checked: a manifest is read as
+  // untrusted input (const access to a missing JSON key is undefined behaviour, so only at()).
   VectorStream stream(const std::string& name) const {
     if (!has(name)) throw std::runtime_error(dir + "/manifest.json: no stream '" + name + "'");
-    const nlohmann::json& s = manifest["streams"][name];
+    const std::string where = dir + "/manifest.json: stream '" + name + "'";
     VectorStream stream;
-    for (const auto& f : s["fields"])
-      stream.fields.push_back({f["name"].get<std::string>(), f["width"].get<int>(), f["frac"].get<int>(), f["signed"].get<bool>()});
-    const std::string path = dir + "/" + s["file"].get<std::string>();
+    std::string file;
+    std::size_t records = 0;
+    try {
+      const nlohmann::json& s = manifest.at("streams").at(name);
+      for (const auto& f : s.at("fields"))
+        stream.fields.push_back({f.at("name").get<std::string>(), f.at("width").get<int>(), f.at("frac").get<int>(),
+                                 f.at("signed").get<bool>()});
+      file = s.at("file").get<std::string>();
+      records = s.at("records").get<std::size_t>();
+    } catch (const nlohmann::json::exception& e) {
+      throw std::runtime_error(where + ": " + e.what());
+    }
+    for (const VectorField& f : stream.fields)
+      if (f.width < 1 || f.width > 64) throw std::runtime_error(where + ": field '" + f.name + "' is " + std::to_string(f.width) + " bits, not 1 to 64");
+    if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..")
+      throw std::runtime_error(where + ": file '" + file + "' is not a file name in the vector set's folder");
+    const std::string path = dir + "/" + file;
     std::ifstream in(path);
     if (!in) throw std::runtime_error(path + ": cannot open");
     std::string line;
-    for (std::size_t r = 0; r < s["records"].get<std::size_t>(); ++r) {
-      if (!std::getline(in, line)) throw std::runtime_error(path + ": " + std::to_string(r) + " records, the manifest says " +
-                                                            std::to_string(s["records"].get<std::size_t>()));
+    for (std::size_t r = 0; r < records; ++r) {
+      if (!std::getline(in, line)) throw std::runtime_error(path + ": " + std::to_string(r) + " records, the manifest says " + std::to_string(records));
       std::istringstream words(line);
       std::vector<uint64_t> row;
-      for (std::string w; words >> w;) row.push_back(std::stoull(w, nullptr, 16));
+      for (std::string w; words >> w;) {
+        const std::size_t f = row.size();
+        const bool hex = w.size() <= 16 && w.find_first_not_of("0123456789abcdefABCDEF") == std::string::npos;
+        const uint64_t value = hex ? std::stoull(w, nullptr, 16) : 0;
+        if (!hex || (f < stream.fields.size() && stream.fields[f].width < 64 && value >> stream.fields[f].width))
+          throw std::runtime_error(path + ": record " + std::to_string(r + 1) + ": word '" + w.substr(0, 20) +
+                                   "' is not a hexadecimal word of the field's width");
+        row.push_back(value);
+      }
       if (row.size() != stream.fields.size())
         throw std::runtime_error(path + ": record " + std::to_string(r + 1) + " has " + std::to_string(row.size()) + " words for " +
                                  std::to_string(stream.fields.size()) + " fields");
