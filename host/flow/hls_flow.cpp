@@ -1,4 +1,5 @@
 #include "host/flow/hls_flow.h"
+#include "host/support/provenance.h"
 
 #include "host/accel/kernel_pipeline.h"
 #include "host/accel/golden_vectors.h"
@@ -46,7 +47,7 @@ void run_hls_flow(const std::string& out, const PreparedFrame& model, const Prof
   write_text_file(out + "/pipeline.json",
                   pipeline_schema(description, {settings.lanes, profile.asl_depth, scene.algorithm.asl_capacity}).dump(2) + "\n");
   nlohmann::json manifest = {
-      {"scene", scene.name}, {"profile", profile.name}, {"clock_ps", settings.clock_ps},
+      {"provenance", provenance()}, {"scene", scene.name}, {"profile", profile.name}, {"clock_ps", settings.clock_ps},
       {"delay_model", settings.delay_model}, {"multiplier_width", settings.multiplier_width}, {"ecp5", settings.ecp5}, {"route_top", settings.route_top}, {"cosim", settings.cosim},
       {"rtl_frame", settings.rtl_frame}, {"trace", settings.trace}, {"axi_stream", settings.axi_stream}, {"frame", frame_info},
       {"top_frame", {{"vectors", "vectors/frame"}, {"frame", top_frame}}},
@@ -83,7 +84,7 @@ nlohmann::json rtl_subsurface(const PreparedFrame& inputs, const Profile& profil
                {{"width", camera.width}, {"height", camera.height}, {"visible_pixels", inputs.pixels.size()}});
 
   const VectorSet frame = VectorSet::read(hls_frame_vectors_dir(out));
-  const double radiance_scale = frame.manifest["notes"]["radiance_scale"].get<double>();
+  const double radiance_scale = frame.manifest.at("notes").at("radiance_scale").get<double>();
   const VectorStream l_sss = VectorSet::read(out + "/top/l_sss").stream("l_sss");
   if (l_sss.rows.size() != fixed.radiance.size())
     throw std::runtime_error("the RTL gave " + std::to_string(l_sss.rows.size()) + " of " + std::to_string(fixed.radiance.size()) +

@@ -1,6 +1,7 @@
 #include "host/flow/project_script.h"
 
 #include "host/support/install_paths.h"
+#include "host/support/provenance.h"
 
 #include <cstdio>
 #include <cstdlib>
@@ -9,8 +10,9 @@
 namespace sss {
 
 void run_project_script(const std::string& script, const std::vector<std::string>& args) {
-  std::string command = "\"" + python_interpreter() + "\" \"" + project_root() + "/scripts/" + script + "\"";
-  for (const std::string& arg : args) command += " \"" + arg + "\"";
+  std::string command = shell_quoted(python_interpreter());
+  command.append(" ").append(shell_quoted(project_root() + "/scripts/" + script));
+  for (const std::string& arg : args) command.append(" ").append(shell_quoted(arg));
   std::fprintf(stderr, "sss: %s\n", command.c_str());
   const int status = std::system(command.c_str());
   if (status != 0) throw std::runtime_error("scripts/" + script + " failed (exit status " + std::to_string(status) + ")");

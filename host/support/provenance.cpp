@@ -11,7 +11,8 @@ std::string& recorded_command_line() {
   return line;
 }
 
-// A word as a POSIX shell would need it to be typed again.
+}  // namespace
+
 std::string shell_quoted(const std::string& word) {
   if (!word.empty() && word.find_first_not_of("abcdefghijklmnopqrstuvwxyzABCDEFGHIJKLMNOPQRSTUVWXYZ0123456789-_./=:,+@%") ==
                            std::string::npos)
@@ -20,8 +21,6 @@ std::string shell_quoted(const std::string& word) {
   for (const char c : word) quoted += c == '\'' ? std::string("'\\''") : std::string(1, c);
   return quoted + "'";
 }
-
-}  // namespace
 
 void record_command_line(int argc, char** argv) {
   std::string line;

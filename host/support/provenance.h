@@ -16,6 +16,9 @@ std::string version();  // the CMake project version, e.g. "0.1.0"
 std::string commit();   // `git describe --dirty` of the source at build time, or "unknown"
 std::string command_line();
 
+// `word` as a POSIX shell needs it typed to get it back unchanged (quoted only where needed).
+std::string shell_quoted(const std::string& word);
+
 // {"program": "sss", "version", "commit", "command_line"}.
 nlohmann::json provenance();
 
