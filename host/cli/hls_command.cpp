@@ -1,4 +1,5 @@
 #include "host/cli/cli.h"
+#include "host/support/files.h"
 #include "host/cli/commands.h"
 #include "host/flow/hls_flow.h"
 #include "host/accel/kernel_pipeline.h"
@@ -36,10 +37,10 @@ const std::vector<OptionSpec>& hls_options() {
 
 }  // namespace
 
-int hls_command(const std::vector<std::string>& args) {
+int hls_command(const std::vector<std::string>& args, const std::string& command) {
   const CommandLine cli(args, hls_options());
   if (cli.has("help")) {
-    std::cout << usage("hls",
+    std::cout << usage(command,
                        "Records every kernel's datapath from its C++ source (hls::Traced), lowers it to XLS IR,\n"
                        "checks the IR against the C-simulation on test vectors, then schedules and generates\n"
                        "pipelined Verilog with ready/valid streams, lints it with Verilator, synthesises it with\n"
@@ -81,6 +82,7 @@ int hls_command(const std::vector<std::string>& args) {
     if (!known) throw InputError("--trace '" + trace + "': expected one of " + names);
   }
   if (cli.has("axi-stream") && cli.has("no-cosim")) throw InputError("--axi-stream co-simulates the wrapper: drop --no-cosim");
+  prepare_output_directory(out);
 
   // The whole pipeline is co-simulated on a small frame of the same scene (its streams dumped by
   // fixed mode; not needed without co-simulation).

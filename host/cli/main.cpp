@@ -41,7 +41,7 @@ int main(int argc, char** argv) {
   try {
     if (args[0] == "render") return sss::render_command(rest);
     if (args[0] == "bench") return sss::bench_command(rest);
-    if (args[0] == "hls" || args[0] == "cosim") return sss::hls_command(rest);
+    if (args[0] == "hls" || args[0] == "cosim") return sss::hls_command(rest, args[0]);
     if (args[0] == "sweep") return sss::sweep_command(rest);
     if (args[0] == "fit") return sss::fit_command(rest);
     if (args[0] == "compare") return sss::compare_command(rest);

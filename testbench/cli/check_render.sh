@@ -102,6 +102,10 @@ PY
 # The version; -h; --name=value.
 "$sss" --version | grep -q "^sss [0-9][0-9.]* (commit " || { echo "sss --version printed no version and commit"; exit 1; }
 "$sss" render -h | grep -q "^usage: sss render" || { echo "sss render -h printed no usage"; exit 1; }
+"$sss" cosim --help | grep -q "^usage: sss cosim" || { echo "sss cosim --help does not name cosim"; exit 1; }
+status=0; "$sss" hls --out /etc/passwd/hls >"$out/log" 2>&1 || status=$?
+[ "$status" -eq 2 ] && grep -q "cannot create or write the output folder" "$out/log" && ! grep -q "recording" "$out/log" \
+  || { echo "sss hls with an unwritable --out (status $status):"; cat "$out/log"; exit 1; }
 "$sss" render --width=16 --height=16 --out="$out/eq" >/dev/null 2>&1
 /usr/bin/python3 -c "import json,sys; r=json.load(open(sys.argv[1])); assert (r['width'], r['height']) == (16, 16)" "$out/eq/report.json"
 # An output folder that cannot be written is refused before the render starts.
