@@ -12,7 +12,7 @@ packages=(
   build-essential cmake ninja-build pkg-config python3 python3-venv
   libembree-dev libopenimageio-dev openimageio-tools libglm-dev catch2 nlohmann-json3-dev
   verilator yosys
-  clang libclang-rt-14-dev
+  clang libclang-rt-14-dev iverilog
 )
 missing=()
 for p in "${packages[@]}"; do

@@ -30,7 +30,7 @@ import time
 
 import xls
 
-from flow import axi_stream, benches, fusesoc, ports, schema, synthesis, top, vectors, xls_units
+from flow import axi_stream, benches, four_state, fusesoc, ports, schema, synthesis, top, vectors, xls_units
 from flow import report as report_tools
 
 
@@ -143,6 +143,11 @@ def main():
         axi_bench = pool.submit(benches.top_cosimulation, os.path.join(out, "cosim", "axi_stream"), frame_dir,
                                 flow["top_frame"]["frame"], [wrapper_path] + top_paths + unit_files, {"LANES": pipeline.top.lanes},
                                 axi_stream=True) if flow.get("cosim", True) and flow.get("axi_stream") else None
+        # Reset under four states (Icarus Verilog): no X on a valid, ready or done output.
+        four_states = {name: pool.submit(four_state.check, name, [path], os.path.join(out, "four_state", name))
+                       for name, path in verilog_paths.items()}
+        four_states["sss_top"] = pool.submit(four_state.check, "sss_top", top_paths + unit_files,
+                                             os.path.join(out, "four_state", "sss_top"), {"LANES": pipeline.top.lanes})
         # The whole top, all lanes, RAMs and control, synthesised, placed and routed (slow).
         top_routed = pool.submit(synthesis.ecp5_place_and_route, top_paths[0], "sss_top", os.path.join(out, "ecp5", "sss_top"),
                                  top_paths[1:] + unit_files) if flow.get("route_top") else None
@@ -150,6 +155,7 @@ def main():
             kernel = report["units"][name]
             kernel["resources_xc7"] = synthesised[name].result()
             kernel["yosys_log"] = os.path.join("yosys", name + ".log")
+            kernel["four_state_reset"] = four_states[name].result()
             if name in routed:
                 kernel["ecp5"] = routed[name].result()
                 print("xls_flow: %-20s ECP5 fmax %.1f MHz" % (name, kernel["ecp5"]["fmax_mhz"] or 0), flush=True)
@@ -174,6 +180,7 @@ def main():
     report["top"] = report_tools.top_level(pipeline, report["units"], pipeline.top.lanes, glue_result, top_parameters, top_lint,
                                            top_result)
     report["top"]["axi_stream"] = wrapper
+    report["top"]["four_state_reset"] = four_states["sss_top"].result()
     if top_routed_result:
         report["top"]["ecp5_routed"] = top_routed_result
         print("xls_flow: %-20s routed on the LFE5U-85F: %.1f MHz, %s %% of its LUT4/FF/MULT18/DP16KD (%.0f s)"
@@ -206,14 +213,15 @@ def main():
     json.dump(report, open(os.path.join(out, "hls_report.json"), "w"), indent=2)
     report_tools.write_markdown(report, os.path.join(out, "hls_report.md"))
     failed = [n for n, k in report["units"].items()
-              if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"].get(n, {}).get("mismatches")]
-    if not top_lint["clean"] or (top_result and top_result["mismatches"]):
+              if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"].get(n, {}).get("mismatches")
+              or not k["four_state_reset"]["clean"]]
+    if not top_lint["clean"] or (top_result and top_result["mismatches"]) or not report["top"]["four_state_reset"]["clean"]:
         failed.append("sss_top")
     if not wrapper["lint"]["clean"] or (axi_result and axi_result["mismatches"]):
         failed.append("sss_top_axis")
     print("xls_flow: wrote %s/hls_report.json and hls_report.md (%.1f s)" % (out, report["timings_s"]["total"]))
     if failed:
-        sys.exit("xls_flow: IR or co-simulation mismatches, or lint warnings, in: " + ", ".join(failed))
+        sys.exit("xls_flow: IR or co-simulation mismatches, lint warnings or X after reset, in: " + ", ".join(failed))
 
 
 if __name__ == "__main__":

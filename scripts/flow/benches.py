@@ -23,13 +23,22 @@ TOP_TESTBENCH = os.path.join(SOURCE_DIR, "testbench", "cosim", "top_tb.cpp")
 WINDOW_BEFORE, WINDOW_AFTER = 2000, 50
 WHOLE_RUN = (0, 1 << 62)
 RUNS = ("full_rate", "random_gaps_backpressure_reset")
+# Runs at full rate with every register and memory starting from random bits (Verilator
+# --x-initial unique --x-assign unique, one seed each): the outputs after reset must still be the
+# C-simulation's, bit for bit.
+X_SEEDS = (1, 2, 3)
+X_BUILD_FLAGS = ("--x-assign", "unique", "--x-initial", "unique")
+
+
+def x_seed_runs(full_rate_arguments, seeds=X_SEEDS):
+    return {"x_initial_seed_%d" % seed: full_rate_arguments + ["--x-seed", str(seed)] for seed in seeds}
 
 
 def verilate(top_module, sources, work, binary, cflags, trace, jobs, extra=()):
     """Builds a Verilator bench in work/obj (work/obj_trace with --trace-fst); returns the binary."""
     obj = os.path.join(work, "obj_trace" if trace else "obj")
-    command = (["verilator", "--cc", "--exe", "--build", "-j", str(jobs), "-O3", "-Wall", "-Wno-UNUSEDSIGNAL",
-                "--top-module", top_module, "--Mdir", obj, "-o", binary, "-CFLAGS", cflags + (" -DTB_TRACE" if trace else "")]
+    command = (["verilator", "--cc", "--exe", "--build", "-j", str(jobs), "-O3", "-Wall", "-Wno-UNUSEDSIGNAL"]
+               + list(X_BUILD_FLAGS) + ["--top-module", top_module, "--Mdir", obj, "-o", binary, "-CFLAGS", cflags + (" -DTB_TRACE" if trace else "")]
                + (["--trace-fst"] if trace else []) + list(extra) + [os.path.abspath(p) for p in sources])
     build = subprocess.run(command, capture_output=True, text=True)
     if build.returncode != 0:
@@ -77,9 +86,9 @@ def waveforms_for(runs, work, prefix, command_of):
 
 
 def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
-    """Builds the Verilator bench for one unit and replays its vector set twice: at full rate (for
-    throughput and latency), then with random valid gaps, random backpressure and a reset in the
-    middle of the stream. Every output is compared bit for bit with the C-simulation's, and the
+    """Builds the Verilator bench for one unit and replays its vector set: at full rate (for
+    throughput and latency), with random valid gaps, random backpressure and a reset in the
+    middle of the stream, and at full rate from random initial register values (X_SEEDS). Every output is compared bit for bit with the C-simulation's, and the
     first mismatch of a run is reported field by field, with a waveform around it. With `trace`,
     both runs are dumped whole (work/<name>_<run>.fst)."""
     os.makedirs(work, exist_ok=True)
@@ -100,6 +109,9 @@ def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
                                waveform=in_flow_dir(path, work))
         else:
             runs[label] = run_bench(command, "cosim of %s (%s)" % (name, label))
+    arguments.update(x_seed_runs(arguments["full_rate"]))
+    for label in x_seed_runs(arguments["full_rate"]):
+        runs[label] = run_bench([binary, vectors_dir] + arguments[label], "cosim of %s (%s)" % (name, label))
     if any(r["mismatches"] for r in runs.values()):
         traced = binary if trace else build(True)
         waveforms_for(runs, work, name, lambda label: [traced, vectors_dir] + arguments[label])
@@ -107,6 +119,7 @@ def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
     result["mismatches"] = sum(r["mismatches"] for r in runs.values())
     result["first_mismatch"] = next((r["first_mismatch"] for r in runs.values() if r["mismatches"]), None)
     result["runs"] = runs
+    result["x_initial_seeds"] = list(X_SEEDS)
     result["build_s"] = round(build_s, 2)
     return result
 
@@ -154,6 +167,9 @@ def top_cosimulation(work, frame_dir, frame, verilog_paths, parameters, rtl_outp
         reset_at = stl_count + (full["cycles"] - stl_count) // 2
         arguments["random_gaps_backpressure_reset"] = ["0.7", "0.6", "2", str(reset_at), "-"]
         runs["random_gaps_backpressure_reset"] = dict(run("random_gaps_backpressure_reset"), reset_cycle=reset_at)
+        arguments.update(x_seed_runs(arguments["full_rate"], X_SEEDS[:2]))
+        runs.update({label: run_bench([binary, frame_dir] + arguments[label], "top co-simulation (%s)" % label)
+                     for label in x_seed_runs(arguments["full_rate"], X_SEEDS[:2])})
     if any(r["mismatches"] for r in runs.values()):
         traced = binary if trace else build_top_bench(verilog_paths, work, parameters, True, axi_stream)
         waveforms_for(runs, work, prefix, lambda label: [traced, frame_dir] + arguments[label])

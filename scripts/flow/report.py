@@ -5,7 +5,7 @@ from the schema's cycle model at the routed clock (or, without place and route, 
 target, an estimate); DIR/hls_report.json and a readable DIR/hls_report.md."""
 import os
 
-from . import ports
+from . import benches, ports
 from .synthesis import LFE5U_85F, XC7K325T, percent_of_part
 
 
@@ -274,8 +274,10 @@ def describe_mismatch(first):
 
 def cosimulation_section(summary):
     lines = ["", "## Co-simulation (Verilator against the C-simulation, bit for bit)", "",
-             "Each bench runs twice: at full rate (cycles, latency and items/cycle below) and with random valid gaps, "
-             "random backpressure and a reset mid-stream; mismatches count both runs.", "",
+             "Each bench runs at full rate (cycles, latency and items/cycle below), with random valid gaps, random "
+             "backpressure and a reset mid-stream, and at full rate from random initial register and memory values "
+             "(Verilator --x-initial unique --x-assign unique; seeds %s for a unit, %s for the top); mismatches count every "
+             "run." % (",".join(map(str, benches.X_SEEDS)), ",".join(map(str, benches.X_SEEDS[:2]))), "",
              "| unit | vectors | mismatches | latency (cycles) | items/cycle | cycles | waveforms |", "|---|---|---|---|---|---|---|"]
     for name, c in summary["units"].items():
         lines.append("| %s | %d | %d | %d | %.3f | %d | %s |" % (name, c["vectors"], c["mismatches"], c["latency_cycles"],
@@ -291,6 +293,22 @@ def cosimulation_section(summary):
     for name, c in list(summary["units"].items()) + tops:
         if c["mismatches"]:
             lines += ["", "**%s: %d mismatches.** First: %s" % (name, c["mismatches"], describe_mismatch(c["first_mismatch"]))]
+    return lines
+
+
+def four_state_section(report):
+    """The reset check under four states (Icarus Verilog), per unit and for the top."""
+    checks = [(name, unit["four_state_reset"]) for name, unit in report["units"].items() if "four_state_reset" in unit]
+    if "four_state_reset" in report["top"]:
+        checks.append(("sss_top", report["top"]["four_state_reset"]))
+    if not checks:
+        return []
+    lines = ["", "## Reset under four states (Icarus Verilog)", "",
+             "Held in reset %d cycles with every data input X, then watched %d cycles: no valid, ready or done output may "
+             "be X or Z." % (checks[0][1]["reset_cycles"], checks[0][1]["watched_cycles"]), "",
+             "| module | outputs watched | result |", "|---|---|---|"]
+    for name, c in checks:
+        lines.append("| %s | %s | %s |" % (name, ", ".join(c["watched"]), "clean" if c["clean"] else "; ".join(c["messages"][:3])))
     return lines
 
 
@@ -357,6 +375,7 @@ def write_markdown(report, path):
                      ", ".join(wrapper["fusesoc_targets"]))]
     if report["cosimulation"]["units"] or "sss_top" in report["cosimulation"]:
         lines += cosimulation_section(report["cosimulation"])
+    lines += four_state_section(report)
     if report.get("frame_model"):
         lines += frame_model_section(report["frame_model"])
     lines += ["", "## Port maps", "",

@@ -50,6 +50,12 @@ def yosys_resources(verilog_path, top, log_path):
     return yosys_resources_script("read_verilog %s; synth_xilinx -family xc7 -top %s" % (verilog_path, top), log_path)
 
 
+def module_ports(verilog):
+    """The ports of the first module in `verilog`: [(direction, name, width)], in order."""
+    ports = re.findall(r"^\s*(input|output) wire (\[(\d+):0\] )?(\w+),?\s*(//.*)?$", verilog[:verilog.find(");")], re.M)
+    return [(p[0], p[3], int(p[2]) + 1 if p[2] else 1) for p in ports]
+
+
 def harness_module(verilog, name):
     """A standalone kernel has more ports than an ECP5 package has pins, so place and route runs
     on a harness, module <name>_harness: a shift register loads every input bit from one pin, and
@@ -57,9 +63,9 @@ def harness_module(verilog, name):
     bit stays observable, so synthesis keeps all of the kernel). The kernel's ports are registered
     inside, so the harness adds no logic to the kernel's own timing paths. `verilog` is the text
     of module `name` (its ports are read from it)."""
-    ports = re.findall(r"^\s*(input|output) wire (\[(\d+):0\] )?(\w+),?\s*(//.*)?$", verilog[:verilog.find(");")], re.M)
-    inputs = [(p[3], int(p[2]) + 1 if p[2] else 1) for p in ports if p[0] == "input" and p[3] not in ("clk", "rst")]
-    outputs = [(p[3], int(p[2]) + 1 if p[2] else 1) for p in ports if p[0] == "output"]
+    ports = module_ports(verilog)
+    inputs = [(name_, width) for direction, name_, width in ports if direction == "input" and name_ not in ("clk", "rst")]
+    outputs = [(name_, width) for direction, name_, width in ports if direction == "output"]
     total_in, total_out = sum(w for _, w in inputs), sum(w for _, w in outputs)
     lines = ["module %s_harness(input wire clk, input wire rst, input wire din, output wire dout);" % name,
              "  reg [%d:0] chain;" % total_in,

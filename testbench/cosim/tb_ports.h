@@ -4,6 +4,7 @@
 #pragma once
 
 #include "host/support/vector_set.h"
+#include "verilated.h"
 
 #ifdef TB_TRACE
 #include "verilated_fst_c.h"
@@ -213,23 +214,38 @@ struct BenchArguments {
   std::string fst;                      // empty: no waveform
   long fst_first = 0, fst_last = -1;
 };
+// After the positional arguments: --fst FILE FIRST_CYCLE LAST_CYCLE (a waveform of those cycles)
+// and --x-seed N: every register and memory starts from random bits drawn from seed N instead of
+// zero (the benches are built with --x-initial unique --x-assign unique), so a design that uses
+// a value it never reset, or an X assignment, differs from the C-simulation. Called before the
+// model is constructed.
 inline void parse_bench_arguments(int argc, char** argv, int extra, const char* usage, BenchArguments& args) {
   const int plain = 6 + extra;
-  const bool waveform = argc == plain + 4 && std::string(argv[plain]) == "--fst";
-  if (argc != plain && !waveform) {
-    std::fprintf(stderr, "usage: %s %s [--fst FILE FIRST_CYCLE LAST_CYCLE]\n", argv[0], usage);
+  const auto fail = [&] {
+    std::fprintf(stderr, "usage: %s %s [--fst FILE FIRST_CYCLE LAST_CYCLE] [--x-seed N]\n", argv[0], usage);
     std::exit(2);
+  };
+  if (argc < plain) fail();
+  for (int i = plain; i < argc;) {
+    const std::string option = argv[i];
+    if (option == "--fst" && i + 3 < argc) {
+      args.fst = argv[i + 1];
+      args.fst_first = std::atol(argv[i + 2]);
+      args.fst_last = std::atol(argv[i + 3]);
+      i += 4;
+    } else if (option == "--x-seed" && i + 1 < argc) {
+      Verilated::randReset(2);
+      Verilated::randSeed(static_cast<int>(std::strtol(argv[i + 1], nullptr, 10)));
+      i += 2;
+    } else {
+      fail();
+    }
   }
   args.vectors = argv[1];
   args.p_valid = std::atof(argv[2]);
   args.p_ready = std::atof(argv[3]);
   args.rng.seed(std::strtoull(argv[4], nullptr, 10));
   args.reset_cycle = std::atol(argv[5]);
-  if (waveform) {
-    args.fst = argv[plain + 1];
-    args.fst_first = std::atol(argv[plain + 2]);
-    args.fst_last = std::atol(argv[plain + 3]);
-  }
 }
 
 }  // namespace tb

@@ -54,5 +54,31 @@ word = sum(p["width"] for p in ports("sampler", "in")[:3]) + sum(p["width"] for 
 assert top["glue_xc7"]["bram"] >= math.ceil(top["parameters"]["asl_depth"] * word / 18432), (top["glue_xc7"], word)
 check = report["frame_model"]["cycle_model_check"]
 assert abs(check["error_percent"]) < 1.0, check
-print("check_hls: all checks passed")
+# Every unit and the top ran from random initial register values (several seeds) and passed the
+# 4-state reset check.
+for name, u in report["units"].items():
+    runs = cosim["units"][name]["runs"]
+    assert all(runs["x_initial_seed_%d" % s]["mismatches"] == 0 for s in (1, 2, 3)), (name, runs.keys())
+    assert u["four_state_reset"]["clean"] and u["four_state_reset"]["watched"], (name, u["four_state_reset"])
+assert all(t["runs"]["x_initial_seed_%d" % s]["mismatches"] == 0 for s in (1, 2)), t["runs"].keys()
+assert top["four_state_reset"]["clean"] and "done" in top["four_state_reset"]["watched"], top["four_state_reset"]
 PY
+# The random initial values find what a 2-state run from zeros does not: the compactor with its
+# reset taken out passes at full rate from zeros, and fails from random initial values.
+mkdir -p "$out/unreset"
+sed 's/if (rst) begin/if (1'"'"'b0) begin/' "$out/verilog/compactor.v" > "$out/unreset/compactor.v"
+cmp -s "$out/verilog/compactor.v" "$out/unreset/compactor.v" && { echo "check_hls: the compactor has no 'if (rst)' to take out"; exit 1; }
+source_dir="$(cd "$(dirname "$0")/../.." && pwd)"
+(cd "$source_dir/scripts" && "$source_dir/.venv/bin/python" - "$out" <<'PY'
+import os, sys
+from flow import benches
+d = sys.argv[1]
+r = benches.cosimulate(os.path.join(d, "unreset", "compactor.v"), "compactor", os.path.join(d, "vectors", "compactor"),
+                       os.path.join(d, "unreset", "cosim"))
+runs = {label: run["mismatches"] for label, run in r["runs"].items()}
+assert runs["full_rate"] == 0, runs
+assert sum(runs["x_initial_seed_%d" % s] for s in benches.X_SEEDS) > 0, runs
+print("check_hls: the unreset compactor passes from zeros and fails from random initial values:", runs)
+PY
+)
+echo "check_hls: all checks passed"
