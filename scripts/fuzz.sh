@@ -22,8 +22,9 @@ for t in "${targets[@]}"; do
 done
 
 [ -f build-sanitize/build.ninja ] || cmake --preset sanitize >/dev/null
-cmake --build build-sanitize -j "$(nproc)" --target $(printf 'fuzz_%s ' "${targets[@]}") >/dev/null
 mkdir -p build-sanitize/fuzz/artifacts
+cmake --build build-sanitize -j "$(nproc)" --target $(printf 'fuzz_%s ' "${targets[@]}") >build-sanitize/fuzz/build.log 2>&1 \
+  || { echo "fuzz.sh: the fuzz targets do not build:" >&2; tail -30 build-sanitize/fuzz/build.log >&2; exit 1; }
 summary=()
 for t in "${targets[@]}"; do
   binary="build-sanitize/bin/fuzz_$t"
