@@ -17,7 +17,7 @@ import os
 import subprocess
 import sys
 
-from flow import schema
+from flow import files, schema
 
 RESOLUTIONS = ((512, 512), (1920, 1080))
 
@@ -84,7 +84,7 @@ def main():
                 print("realtime: %d light(s) %dx%d stride %d: %d points, %d cycles, %.1f fps, p99 %.3f, RMSE %.4f"
                       % (lights, width, height, stride, points, cycles, rows[-1]["fps"], rows[-1]["sss_rel_p99"],
                          rows[-1]["sss_rel_rmse"]), flush=True)
-    json.dump(rows, open(os.path.join(args.out, "realtime.json"), "w"), indent=2)
+    files.write_json(os.path.join(args.out, "realtime.json"), rows)
     lines = ["| lights | resolution | stride | points | lanes | routed MHz | LUT4 / FF / MULT18 / DP16KD % | cycles | fps | SSS p99 | SSS rel. RMSE |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
@@ -93,7 +93,7 @@ def main():
             row["lights"], row["width"], row["height"], row["stride"], row["evaluated_points"], row["lanes"], row["clock_mhz"],
             u["lut4"], u["ff"], u["mult18x18d"], u["dp16kd"], row["cycles"], "**" if row["fps"] >= 60 else "", row["fps"],
             "**" if row["fps"] >= 60 else "", row["sss_rel_p99"], row["sss_rel_rmse"]))
-    open(os.path.join(args.out, "realtime.md"), "w").write("\n".join(lines) + "\n")
+    files.write_text(os.path.join(args.out, "realtime.md"), "\n".join(lines) + "\n")
     print("realtime: wrote %s/realtime.json and realtime.md" % args.out)
 
 

@@ -18,6 +18,7 @@ Usage: sweep.py SSS DIR [--quick] [--resources] [--scene S[,S..]] [--jobs N]  (s
 import argparse
 import concurrent.futures
 import csv
+import io
 import json
 import os
 import re
@@ -32,7 +33,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import flip_evaluator  # noqa: E402
 
-from flow import report as flow_report, schema  # noqa: E402  (the cycle model and resources per lane count)
+from flow import files, report as flow_report, schema  # noqa: E402  (the cycle model and resources per lane count)
 
 
 def configurations(quick):
@@ -368,11 +369,12 @@ KEYS = ["scene", "mode", "table_size", "table_mapping", "interpolate", "stl_size
 
 
 def write_results(rows, out, header):
-    json.dump(dict(header, results=rows), open(os.path.join(out, "results.json"), "w"), indent=2)
-    with open(os.path.join(out, "results.csv"), "w", newline="") as f:
-        writer = csv.DictWriter(f, fieldnames=KEYS, extrasaction="ignore")
-        writer.writeheader()
-        writer.writerows(rows)
+    files.write_json(os.path.join(out, "results.json"), dict(header, results=rows))
+    table = io.StringIO(newline="")
+    writer = csv.DictWriter(table, fieldnames=KEYS, extrasaction="ignore")
+    writer.writeheader()
+    writer.writerows(rows)
+    files.write_text(os.path.join(out, "results.csv"), table.getvalue())
 
 
 def main():

@@ -30,7 +30,7 @@ import time
 
 import xls
 
-from flow import axi_stream, benches, four_state, fusesoc, ports, schema, synthesis, top, vectors, xls_units
+from flow import axi_stream, benches, files, four_state, fusesoc, ports, schema, synthesis, top, vectors, xls_units
 from flow import report as report_tools
 
 
@@ -110,7 +110,7 @@ def main():
     if rtl_frame:
         t0 = time.time()
         result = bench(os.path.join(out, "top", "l_sss"))
-        json.dump(dict(result, parameters=top_parameters, lint=top_lint), open(os.path.join(out, "top", "rtl_frame.json"), "w"), indent=2)
+        files.write_json(os.path.join(out, "top", "rtl_frame.json"), dict(result, parameters=top_parameters, lint=top_lint))
         print("xls_flow: sss_top frame: %d pixels in %d cycles, %d mismatches against the C-simulation (%.1f s)"
               % (result["pixels"], result["cycles"], result["mismatches"], time.time() - t0), flush=True)
         return
@@ -202,7 +202,7 @@ def main():
               flush=True)
     if cosim["units"]:
         cosim["kernels"] = {name: report_tools.roll_up_cosim(cosim["units"], units) for name, units in pipeline.kernels.items()}
-        json.dump(cosim, open(os.path.join(out, "cosim_report.json"), "w"), indent=2)
+        files.write_json(os.path.join(out, "cosim_report.json"), cosim)
     report["frame_model"] = report_tools.frame_model(pipeline, report, flow["frame"])
     for entry in list(report["units"].values()) + list(report["kernels"].values()) + [report["top"]]:
         report_tools.add_percentages(entry)
@@ -210,7 +210,7 @@ def main():
     report["cosimulation"] = report_tools.cosimulation_summary(cosim)
     report["waveforms"] = report_tools.waveforms(report["cosimulation"])
     report["timings_s"]["total"] = round(time.time() - started, 2)
-    json.dump(report, open(os.path.join(out, "hls_report.json"), "w"), indent=2)
+    files.write_json(os.path.join(out, "hls_report.json"), report)
     report_tools.write_markdown(report, os.path.join(out, "hls_report.md"))
     failed = [n for n, k in report["units"].items()
               if k["ir_check"]["mismatches"] or not k["lint"]["clean"] or cosim["units"].get(n, {}).get("mismatches")

@@ -109,8 +109,8 @@ int render_command(const std::vector<std::string>& args) {
 
   write_frame_images(frame, out, scene.exposure);
   if (yardstick) report["compare"]["diff_full_scale"] = write_difference_images(frame, *yardstick, out);
-  write_text_file(out + "/report.json", report.dump(2) + "\n");
   write_render_page(out, report);
+  write_text_file(out + "/report.json", report.dump(2) + "\n");  // last: a folder with report.json is complete
 
   std::string overflow;
   if (frame.sss.asl_overflow) overflow = " (" + std::to_string(frame.sss.asl_overflow) + " over capacity)";

@@ -5,7 +5,7 @@ from the schema's cycle model at the routed clock (or, without place and route, 
 target, an estimate); DIR/hls_report.json and a readable DIR/hls_report.md."""
 import os
 
-from . import benches, ports
+from . import benches, files, ports
 from .synthesis import LFE5U_85F, XC7K325T, percent_of_part
 
 
@@ -386,4 +386,4 @@ def write_markdown(report, path):
     for name, unit_ports in maps["units"].items():
         lines += ports.markdown(name, unit_ports)
     lines += ["Timings (s): " + ", ".join("%s %.1f" % kv for kv in report["timings_s"].items()), ""]
-    open(path, "w").write("\n".join(lines))
+    files.write_text(path, "\n".join(lines))

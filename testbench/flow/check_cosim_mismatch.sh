@@ -101,8 +101,8 @@ def check_report(result, stream_fields, record, field, original, changed, label)
     assert (x["format"], x["expected"], x["received"]) == (fmt, "0x%0*x" % (digits, changed), "0x%0*x" % (digits, original)), (label, x)
     value = lambda raw: (raw - (1 << f["width"]) if f["signed"] and raw >> (f["width"] - 1) else raw) / 2.0 ** f["frac"]
     assert abs(x["expected_value"] - value(changed)) < 1e-9 and abs(x["received_value"] - value(original)) < 1e-9, (label, x)
-    # Both runs replay the corrupted record once each.
-    assert result["mismatches"] == 2, (label, result["mismatches"])
+    # Every run (full rate, gaps/backpressure/reset, random initial values) replays the corrupted record once.
+    assert len(result["runs"]) >= 4 and result["mismatches"] == len(result["runs"]), (label, result["mismatches"], result["runs"].keys())
     line = "%s %s: expected 0x%0*x" % (f["name"], fmt, digits, changed)
     for run_label, run in result["runs"].items():
         assert any(line in message for message in run["messages"]), (label, run_label, run["messages"])
