@@ -5,6 +5,7 @@
 #include "host/cli/cli.h"
 #include "host/support/errors.h"
 #include "host/support/files.h"
+#include "host/support/provenance.h"
 #include "host/support/install_paths.h"
 #include "host/cli/commands.h"
 #include "host/physics/dipole.h"
@@ -99,7 +100,7 @@ int accuracy_command(const std::vector<std::string>& args) {
   prepare_output_directory(out);
   if (const auto mesh = cli.get("mesh"); mesh && !std::filesystem::exists(*mesh))
     throw InputError(*mesh + ": no such mesh file");
-  nlohmann::json report = {{"slab_reference", nlohmann::json::array()}, {"float", nlohmann::json::array()}};
+  nlohmann::json report = {{"provenance", provenance()}, {"slab_reference", nlohmann::json::array()}, {"float", nlohmann::json::array()}};
   std::string md = "# sss accuracy\n\n## The reference against the lit slab's closed form\n\n"
                    "Largest |L_sss - Ft(1)^2 I Rd_total / pi| / that, over the lit face's pixels whose edge "
                    "truncation is below 0.1 %.\n\n| material | mesh cell mm | pixels | largest deviation | "
@@ -202,6 +203,7 @@ int accuracy_command(const std::vector<std::string>& args) {
       report["float"].push_back(row);
     }
   }
+  std::filesystem::create_directories(out);
   write_text_file(out + "/accuracy.json", report.dump(2) + "\n");
   write_text_file(out + "/accuracy.md", md);
   std::fputs(md.c_str(), stdout);

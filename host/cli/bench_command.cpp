@@ -128,6 +128,7 @@ int bench_command(const std::vector<std::string>& args) {
     results.push_back(result);
   }
 
+  std::filesystem::create_directories(out);
   write_text_file(out + "/bench.json", nlohmann::json{{"provenance", provenance()}, {"runs", results}}.dump(2) + "\n");
   const std::string markdown =
       "# sss bench\n\nAll modes on the same inputs, one after the other in one run. Pass-2 times (the accumulator); "

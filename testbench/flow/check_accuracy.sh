@@ -6,8 +6,8 @@ set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-"$sss" accuracy --width 32 --out "$out" >/dev/null 2>&1
-/usr/bin/python3 - "$out" <<'PY'
+"$sss" accuracy --width 32 --out "$out/accuracy" >/dev/null 2>&1  # a folder that does not exist yet
+/usr/bin/python3 - "$out/accuracy" <<'PY'
 import json, os, sys
 d = sys.argv[1]
 assert os.path.getsize(os.path.join(d, "accuracy.md")) > 1000
