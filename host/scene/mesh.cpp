@@ -71,15 +71,11 @@ std::string read_file(const std::string& path) {
   std::error_code error;
   if (!std::filesystem::exists(path, error)) fail(path, "file not found");
   if (!std::filesystem::is_regular_file(path, error)) fail(path, "not a regular file");
-  const auto size = std::filesystem::file_size(path, error);
-  std::ifstream in(path, std::ios::binary);
-  if (error || !in) fail(path, "cannot open the file for reading");
-  if (size > kMaxMeshFileBytes)
-    fail(path, "the file is " + std::to_string(size) + " bytes, more than the limit of " + std::to_string(kMaxMeshFileBytes));
-  std::string bytes(size, '\0');
-  in.read(bytes.data(), static_cast<std::streamsize>(size));
-  if (static_cast<std::uintmax_t>(in.gcount()) != size) fail(path, "cannot read the file");
-  return bytes;
+  try {
+    return read_text_file(path, kMaxMeshFileBytes, "mesh file");  // the size limit before any allocation
+  } catch (const InputError& e) {
+    throw MeshError(e.what());
+  }
 }
 
 // Walks a buffer line by line ("\n" or "\r\n"), counting lines for error messages.
