@@ -137,6 +137,13 @@ add_test(NAME fit_default COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_
 add_test(NAME fit_bunny COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_fit.sh $<TARGET_FILE:sss>
                                 ${CMAKE_SOURCE_DIR}/data/scenes/bunny.json 0.1 ${CMAKE_BINARY_DIR}/fit_design_cache)
 set_tests_properties(fit_default fit_bunny PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# Kill -9 at seeded random points and resume: the same results as a run never interrupted, and
+# damaged cache entries found by their SHA256SUMS and rebuilt (testbench/flow/check_resume.py).
+foreach(command sweep fit hls)
+  add_test(NAME kill_resume_${command} COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/testbench/flow/check_resume.py
+                                               $<TARGET_FILE:sss> ${command} ${CMAKE_BINARY_DIR}/kill_resume/${command})
+  set_tests_properties(kill_resume_${command} PROPERTIES TIMEOUT 1800 LABELS flow)
+endforeach()
 
 # CTest labels: unit (the C-simulation's Catch2 tests and the build's own checks, seconds), cli
 # (the command line end to end, a minute or two), flow (XLS, Verilator, Yosys, nextpnr: minutes

@@ -13,7 +13,12 @@ DIR/error_vs_stl_size.png, DIR/error_vs_sampling.png, DIR/error_vs_time.png (wit
 front), DIR/table_size_strip.png and, with --resources, DIR/error_vs_luts.png and
 DIR/error_vs_fps.png.
 
-Usage: sweep.py SSS DIR [--quick] [--resources] [--scene S[,S..]] [--jobs N]  (several scenes: DIR/<scene>/ each)
+Usage: sweep.py SSS DIR [--quick] [--resources] [--scene S[,S..]] [--jobs N] [--only REGEX]
+(several scenes: DIR/<scene>/ each)
+
+Resuming: a finished render or design is reused only when its folder's SHA256SUMS vouches for
+every file (scripts/flow/files.py); one that a killed run left unfinished, or that was damaged
+since, is done again, so a resumed sweep writes the same results.csv as one never interrupted.
 """
 import argparse
 import concurrent.futures
@@ -83,9 +88,7 @@ def width_profile(out, widths):
     path = os.path.join(out, "profiles", widths + ".json")
     os.makedirs(os.path.dirname(path), exist_ok=True)
     if not os.path.exists(path):
-        temporary = "%s.partial%d" % (path, os.getpid())
-        json.dump(profile, open(temporary, "w"), indent=2)
-        os.replace(temporary, path)
+        files.write_json(path, profile)
     return os.path.abspath(path)
 
 
@@ -106,10 +109,19 @@ def arguments(config, out):
     return args
 
 
+def reusable(directory, what):
+    """True when the folder of an earlier run holds a complete result (its SHA256SUMS vouches for
+    every file); a damaged one is said so, and done again."""
+    problem = files.manifest_problem(directory)
+    if problem and os.path.exists(directory) and problem != "no " + files.MANIFEST:
+        print("sweep: %s in %s cannot be trusted (%s): doing it again" % (what, directory, problem), flush=True)
+    return problem is None
+
+
 def run(sss, out, scene, size, config):
     directory = os.path.join(out, "runs", config_id(config))
     report_path = os.path.join(directory, "report.json")
-    if os.path.exists(report_path):
+    if reusable(directory, "the render"):
         report = json.load(open(report_path))
         if "compare" in report:
             return config, report, True
@@ -152,7 +164,7 @@ def synthesise(sss, out, design, scene):
     the design's HLS report and its pipeline schema."""
     directory = os.path.join(out, "designs", config_id(design))
     report_path, schema_path = os.path.join(directory, "hls_report.json"), os.path.join(directory, "pipeline.json")
-    if not (os.path.exists(report_path) and os.path.exists(schema_path)):
+    if not reusable(directory, "the design"):
         command = [sss, "hls", "--scene", scene, "--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32",
                    "--out", directory, "--profile",
                    width_profile(out, design["widths"]) if "widths" in design else design["profile"], "--table-size", str(design["table_size"]),
@@ -302,13 +314,17 @@ def sweep_scene(args, scene, out):
     """The whole grid on one scene into `out`; returns its rows."""
     size = 128 if args.quick else 256
     os.makedirs(out, exist_ok=True)
+    files.remove_abandoned_partials(out)  # what a killed run was writing
     # The reference once, into the folder every run links to.
     reference = os.path.join(out, "reference")
-    if not os.path.exists(os.path.join(reference, "compare_reference", "report.json")):
+    if not reusable(os.path.join(reference, "compare_reference"), "the reference"):
         print("sweep: rendering the reference of %s" % scene, flush=True)
         subprocess.run([args.sss, "render", "--scene", scene, "--width", str(size), "--height", str(size),
                         "--out", reference, "--compare", "reference"], check=True, capture_output=True)
-    configs = configurations(args.quick)
+    configs = [c for c in configurations(args.quick) if args.only.search(config_id(c))]
+    if not configs:
+        refuse("--only '%s' matches no configuration (they are named like %s)"
+               % (args.only.pattern, config_id(configurations(True)[0])))
     rows = []
     with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
         jobs = [pool.submit(run, args.sss, out, scene, size, c) for c in configs]
@@ -342,10 +358,10 @@ def sweep_scene(args, scene, out):
             r["lanes"] = report["lanes"]
             r["frame_cycles"], r["clock_mhz_xls"], r["fps_at_xls_clock"] = frame_rate(report, pipeline, r, report["lanes"])
         # The lanes knob: the default configuration's image (lanes do not change a pixel), with
-        # each count's resources and rate.
-        default = next(r for r in rows if r["mode"] == "fixed" and r.get("profile") == "default")
-        report, pipeline = resources[config_id(design_of(default))]
-        for lanes in LANES:
+        # each count's resources and rate (when --only kept that configuration).
+        default = next((r for r in rows if r["mode"] == "fixed" and r.get("profile") == "default"), None)
+        report, pipeline = resources[config_id(design_of(default))] if default else (None, None)
+        for lanes in LANES if default else ():
             if lanes == report["lanes"]:
                 continue
             row = {k: v for k, v in default.items() if k not in ("lut", "ff", "dsp", "bram")}
@@ -377,6 +393,12 @@ def write_results(rows, out, header):
     files.write_text(os.path.join(out, "results.csv"), table.getvalue())
 
 
+def refuse(message):
+    """Bad input: the message and exit status 2, as sss gives (README "Exit status")."""
+    print("sweep: " + message, file=sys.stderr)
+    sys.exit(2)
+
+
 def main():
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("sss")
@@ -386,8 +408,14 @@ def main():
     parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
     parser.add_argument("--resources", action="store_true",
                         help="also synthesise every distinct design (xc7 LUT/FF/DSP/BRAM of the whole pipeline; cached)")
+    parser.add_argument("--only", default="", metavar="REGEX",
+                        help="only the configurations whose name (the runs/ folder's) matches REGEX")
     parser.add_argument("--provenance", default="{}", help="JSON: the sss version, commit and command line (from sss sweep)")
     args = parser.parse_args()
+    try:
+        args.only = re.compile(args.only)
+    except re.error as error:
+        refuse("--only '%s': not a regular expression (%s)" % (args.only, error))
     scenes = [s for s in args.scene.split(",") if s]
     if len(scenes) == 1:
         sweep_scene(args, scenes[0], args.out)

@@ -12,7 +12,9 @@ docs/pipeline_schema.md, DIR/flow.json, the run's settings, DIR/ir and the vecto
    (the vector set DIR/vectors/frame); generate its AXI4-Stream wrapper (scripts/flow/axi_stream.py),
    lint it (and with "axi_stream" in flow.json co-simulate the frame through it) and a FuseSoC core
    DIR/sss_top.core (scripts/flow/fusesoc.py);
-6. write DIR/hls_report.json, DIR/hls_report.md and DIR/cosim_report.json.
+6. write DIR/hls_report.json, DIR/hls_report.md and DIR/cosim_report.json, and last, when every
+   check passed, DIR/SHA256SUMS over them and the Verilog (scripts/flow/files.py: what a cache of
+   designs checks before it trusts the folder).
 
 "trace" in flow.json (a unit's name or "top") dumps that bench's runs as FST waveforms into
 DIR/cosim/<name>/; a run with a mismatch always gets one around its first mismatch.
@@ -222,6 +224,9 @@ def main():
     print("xls_flow: wrote %s/hls_report.json and hls_report.md (%.1f s)" % (out, report["timings_s"]["total"]))
     if failed:
         sys.exit("xls_flow: IR or co-simulation mismatches, lint warnings or X after reset, in: " + ", ".join(failed))
+    # Last, and only for a design that passed: the folder is complete (a cache reads it back).
+    results = ["flow.json", "pipeline.json", "hls_report.json", "hls_report.md"] + (["cosim_report.json"] if cosim["units"] else [])
+    files.write_manifest(out, results + [os.path.relpath(p, out) for p in list(verilog_paths.values()) + top_paths[:1] + [wrapper_path]])
 
 
 if __name__ == "__main__":

@@ -1,6 +1,7 @@
 #include "host/cli/cli.h"
 #include "host/support/errors.h"
 #include "host/support/provenance.h"
+#include "host/support/content_manifest.h"
 #include "host/support/files.h"
 #include "host/cli/commands.h"
 #include "host/accel/kernel_pipeline.h"
@@ -68,13 +69,20 @@ json design_resources(const std::string& scene_path, const std::string& profile_
   const auto profile = load_profile(profile_path);
   const std::string key = scene_key(parse_scene(source), Mode::Fixed, profile.get()) + "_" + std::to_string(clock_ps);
   const std::string dir = cache + "/" + key;
-  if (!fs::exists(dir + "/hls_report.json")) {
+  remove_abandoned_partials(cache, false);
+  // An entry is trusted only when every file of its SHA256SUMS (the flow writes it last) is intact.
+  if (const std::optional<std::string> problem = content_manifest_problem(dir)) {
+    if (fs::exists(dir))
+      std::fprintf(stderr, "fit: the cached design %s cannot be trusted (%s): synthesising it again\n", dir.c_str(),
+                   problem->c_str());
     std::fprintf(stderr, "fit: synthesising %s with profile %s (HLS flow, a minute or two)\n", scene_path.c_str(),
                  profile_path.c_str());
-    const std::string partial = dir + ".partial" + std::to_string(getpid());
+    const std::string partial = partial_path(dir);
     fs::remove_all(partial);
     hls_command({"--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32", "--clock-ps",
                  std::to_string(clock_ps), "--scene", scene_path, "--profile", profile_path, "--out", partial});
+    if (const std::optional<std::string> incomplete = content_manifest_problem(partial))
+      throw std::runtime_error(partial + ": the HLS flow left no complete result (" + *incomplete + ")");
     fs::remove_all(dir);
     fs::rename(partial, dir);
   } else {
@@ -212,7 +220,9 @@ int fit_command(const std::vector<std::string>& args) {
   }
 
   // Attempts widen every fraction by two guard bits, and a signal that saturated by an integer bit.
-  const std::string partial = out + ".partial" + std::to_string(getpid());
+  const std::string partial = partial_path(out);
+  remove_abandoned_partials(fs::path(out).parent_path().empty() ? "." : fs::path(out).parent_path().string(), false,
+                            fs::path(out).filename().string());
   fs::remove_all(partial);
   fs::create_directories(partial);
   try {

@@ -1,5 +1,6 @@
 #include "host/cli/commands.h"
 #include "host/support/errors.h"
+#include "host/support/content_manifest.h"
 #include "host/support/files.h"
 #include "host/cli/cli.h"
 #include "host/support/metrics.h"
@@ -33,10 +34,11 @@ const std::vector<OptionSpec>& render_options() {
 RenderedFrame cached_frame(const PreparedFrame& inputs, Mode mode, Profile* profile, const std::string& dir,
                    const std::string& key, bool& reused) {
   const std::string report_path = dir + "/report.json";
-  std::ifstream cached(report_path);
-  if (cached) {
+  // Reused only when its SHA256SUMS vouches for every file and its key is this scene's.
+  const std::optional<std::string> problem = content_manifest_problem(dir);
+  if (!problem) {
     try {
-      const nlohmann::json report = nlohmann::json::parse(cached);
+      const nlohmann::json report = nlohmann::json::parse(read_text_file(report_path, kMaxJsonFileBytes, "cached report"));
       if (report.value("scene_key", "") == key) {
         RenderedFrame frame;
         frame.mode = mode;
@@ -45,16 +47,23 @@ RenderedFrame cached_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
         reused = true;
         return frame;
       }
-    } catch (const std::exception&) {
-      // A damaged cache is rendered again.
+    } catch (const std::exception& error) {
+      std::fprintf(stderr, "render: the cached %s result in %s cannot be read (%s): rendering it again\n",
+                   mode_name(mode).c_str(), dir.c_str(), error.what());
     }
+  } else if (std::filesystem::exists(report_path)) {
+    std::fprintf(stderr, "render: the cached %s result in %s cannot be trusted (%s): rendering it again\n",
+                 mode_name(mode).c_str(), dir.c_str(), problem->c_str());
   }
   reused = false;
+  std::filesystem::remove(dir + "/" + kContentManifest);
   RenderedFrame frame = render_frame(inputs, mode, profile, mode == Mode::Rtl ? dir + "/rtl" : "");
-  write_frame_images(frame, dir, inputs.scene.exposure);
+  std::vector<std::string> written = write_frame_images(frame, dir, inputs.scene.exposure);
   nlohmann::json report = frame_report(inputs, frame, profile);
   report["scene_key"] = key;
   write_text_file(report_path, report.dump(2) + "\n");
+  written.push_back("report.json");
+  write_content_manifest(dir, written);
   return frame;
 }
 
@@ -79,6 +88,7 @@ int render_command(const std::vector<std::string>& args) {
   const Scene scene = scene_from_options(cli);
   const std::string out = cli.get("out").value_or("out");
   prepare_output_directory(out);
+  remove_abandoned_partials(out, false);
   std::unique_ptr<Profile> profile;
   if (mode == Mode::Fixed || mode == Mode::Rtl || compare == Mode::Fixed || compare == Mode::Rtl) {
     profile = load_profile(cli.get("profile").value_or("default"));
@@ -107,10 +117,14 @@ int render_command(const std::vector<std::string>& args) {
                          {"cached", reused}};
   }
 
-  write_frame_images(frame, out, scene.exposure);
+  // An earlier run's results go first: a run killed on the way must not leave a folder that looks complete.
+  for (const char* result : {kContentManifest, "report.json"}) std::filesystem::remove(out + "/" + result);
+  std::vector<std::string> written = write_frame_images(frame, out, scene.exposure);
   if (yardstick) report["compare"]["diff_full_scale"] = write_difference_images(frame, *yardstick, out);
   write_render_page(out, report);
-  write_text_file(out + "/report.json", report.dump(2) + "\n");  // last: a folder with report.json is complete
+  write_text_file(out + "/report.json", report.dump(2) + "\n");
+  written.insert(written.end(), {"report.md", "report.json"});
+  write_content_manifest(out, written);  // last: a folder whose SHA256SUMS holds is complete
 
   std::string overflow;
   if (frame.sss.asl_overflow) overflow = " (" + std::to_string(frame.sss.asl_overflow) + " over capacity)";

@@ -19,6 +19,7 @@ const std::vector<OptionSpec>& sweep_options() {
       {"scene", "S[,S..]", "scene file or built-in name, or several separated by commas (default: default)"},
       {"jobs", "N", "configurations rendered at once (default: the cores)"},
       {"resources", "", "also synthesise each distinct design with the HLS flow (xc7 resources; cached)"},
+      {"only", "REGEX", "only the configurations whose name (their folder in DIR/runs) matches REGEX"},
       {"help", "", "this text"},
   };
   return specs;
@@ -45,6 +46,7 @@ int sweep_command(const std::vector<std::string>& args) {
   script_args.insert(script_args.end(), {"--provenance", provenance().dump()});
   if (cli.has("quick")) script_args.push_back("--quick");
   if (cli.has("resources")) script_args.push_back("--resources");
+  if (cli.has("only")) script_args.insert(script_args.end(), {"--only", cli.get("only").value()});
   if (cli.has("jobs")) script_args.insert(script_args.end(), {"--jobs", std::to_string(cli.get_int("jobs", 2))});
   run_project_script("sweep.py", script_args);
   return 0;

@@ -6,6 +6,7 @@
 #include "host/accel/pipeline_schema.h"
 #include "host/flow/traced_units.h"
 #include "host/flow/project_script.h"
+#include "host/support/content_manifest.h"
 #include "host/support/files.h"
 
 #include "hls/xls_ir.h"
@@ -41,6 +42,12 @@ void run_hls_flow(const std::string& out, const PreparedFrame& model, const Prof
   std::fprintf(stderr, "hls: recording the units for scene '%s' with profile '%s'\n", scene.name.c_str(), profile.name.c_str());
   const hls::pipeline::Description description = describe_pipeline(scene, profile);
   const std::vector<TracedUnit> units = trace_units(description, model, profile, settings.vectors, 1);
+  // A folder of an earlier run: its results go before anything else is written, so that a run
+  // killed on the way leaves no report that looks complete (the flow writes SHA256SUMS last, on
+  // success); so do the temporaries of killed writers.
+  for (const char* result : {kContentManifest, "hls_report.json", "hls_report.md", "cosim_report.json", "top/rtl_frame.json"})
+    std::filesystem::remove(out + "/" + result);
+  remove_abandoned_partials(out, true);
   std::filesystem::create_directories(out + "/ir");
   std::filesystem::create_directories(out + "/vectors");
   std::filesystem::create_directories(out + "/top");

@@ -137,14 +137,19 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   return frame;
 }
 
-void write_frame_images(const RenderedFrame& frame, const std::string& dir, float exposure) {
+std::vector<std::string> write_frame_images(const RenderedFrame& frame, const std::string& dir, float exposure) {
   std::filesystem::create_directories(dir);
   write_png(frame.beauty, dir + "/beauty.png", exposure);
   write_exr(frame.beauty, dir + "/beauty.exr");
   write_exr(frame.subsurface, dir + "/sss.exr");
   write_png(frame.subsurface, dir + "/sss.png", exposure);
   write_png(frame.surface, dir + "/surface.png", exposure);
-  if (!frame.sss.radiance_error.empty()) write_exr(frame.subsurface_error, dir + "/sss_error.exr");
+  std::vector<std::string> names = {"beauty.png", "beauty.exr", "sss.exr", "sss.png", "surface.png"};
+  if (!frame.sss.radiance_error.empty()) {
+    write_exr(frame.subsurface_error, dir + "/sss_error.exr");
+    names.push_back("sss_error.exr");
+  }
+  return names;
 }
 
 nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& frame, const Profile* profile) {

@@ -47,9 +47,9 @@ nlohmann::json sample_spacing_report(const PreparedFrame& inputs, const Subsurfa
 // Refuses a scene that needs more than the profile's hardware has (capacities, lights).
 void check_scene_fits(const Scene& scene, const Profile& profile);
 
-// beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), surface.png; in reference
-// mode also sss_error.exr (the estimated error bound of sss.exr).
-void write_frame_images(const RenderedFrame& frame, const std::string& dir, float exposure);
+// beauty.png, beauty.exr, sss.exr (the subsurface term alone, linear), sss.png, surface.png; in
+// reference mode also sss_error.exr (the estimated error bound of sss.exr). Returns their names.
+std::vector<std::string> write_frame_images(const RenderedFrame& frame, const std::string& dir, float exposure);
 
 // The report fields of README.md "report.json".
 nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& frame, const Profile* profile = nullptr);

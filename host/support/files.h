@@ -3,26 +3,67 @@
 
 #include "host/support/errors.h"
 
+#include <signal.h>
 #include <unistd.h>
 
+#include <cerrno>
 #include <cstdint>
 #include <filesystem>
 #include <fstream>
 #include <stdexcept>
 #include <string>
+#include <utility>
 #include <vector>
 
 namespace sss {
 
+// Where this process builds `path` (a file or a folder) before renaming it into place:
+// "dir/name.ext" -> "dir/name.partial<pid>.ext". The extension stays last (OpenImageIO picks an
+// image's format by it); the process id gives each writer its own, and tells an abandoned one
+// apart (remove_abandoned_partials).
+inline std::string partial_path(const std::string& path) {
+  const std::filesystem::path p(path);
+  return (p.parent_path() / (p.stem().string() + ".partial" + std::to_string(getpid()) + p.extension().string())).string();
+}
+
 // Writes text to `path` through a temporary file and a rename.
 inline void write_text_file(const std::string& path, const std::string& text) {
-  const std::string temporary = path + ".partial" + std::to_string(getpid());  // one per writer
+  const std::string temporary = partial_path(path);
   {
     std::ofstream out(temporary);
     out << text;
     if (!out) throw std::runtime_error(path + ": cannot write");
   }
   std::filesystem::rename(temporary, path);
+}
+
+// The writer's process id of a partial_path name ("report.partial4711.json" -> 4711) and the name
+// it stands for ("report.json"), or {0, ""} for any other name.
+inline std::pair<long, std::string> partial_writer(const std::string& name) {
+  const std::size_t at = name.rfind(".partial");
+  if (at == std::string::npos) return {0, ""};
+  const std::size_t digits = name.find_first_not_of("0123456789", at + 8);
+  const std::size_t end = digits == std::string::npos ? name.size() : digits;
+  if (end == at + 8 || end - at - 8 > 9 || (end < name.size() && name[end] != '.')) return {0, ""};
+  return {std::stol(name.substr(at + 8, end - at - 8)), name.substr(0, at) + name.substr(end)};
+}
+
+// Removes what killed writers left in `dir` (and in its subfolders with `recursive`): the files
+// and folders with a partial_path name whose process no longer runs; with `of`, only those of
+// that name. A live writer's are kept.
+inline void remove_abandoned_partials(const std::string& dir, bool recursive, const std::string& of = "") {
+  namespace fs = std::filesystem;
+  std::error_code error;
+  if (!fs::is_directory(dir, error)) return;
+  std::vector<fs::path> abandoned, subfolders;
+  for (const fs::directory_entry& entry : fs::directory_iterator(dir, error)) {
+    const auto [writer, name] = partial_writer(entry.path().filename().string());
+    if (writer > 0 && (of.empty() || name == of) && kill(static_cast<pid_t>(writer), 0) != 0 && errno == ESRCH)
+      abandoned.push_back(entry.path());
+    else if (recursive && entry.is_directory(error) && !entry.is_symlink(error)) subfolders.push_back(entry.path());
+  }
+  for (const fs::path& p : abandoned) fs::remove_all(p, error);
+  for (const fs::path& p : subfolders) remove_abandoned_partials(p.string(), true, of);
 }
 
 // Limits on inputs, checked before anything is allocated for them (README "Limits").

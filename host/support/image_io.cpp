@@ -19,13 +19,6 @@
 namespace sss {
 namespace {
 
-// "dir/name.ext" -> "dir/name.partial<pid>.ext": OpenImageIO picks the format by the extension;
-// the process id keeps two writers of the same file from sharing a temporary.
-std::string partial_path(const std::string& path) {
-  const std::filesystem::path p(path);
-  return (p.parent_path() / (p.stem().string() + ".partial" + std::to_string(getpid()) + p.extension().string())).string();
-}
-
 void write_pixels(const std::string& path, int width, int height, OIIO::TypeDesc type, const void* data) {
   const std::string temporary = partial_path(path);
   auto out = OIIO::ImageOutput::create(temporary);

@@ -9,6 +9,7 @@ run has a mismatch, the traced bench is built and the same run (same seed, so th
 is repeated with a window around the first mismatch. `trace=True` traces every run whole."""
 import json
 import os
+import shutil
 import subprocess
 import time
 
@@ -35,14 +36,23 @@ def x_seed_runs(full_rate_arguments, seeds=X_SEEDS):
 
 
 def verilate(top_module, sources, work, binary, cflags, trace, jobs, extra=()):
-    """Builds a Verilator bench in work/obj (work/obj_trace with --trace-fst); returns the binary."""
+    """Builds a Verilator bench in work/obj (work/obj_trace with --trace-fst); returns the binary.
+    The build is incremental, but only over a build that finished: make trusts any object file
+    that is newer than its source, also one a killed compiler left half-written, so a folder
+    without the marker of a finished build is emptied first."""
     obj = os.path.join(work, "obj_trace" if trace else "obj")
+    finished = os.path.join(obj, "build_finished")
+    if not os.path.exists(finished):
+        shutil.rmtree(obj, ignore_errors=True)
+    else:
+        os.remove(finished)
     command = (["verilator", "--cc", "--exe", "--build", "-j", str(jobs), "-O3", "-Wall", "-Wno-UNUSEDSIGNAL"]
                + list(X_BUILD_FLAGS) + ["--top-module", top_module, "--Mdir", obj, "-o", binary, "-CFLAGS", cflags + (" -DTB_TRACE" if trace else "")]
                + (["--trace-fst"] if trace else []) + list(extra) + [os.path.abspath(p) for p in sources])
     build = subprocess.run(command, capture_output=True, text=True)
     if build.returncode != 0:
         raise RuntimeError("verilator build of %s failed: %s" % (top_module, (build.stderr or build.stdout)[-2000:]))
+    open(finished, "w").close()
     return os.path.join(obj, binary)
 
 
