@@ -2,7 +2,8 @@
 """Kill -9 and resume: a long command (sweep, fit or hls) is killed, with its whole process group
 (XLS, Yosys, Verilator, the renders), at points drawn from a fixed seed, started again in the same
 folder until it finishes, and its results must then be those of a run that was never interrupted:
-results.csv / fit_report.json / hls_report.json, less only the fields that measure time. No
+results.csv / fit_report.json / hls_report.json (and the same Verilog), less only the fields
+that measure time. No
 temporary of a killed writer may be left behind. For sweep and fit, cache entries are then damaged
 (a flipped byte, a truncated file); the next run must say so, rebuild them and give the same
 results again.
@@ -35,7 +36,7 @@ COMMANDS = {
 }
 # Fields that measure time (or hold a run's messages): all that may differ between two runs.
 TIMING_COLUMNS = {"pass2_ms"}
-TIMING_KEYS = {"timings_s", "seconds", "time_ms", "messages"}
+TIMING_KEYS = {"timings_s", "seconds", "messages"}  # and every "..._ms"
 PARTIAL = re.compile(r"\.partial\d{1,9}(\.|$)")
 
 
@@ -58,7 +59,7 @@ def finish(process, what, cwd):
 
 def without_timing(value):
     if isinstance(value, dict):
-        return {k: without_timing(v) for k, v in value.items() if k not in TIMING_KEYS}
+        return {k: without_timing(v) for k, v in value.items() if k not in TIMING_KEYS and not k.endswith("_ms")}
     if isinstance(value, list):
         return [without_timing(v) for v in value]
     return value
@@ -69,8 +70,13 @@ def results(what, cwd):
     if what == "sweep":
         rows = list(csv.DictReader(io.StringIO(open(os.path.join(cwd, "sweep", "results.csv")).read())))
         return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in rows]
-    path = os.path.join(cwd, "fit", "fit_report.json") if what == "fit" else os.path.join(cwd, "hls", "hls_report.json")
-    return without_timing(json.load(open(path)))
+    if what == "fit":
+        return without_timing(json.load(open(os.path.join(cwd, "fit", "fit_report.json"))))
+    # The report, and the digests of the Verilog and the schema from the folder's SHA256SUMS.
+    digests = [line for line in open(os.path.join(cwd, "hls", "SHA256SUMS")).read().splitlines()
+               if line.endswith(".v") or line.endswith("pipeline.json") or line.endswith("flow.json")]
+    return {"hls_report.json": without_timing(json.load(open(os.path.join(cwd, "hls", "hls_report.json")))),
+            "SHA256SUMS": digests}
 
 
 def compare(what, expected, cwd, when):
