@@ -22,8 +22,18 @@ find_package(glm REQUIRED)
 find_package(nlohmann_json 3 REQUIRED)
 find_package(Catch2 2 REQUIRED)
 find_package(Threads REQUIRED)
+# xsimd is header-only; Debian 12's xsimdConfig.cmake also links "xtl", a library that does not
+# exist, so the header is found directly.
+find_path(XSIMD_INCLUDE_DIR xsimd/xsimd.hpp REQUIRED)
 
 add_compile_options(-Wall -Wextra)
+# The instruction set: float mode's pass 2 runs on SIMD registers of the widest width it allows
+# (hls/simd.h). The default, x86-64-v3 (AVX2 and FMA, 8 floats), runs on any x86 machine since
+# about 2015; -DSSS_ARCH=native uses what the build machine has (AVX-512 here, 16 floats), for a
+# binary that runs on machines like it. No product is fused into a sum, in any build: float mode
+# keeps the bits of the IEEE operations its kernels are written in, whatever the instruction set.
+set(SSS_ARCH "x86-64-v3" CACHE STRING "the -march of the build (x86-64-v3: AVX2; native: the build machine's)")
+add_compile_options(-march=${SSS_ARCH} -ffp-contract=off)
 # The source tree, where the executable finds data/ and scripts/ when it runs from the build tree;
 # an installed executable finds them relative to itself (host/support/install_paths.h).
 add_compile_definitions(SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SSS_VERSION="${PROJECT_VERSION}")
@@ -38,6 +48,7 @@ add_custom_target(sss_build_info
 add_library(hls INTERFACE)
 target_include_directories(hls INTERFACE ${CMAKE_SOURCE_DIR})
 target_link_libraries(hls INTERFACE glm::glm)
+target_include_directories(hls INTERFACE ${XSIMD_INCLUDE_DIR})
 
 # The host, one library per layer (docs/architecture.md); each links only the layers below it, and
 # cmake/check_layers.cmake fails the build when a file includes a header of a layer above its own.

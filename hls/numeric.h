@@ -15,6 +15,15 @@
 
 namespace hls {
 
+// The number type of a ROM word for the kernel number type Num: Num itself, except for a SIMD
+// type (hls/simd.h), whose tables stay scalar and are read by a gather.
+template <class Num>
+struct Scalar {
+  using type = Num;
+};
+template <class Num>
+using scalar_t = typename Scalar<Num>::type;
+
 // A constant or host input converted to the kernel's number type in `format`.
 template <class Num>
 Num constant(double value, const Format& format);

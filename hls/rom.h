@@ -15,11 +15,11 @@ class Rom {
   Rom() = default;
   Rom(std::vector<T> words, T beyond) : words_(std::move(words)), beyond_(beyond) {}
   T read(uint32_t address) const { return address < words_.size() ? words_[address] : beyond_; }
-  // An address that is not a plain integer (a traced one, hls/trace.h) reads through rom_read,
-  // found by argument-dependent lookup.
+  // An address that is not a plain integer (a traced one, hls/trace.h; one per SIMD lane,
+  // hls/simd.h) reads through rom_read, found by argument-dependent lookup.
   template <class Index>
     requires(!std::is_integral_v<Index>)
-  T read(const Index& address) const {
+  auto read(const Index& address) const {
     return rom_read(words_, beyond_, address);
   }
   uint32_t size() const { return static_cast<uint32_t>(words_.size()); }

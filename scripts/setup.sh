@@ -10,7 +10,7 @@ cd "$(dirname "$0")/.."
 
 packages=(
   build-essential cmake ninja-build pkg-config python3 python3-venv
-  libembree-dev libopenimageio-dev openimageio-tools libglm-dev catch2 nlohmann-json3-dev
+  libembree-dev libopenimageio-dev openimageio-tools libglm-dev libxsimd-dev catch2 nlohmann-json3-dev
   verilator yosys
   clang libclang-rt-14-dev iverilog
 )

@@ -33,7 +33,7 @@ struct RdRom {
   bool interpolate = false;
   int log_mantissa_bits = 6;  // LogRadiusSquared: 2^m bins per octave
   Num address_scale;          // size / r_max, size / r_max^2 or 1 / r_max^2 by the mapping
-  Rom<Rgb<Num>> table;
+  Rom<Rgb<scalar_t<Num>>> table;  // scalar words also for a SIMD Num (read by a gather)
   RdRomFormats formats;
 
   // The address unit: r^2 to the table address by the mapping.

@@ -14,6 +14,7 @@
 #include "host/physics/dipole.h"
 #include "host/scene/frame.h"
 #include "host/support/parallel.h"
+#include "host/accel/simd_accumulator.h"
 #include "host/accel/traced_accumulator.h"
 
 #include <chrono>
@@ -94,6 +95,9 @@ struct PipelineSetup {
   int lanes = 1;
   int slots = 1;  // the C-simulation walks the top's order for any slots (hls/pipeline/schedule.h)
   RdEvaluation rd_evaluation = RdEvaluation::Table;
+  // Float mode with the table: pass 2 on SIMD registers (host/accel/simd_accumulator.h, the same
+  // bits); false runs hls::accumulator<float> a pixel at a time.
+  bool simd = true;
   std::string golden_vectors_dir;  // fixed mode: dump every kernel's streams here (host/accel/golden_vectors.h)
   const std::vector<PixelHit>* output_points = nullptr;  // what pass 2 evaluates; null: every visible pixel
 };
@@ -158,14 +162,15 @@ hls::RdRom<Num> rd_rom(const RdTable& table, const PipelineRegisters& k, const h
                        : table.mapping == hls::TableMapping::RadiusSquared ? size / (r_max * r_max)
                                                                             : 1.0 / (r_max * r_max);
   rom.address_scale = hls::constant<Num>(scale, f.address);
-  std::vector<hls::Rgb<Num>> words;
+  using Word = hls::scalar_t<Num>;
+  std::vector<hls::Rgb<Word>> words;
   for (const auto& e : table.entries) {
-    hls::Rgb<Num> word;
-    for (int c = 0; c < 3; ++c) word[c] = hls::constant<Num>(e[c] * k.mean_area_mm2 / k.table_scale[c], f.entry);
+    hls::Rgb<Word> word;
+    for (int c = 0; c < 3; ++c) word[c] = hls::constant<Word>(e[c] * k.mean_area_mm2 / k.table_scale[c], f.entry);
     words.push_back(word);
   }
-  const Num zero = hls::constant<Num>(0.0, f.entry);
-  rom.table = hls::Rom<hls::Rgb<Num>>(std::move(words), {zero, zero, zero});
+  const Word zero = hls::constant<Word>(0.0, f.entry);
+  rom.table = hls::Rom<hls::Rgb<Word>>(std::move(words), {zero, zero, zero});
   return rom;
 }
 
@@ -263,8 +268,25 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   // bits as hls::accumulator<hls::Fixed> several times faster (host/accel/traced_accumulator.h).
   std::optional<TracedAccumulator> traced;
   if constexpr (std::is_same_v<Num, hls::Fixed>) traced.emplace(rom, config, formats.sampler.position, formats.compactor.flux);
+  const bool simd = std::is_same_v<Num, float> && setup.simd && setup.rd_evaluation == RdEvaluation::Table;
+  std::optional<std::vector<hls::AslEntry<hls::SimdFloat>>> simd_asl;
+  std::optional<hls::RdRom<hls::SimdFloat>> simd_rom;
+  std::optional<hls::AccumulatorConfig<hls::SimdFloat>> simd_config;
+  if constexpr (std::is_same_v<Num, float>) {
+    if (simd) {
+      simd_asl = broadcast_asl(asl);
+      simd_rom = rd_rom<hls::SimdFloat>(table, k, formats.rd_rom);
+      simd_config = accumulator_config<hls::SimdFloat>(scene, k, af);
+    }
+  }
   Progress progress("pass 2", hits.size());
   parallel_for(hits.size(), 256, [&](std::size_t begin, std::size_t end) {
+    if constexpr (std::is_same_v<Num, float>) {
+      if (simd) {
+        simd_accumulate(records, begin, end, *simd_asl, *simd_rom, *simd_config, kernel_out);
+        return;
+      }
+    }
     hls::Stream<hls::PixelRecord<Num>> pixels("pixels");
     for (std::size_t p = begin; p < end; ++p) pixels.write(records[p]);
     hls::Stream<hls::Rgb<Num>> out("l_sss");

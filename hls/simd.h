@@ -1,0 +1,115 @@
+// hls::SimdFloat: the kernels' float arithmetic on a SIMD register, one pixel per SIMD lane, for
+// the C-simulation's float mode (the same kernel source as every other number type, hls/numeric.h).
+//
+// Each operation is the IEEE single-precision one the scalar `float` overloads perform, lane by
+// lane (sqrt is correctly rounded, no product is fused into a sum: the build passes
+// -ffp-contract=off), so a pixel's result has the same bits whether it went through `float` or
+// through a lane of SimdFloat. The Rd ROM's words stay scalar (hls::scalar_t), and a read with a
+// SimdIndex is a gather. The register width is the widest the build targets (CMake SSS_ARCH:
+// 8 lanes for AVX2, 16 for AVX-512), through xsimd (Debian libxsimd-dev).
+#pragma once
+
+#include "hls/numeric.h"
+
+#include <xsimd/xsimd.hpp>
+
+#include <cstdint>
+#include <type_traits>
+#include <vector>
+
+namespace hls {
+
+struct SimdFloat {
+  using Register = xsimd::batch<float>;
+  static constexpr std::size_t kLanes = Register::size;
+  Register v = Register(0.0f);  // (braces would take {0.0f} as a one-element list, not a broadcast)
+
+  SimdFloat() = default;
+  explicit SimdFloat(Register r) : v(r) {}
+  explicit SimdFloat(float broadcast) : v(broadcast) {}
+};
+
+// Table addresses, one per lane.
+struct SimdIndex {
+  xsimd::batch<int32_t> v;
+};
+
+inline SimdFloat operator+(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(a.v + b.v); }
+inline SimdFloat operator-(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(a.v - b.v); }
+inline SimdFloat operator*(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(a.v * b.v); }
+inline SimdIndex operator+(const SimdIndex& a, uint32_t b) { return {a.v + static_cast<int32_t>(b)}; }
+
+template <>
+struct Scalar<SimdFloat> {
+  using type = float;
+};
+
+template <>
+inline SimdFloat constant<SimdFloat>(double value, const Format&) {
+  return SimdFloat(static_cast<float>(value));
+}
+
+inline SimdFloat quantize(const SimdFloat& x, const Format&) { return x; }
+inline SimdFloat sqrt(const SimdFloat& x, const Format&) {
+  return SimdFloat(xsimd::select(x.v > 0.0f, xsimd::sqrt(x.v), SimdFloat::Register(0.0f)));
+}
+inline SimdFloat max(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(xsimd::select(a.v > b.v, a.v, b.v)); }
+inline SimdFloat min(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(xsimd::select(a.v < b.v, a.v, b.v)); }
+inline SimdFloat fractional_part(const SimdFloat& x, const Format&) { return SimdFloat(x.v - xsimd::floor(x.v)); }
+
+// As linear_address(float): truncation, and `limit` for a negative, too large or NaN address.
+inline SimdIndex linear_address(const SimdFloat& x, uint32_t limit) {
+  const auto inside = (x.v >= 0.0f) & (x.v < static_cast<float>(limit));
+  const xsimd::batch<int32_t> truncated = xsimd::to_int(x.v);
+  return {xsimd::select(xsimd::bool_cast(inside), truncated,
+                        xsimd::batch<int32_t>(static_cast<int32_t>(limit)))};
+}
+
+// As log2_address(float): the exponent and leading mantissa bits read from the IEEE fields
+// (what frexp gives for a normal number; subnormals lie far below any table's first octave).
+inline SimdIndex log2_address(const SimdFloat& x, int mantissa_bits, int first_exponent, int octaves) {
+  using Int = xsimd::batch<int32_t>;
+  const Int bits = xsimd::bitwise_cast<Int>(x.v);
+  const Int exponent = ((bits >> 23) & Int(255)) - Int(127);
+  const Int mantissa = (bits & Int((1 << 23) - 1)) >> (23 - mantissa_bits);
+  const Int address = ((exponent - Int(first_exponent)) << mantissa_bits) | mantissa;
+  const Int limit(octaves << mantissa_bits);
+  const auto positive = xsimd::bool_cast(x.v > 0.0f);
+  const Int bounded = xsimd::select(exponent < Int(first_exponent), Int(0),
+                                    xsimd::select(exponent >= Int(first_exponent + octaves), limit, address));
+  return {xsimd::select(positive, bounded, Int(0))};
+}
+
+// One float per lane from base[offset]: the hardware gather where the build has one.
+inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset) {
+#if defined(__AVX512F__)
+  if constexpr (SimdFloat::kLanes == 16) return _mm512_i32gather_ps(offset, base, 4);
+#endif
+#if defined(__AVX2__)
+  if constexpr (SimdFloat::kLanes == 8) return _mm256_i32gather_ps(base, offset, 4);
+#endif
+  alignas(64) int32_t at[SimdFloat::kLanes];
+  alignas(64) float value[SimdFloat::kLanes];
+  offset.store_aligned(at);
+  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = base[at[lane]];
+  return SimdFloat::Register::load_aligned(value);
+}
+
+// A ROM read in every lane: a gather of each channel; addresses at or beyond the end read `beyond`.
+inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words, const Rgb<float>& beyond, const SimdIndex& address) {
+  // The words read as packed floats (r, g, b, r, g, b, ...).
+  static_assert(sizeof(Rgb<float>) == 3 * sizeof(float) && std::is_standard_layout_v<Rgb<float>>);
+  using Int = xsimd::batch<int32_t>;
+  const auto inside = address.v < Int(static_cast<int32_t>(words.size()));
+  const Int offset = xsimd::select(inside, address.v, Int(0)) * Int(3);
+  const auto inside_float = xsimd::bool_cast(inside);
+  const float* packed = reinterpret_cast<const float*>(words.data());
+  Rgb<SimdFloat> value;
+  for (int c = 0; c < 3; ++c) {
+    const SimdFloat::Register read = words.empty() ? SimdFloat::Register(0.0f) : gather(packed + c, offset);
+    value[c] = SimdFloat(xsimd::select(inside_float, read, SimdFloat::Register(beyond[c])));
+  }
+  return value;
+}
+
+}  // namespace hls
