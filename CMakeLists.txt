@@ -32,8 +32,9 @@ add_compile_options(-Wall -Wextra)
 # about 2015; -DSSS_ARCH=native uses what the build machine has (AVX-512 here, 16 floats), for a
 # binary that runs on machines like it. No product is fused into a sum, in any build: float mode
 # keeps the bits of the IEEE operations its kernels are written in, whatever the instruction set.
+# Math functions do not set errno (nothing reads it), so that a square root can be vectorised.
 set(SSS_ARCH "x86-64-v3" CACHE STRING "the -march of the build (x86-64-v3: AVX2; native: the build machine's)")
-add_compile_options(-march=${SSS_ARCH} -ffp-contract=off)
+add_compile_options(-march=${SSS_ARCH} -ffp-contract=off -fno-math-errno)
 # The source tree, where the executable finds data/ and scripts/ when it runs from the build tree;
 # an installed executable finds them relative to itself (host/support/install_paths.h).
 add_compile_definitions(SSS_SOURCE_DIR="${CMAKE_SOURCE_DIR}" SSS_VERSION="${PROJECT_VERSION}")

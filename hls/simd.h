@@ -80,18 +80,23 @@ inline SimdIndex log2_address(const SimdFloat& x, int mantissa_bits, int first_e
   return {xsimd::select(positive, bounded, Int(0))};
 }
 
-// One float per lane from base[offset]: the hardware gather where the build has one.
-inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset) {
+// base[offset] in the lanes where `inside` holds and `outside` elsewhere: the hardware's masked
+// gather where the build has one (lanes outside are not read).
+inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset,
+                                  const xsimd::batch_bool<float>& inside, float outside) {
 #if defined(__AVX512F__)
-  if constexpr (SimdFloat::kLanes == 16) return _mm512_i32gather_ps(offset, base, 4);
+  if constexpr (SimdFloat::kLanes == 16)
+    return _mm512_mask_i32gather_ps(_mm512_set1_ps(outside), _mm512_movepi32_mask(_mm512_castps_si512(inside)), offset,
+                                    base, 4);
 #endif
 #if defined(__AVX2__)
-  if constexpr (SimdFloat::kLanes == 8) return _mm256_i32gather_ps(base, offset, 4);
+  if constexpr (SimdFloat::kLanes == 8) return _mm256_mask_i32gather_ps(_mm256_set1_ps(outside), base, offset, inside, 4);
 #endif
   alignas(64) int32_t at[SimdFloat::kLanes];
-  alignas(64) float value[SimdFloat::kLanes];
+  alignas(64) float value[SimdFloat::kLanes], read[SimdFloat::kLanes];
   offset.store_aligned(at);
-  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = base[at[lane]];
+  xsimd::select(inside, SimdFloat::Register(1.0f), SimdFloat::Register(0.0f)).store_aligned(read);
+  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = read[lane] != 0.0f ? base[at[lane]] : outside;
   return SimdFloat::Register::load_aligned(value);
 }
 
@@ -100,15 +105,13 @@ inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words, const Rgb<f
   // The words read as packed floats (r, g, b, r, g, b, ...).
   static_assert(sizeof(Rgb<float>) == 3 * sizeof(float) && std::is_standard_layout_v<Rgb<float>>);
   using Int = xsimd::batch<int32_t>;
-  const auto inside = address.v < Int(static_cast<int32_t>(words.size()));
-  const Int offset = xsimd::select(inside, address.v, Int(0)) * Int(3);
-  const auto inside_float = xsimd::bool_cast(inside);
+  // (An unsigned compare: a negative address, which linear_address never gives, also reads `beyond`.)
+  const auto inside = xsimd::bool_cast(xsimd::batch_bool<int32_t>(
+      (address.v >= Int(0)) & (address.v < Int(static_cast<int32_t>(words.size())))));
+  const Int offset = (address.v << 1) + address.v;  // 3 floats a word (a shift and an add: a 32-bit multiply is slow)
   const float* packed = reinterpret_cast<const float*>(words.data());
   Rgb<SimdFloat> value;
-  for (int c = 0; c < 3; ++c) {
-    const SimdFloat::Register read = words.empty() ? SimdFloat::Register(0.0f) : gather(packed + c, offset);
-    value[c] = SimdFloat(xsimd::select(inside_float, read, SimdFloat::Register(beyond[c])));
-  }
+  for (int c = 0; c < 3; ++c) value[c] = SimdFloat(gather(packed + c, offset, inside, beyond[c]));
   return value;
 }
 

@@ -71,7 +71,8 @@ void accumulator(Stream<PixelRecord<Num>>& pixels, Stream<Rgb<Num>>& out, std::s
       group[p] = pixels.read();
       sums[p] = {zero, zero, zero};
     }
-    pipeline::for_each_issue(active, asl.size(), top, [&](std::size_t entry, std::size_t p) {
+    // (Inlined, so that the C-simulation keeps a lane's state in registers across the entries.)
+    pipeline::for_each_issue(active, asl.size(), top, [&](std::size_t entry, std::size_t p) __attribute__((always_inline)) {
       accumulate(sums[p], group[p].position, asl[entry], rd, config.formats);
     });
     for (std::size_t p = 0; p < active; ++p) out.write(subsurface_output(sums[p], group[p].cos_phi, config));

@@ -14,7 +14,7 @@
 
 namespace sss {
 
-inline constexpr int kSimdSlots = 4;
+inline constexpr int kSimdSlots = 2;
 
 inline hls::SimdFloat broadcast(float value) { return hls::SimdFloat(value); }
 

@@ -3,6 +3,7 @@
 #include "host/support/provenance.h"
 #include "host/support/files.h"
 #include "host/support/install_paths.h"
+#include "host/cli/bench_anchors.h"
 #include "host/cli/commands.h"
 #include "host/support/metrics.h"
 #include "host/accel/profile.h"
@@ -76,6 +77,8 @@ int bench_command(const std::vector<std::string>& args) {
   std::string accuracy = "| scene | mode | SSS PSNR dB vs float | SSS rel. RMSE vs reference | SSS per-pixel p99 vs reference | "
                          "SSS PSNR dB vs reference | beauty PSNR dB vs reference | saturations |\n"
                          "|---|---|---|---|---|---|---|---|\n";
+  std::string anchor_table = "| scene | pass 2 | time (best of 3) | M pairs/s | speed vs SoA loop | float mode's bits |\n"
+                             "|---|---|---|---|---|---|\n";
   for (const auto& profile : profiles) speed += " fixed (" + profile->name + ") | fixed/float |";
   speed += "\n|---|---|---|---|---|---|---|---|---|---|";
   for (std::size_t i = 0; i < profiles.size(); ++i) speed += "---|---|";
@@ -113,6 +116,23 @@ int bench_command(const std::vector<std::string>& args) {
       return nlohmann::json{{"vs_float", {{"sss", to_json(vs_float)}}},
                             {"vs_reference", {{"sss", to_json(sss)}, {"beauty", to_json(beauty)}}}};
     };
+    // Float pass 2 against plain loops doing the same work on the same threads (host/cli/bench_anchors.h).
+    const AlgorithmParams& a = scene.algorithm;
+    if (a.table_mapping == hls::TableMapping::Radius && !a.table_interpolation) {
+      const nlohmann::json anchors = measure_pass2_anchors(inputs, 3);
+      result["pass2_anchors"] = anchors;
+      auto anchor_row = [&](const char* label, const char* key) {
+        const nlohmann::json& x = anchors[key];
+        std::snprintf(line, sizeof line, "| %s | %s | %.1f ms | %.0f | %.2fx | %s |\n", scene.name.c_str(), label,
+                      x["ms"].get<double>(), x["mpairs_per_s"].get<double>(),
+                      anchors["soa_loop"]["ms"].get<double>() / x["ms"].get<double>(), x["float_bits"].get<bool>() ? "yes" : "no");
+        anchor_table += line;
+      };
+      anchor_row("float (kernel, SIMD)", "float_simd_kernel");
+      anchor_row("float (kernel, a pixel at a time)", "float_scalar_kernel");
+      anchor_row("plain scalar loop", "scalar_loop");
+      anchor_row("plain SoA loop (auto-vectorised)", "soa_loop");
+    }
     result["float"]["accuracy"] = accuracy_row("float", floating, "-");
     result["float_analytic"]["accuracy"] = accuracy_row("float-analytic", analytic, "-");
     for (const auto& profile : profiles) {
@@ -130,15 +150,17 @@ int bench_command(const std::vector<std::string>& args) {
 
   std::filesystem::create_directories(out);
   write_text_file(out + "/bench.json", nlohmann::json{{"provenance", provenance()}, {"runs", results}}.dump(2) + "\n");
+  const std::string anchors_heading =
+      "\n## Float pass 2 against plain loops (the same pixels, entries and table words, the same threads)\n\n";
   const std::string markdown =
       "# sss bench\n\nAll modes on the same inputs, one after the other in one run. Pass-2 times (the accumulator); "
       "reference = double, analytic Rd, the surface integral converged independently of the samples; "
       "float-analytic = the paper's algorithm in float with Rd "
       "evaluated directly; float = the same with the Rd table (table speed-up = float-analytic / float, the paper's "
       "Table 1 reports about 12x); fixed = the bit-accurate kernels with a precision profile.\n\n## Time (pass 2)\n\n" +
-      speed + "\n## Accuracy\n\n" + accuracy;
+      speed + anchors_heading + anchor_table + "\n## Accuracy\n\n" + accuracy;
   write_text_file(out + "/bench.md", markdown);
-  std::fputs(("## Time (pass 2)\n\n" + speed + "\n## Accuracy\n\n" + accuracy).c_str(), stdout);
+  std::fputs(("## Time (pass 2)\n\n" + speed + anchors_heading + anchor_table + "\n## Accuracy\n\n" + accuracy).c_str(), stdout);
   std::printf("wrote %s/bench.json and %s/bench.md\n", out.c_str(), out.c_str());
   return 0;
 }
