@@ -85,19 +85,19 @@ inline SimdIndex log2_address(const SimdFloat& x, int mantissa_bits, int first_e
 inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset,
                                   const xsimd::batch_bool<float>& inside, float outside) {
 #if defined(__AVX512F__)
-  if constexpr (SimdFloat::kLanes == 16)
-    return _mm512_mask_i32gather_ps(_mm512_set1_ps(outside), _mm512_movepi32_mask(_mm512_castps_si512(inside)), offset,
-                                    base, 4);
-#endif
-#if defined(__AVX2__)
-  if constexpr (SimdFloat::kLanes == 8) return _mm256_mask_i32gather_ps(_mm256_set1_ps(outside), base, offset, inside, 4);
-#endif
+  static_assert(SimdFloat::kLanes == 16);
+  return _mm512_mask_i32gather_ps(_mm512_set1_ps(outside), inside, offset, base, 4);  // (the mask is a k register)
+#elif defined(__AVX2__)
+  static_assert(SimdFloat::kLanes == 8);
+  return _mm256_mask_i32gather_ps(_mm256_set1_ps(outside), base, offset, inside, 4);
+#else
   alignas(64) int32_t at[SimdFloat::kLanes];
   alignas(64) float value[SimdFloat::kLanes], read[SimdFloat::kLanes];
   offset.store_aligned(at);
   xsimd::select(inside, SimdFloat::Register(1.0f), SimdFloat::Register(0.0f)).store_aligned(read);
   for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = read[lane] != 0.0f ? base[at[lane]] : outside;
   return SimdFloat::Register::load_aligned(value);
+#endif
 }
 
 // A ROM read in every lane: a gather of each channel; addresses at or beyond the end read `beyond`.
