@@ -1,5 +1,7 @@
 #include "host/accel/kernel_pipeline.h"
 
+#include <chrono>
+
 #include "host/accel/golden_vectors.h"
 
 #include <algorithm>
@@ -77,12 +79,20 @@ double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
 
 PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelFormats& formats) {
   const AlgorithmParams& params = frame.scene.algorithm;
-  SampledSurface surface = sample_surface(frame, build_sample_set(frame.mesh, params));
-  const double sigma = footprint_sigma_mm(frame.scene, surface.samples);
-  PipelineInputs prepared{std::move(surface),
-                       build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
-                                      params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma),
-                       {}};
+  using clock = std::chrono::steady_clock;
+  const auto ms_since = [](clock::time_point t) { return std::chrono::duration<double, std::milli>(clock::now() - t).count(); };
+  PipelineInputs prepared;
+  auto t0 = clock::now();
+  SampleSet samples = build_sample_set(frame.mesh, params);
+  prepared.stl_ms = ms_since(t0);
+  t0 = clock::now();
+  prepared.surface = sample_surface(frame, std::move(samples));
+  prepared.visibility_ms = ms_since(t0);
+  t0 = clock::now();
+  const double sigma = footprint_sigma_mm(frame.scene, prepared.surface.samples);
+  prepared.table = build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
+                                  params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma);
+  prepared.rd_table_ms = ms_since(t0);
   prepared.registers = pipeline_registers(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
   return prepared;
 }

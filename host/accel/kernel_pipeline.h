@@ -52,6 +52,10 @@ struct PipelineInputs {
   SampledSurface surface;
   RdTable table;
   PipelineRegisters registers;
+  // What building them took: the STL (samples, areas, relaxation: once per mesh and sampling
+  // settings), the Rd table (once per material and table design) and the occlusion rays (every
+  // frame whose lights or geometry move).
+  double stl_ms = 0.0, rd_table_ms = 0.0, visibility_ms = 0.0;
 };
 PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelFormats& formats);
 
@@ -255,6 +259,9 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   const std::vector<hls::AslEntry<Num>>& asl = pass1.asl;
   const hls::CompactorCounts& counts = pass1.counts;
   result.pass1_ms = std::chrono::duration<double, std::milli>(clock::now() - t0).count();
+  result.stl_ms = prepared.stl_ms;
+  result.rd_table_ms = prepared.rd_table_ms;
+  result.pass1_per_frame_ms = result.pass1_ms - prepared.stl_ms - prepared.rd_table_ms;
 
   // Pass 2, the pixel stream cut into chunks, one accumulator per worker.
   t0 = clock::now();

@@ -73,14 +73,14 @@ int bench_command(const std::vector<std::string>& args) {
   nlohmann::json results = nlohmann::json::array();
   std::string speed =
       "| scene | vertices | visible px | STL | ASL | reference | float-analytic | float | table speed-up | "
-      "float total |";
+      "float total | float pass 1: STL / Rd table / per frame |";
   std::string accuracy = "| scene | mode | SSS PSNR dB vs float | SSS rel. RMSE vs reference | SSS per-pixel p99 vs reference | "
                          "SSS PSNR dB vs reference | beauty PSNR dB vs reference | saturations |\n"
                          "|---|---|---|---|---|---|---|---|\n";
   std::string anchor_table = "| scene | pass 2 | time (best of 3) | M pairs/s | speed vs SoA loop | float mode's bits |\n"
                              "|---|---|---|---|---|---|\n";
   for (const auto& profile : profiles) speed += " fixed (" + profile->name + ") | fixed/float |";
-  speed += "\n|---|---|---|---|---|---|---|---|---|---|";
+  speed += "\n|---|---|---|---|---|---|---|---|---|---|---|";
   for (std::size_t i = 0; i < profiles.size(); ++i) speed += "---|---|";
   speed += "\n";
 
@@ -94,10 +94,11 @@ int bench_command(const std::vector<std::string>& args) {
     const RenderedFrame floating = render_frame(inputs, Mode::Float);
     const double float_ms = floating.sss.pass2_ms;
     char line[512];
-    std::snprintf(line, sizeof line, "| %s | %zu | %zu | %d | %d | %.0f ms | %.0f ms | %.0f ms | %.1fx | %.0f ms |",
+    std::snprintf(line, sizeof line, "| %s | %zu | %zu | %d | %d | %.0f ms | %.0f ms | %.0f ms | %.1fx | %.0f ms | %.0f / %.0f / %.1f ms |",
                   scene.name.c_str(), inputs.mesh.positions.size(), inputs.pixels.size(), floating.sss.stl_count,
                   floating.sss.asl_count, reference.sss.pass2_ms, analytic.sss.pass2_ms, float_ms,
-                  analytic.sss.pass2_ms / std::max(float_ms, 1e-9), frame_report(inputs, floating)["time_ms"]["total"].get<double>());
+                  analytic.sss.pass2_ms / std::max(float_ms, 1e-9), frame_report(inputs, floating)["time_ms"]["total"].get<double>(),
+                  floating.sss.stl_ms, floating.sss.rd_table_ms, floating.sss.pass1_per_frame_ms);
     std::string row = line;
     nlohmann::json result = {{"scene", scene.name},
                              {"reference", frame_report(inputs, reference)},

@@ -71,11 +71,6 @@ double integrate_pieces(double r0, double r1, const Length& piece_length, const 
   return sum;
 }
 
-// I0(x) e^-x: libstdc++'s Bessel function while I0 is finite, then its asymptotic series.
-double scaled_bessel_i0(double x) {
-  if (x < 500.0) return std::cyl_bessel_i(0.0, x) * std::exp(-x);
-  return (1.0 + 1.0 / (8.0 * x) + 9.0 / (128.0 * x * x)) / std::sqrt(2.0 * std::numbers::pi * x);
-}
 
 // Pieces that 8 nodes resolve: no longer than a quarter of z_r (the width of Rd's peak at r = 0)
 // or of r, and, with a footprint, than half its sigma (the Gaussian's width).
@@ -97,6 +92,22 @@ double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double
 }
 
 }  // namespace
+
+double scaled_bessel_i0(double x) {
+  if (x < 20.0) {
+    // I0(x) = sum_k (x^2/4)^k / (k!)^2: every term positive, so no cancellation; by x = 20 the
+    // terms have fallen below 1e-17 of the sum before k = 60.
+    const double q = 0.25 * x * x;
+    double term = 1.0, sum = 1.0;
+    for (int k = 1; k < 60 && term > 1e-17 * sum; ++k) sum += term *= q / (double(k) * k);
+    return sum * std::exp(-x);
+  }
+  // e^-x I0(x) ~ (2 pi x)^-1/2 sum_k ((2k-1)!!)^2 / (k! (8x)^k): at x >= 20 the terms fall below
+  // 1e-17 within a dozen, long before the series turns to diverge (k ~ 2x).
+  double term = 1.0, sum = 1.0;
+  for (int k = 1; k < 30 && term > 1e-17 * sum; ++k) sum += term *= (2.0 * k - 1.0) * (2.0 * k - 1.0) / (8.0 * k * x);
+  return sum / std::sqrt(2.0 * std::numbers::pi * x);
+}
 
 double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) {
   // The Gaussian kernel is below e^-32 of its peak beyond 8 sigma.

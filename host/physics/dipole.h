@@ -63,6 +63,11 @@ double dipole_energy_radius(const Material& material, double fraction);
 // coarser than the mean free path comes out flat instead of a dot per sample.
 double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm);
 
+// e^-x I0(x) for x >= 0 (I0: the modified Bessel function of the first kind, order 0), the
+// angular mean of the footprint's Gaussian over a circle; to about 1e-15, and finite where I0
+// alone overflows.
+double scaled_bessel_i0(double x);
+
 // The 2-D Fourier transform of Rd over the plane at angular frequency k (mm^-1), in closed form:
 // each pole z (s d + 1) e^(-s d) / d^3 = -d/dz (e^(-s d) / d), and e^(-s d) / d transforms to
 // 2 pi e^(-z q) / q with q = sqrt(s^2 + k^2), so Rd^(k) = alpha'/2 (e^(-z_r q) + e^(-z_v q)); at k = 0

@@ -181,7 +181,8 @@ nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& fr
       {"visible_pixels", inputs.pixels.size()},
       {"output_points", frame.output_points},
       {"time_ms", {{"load", inputs.load_ms}, {"bvh", inputs.bvh_ms}, {"primary_rays", inputs.primary_ms},
-                   {"pass1", frame.sss.pass1_ms}, {"pass2", frame.sss.pass2_ms}, {"shade", frame.shade_ms},
+                   {"pass1", frame.sss.pass1_ms}, {"pass1_stl", frame.sss.stl_ms}, {"pass1_rd_table", frame.sss.rd_table_ms},
+                   {"pass1_per_frame", frame.sss.pass1_per_frame_ms}, {"pass2", frame.sss.pass2_ms}, {"shade", frame.shade_ms},
                    {"total", total}}},
   };
   if (frame.mode != Mode::Reference && frame.mode != Mode::FloatAnalytic)

@@ -43,6 +43,9 @@ struct SubsurfaceResult {
   double footprint_sigma_mm = 0.0;  // of the table's footprint (0: point samples)
   double mean_sample_spacing_mm = 0.0;  // sqrt of the STL's mean area
   double pass1_ms = 0.0, pass2_ms = 0.0;
+  // The kernel modes' pass 1 in parts: building the STL (per mesh), the Rd table (per material),
+  // and the rest - occlusion rays, sampler, compactor - that every frame pays.
+  double stl_ms = 0.0, rd_table_ms = 0.0, pass1_per_frame_ms = 0.0;
 };
 
 // Samples (x_in, N_in, area) with the visibility words of every light.

@@ -107,3 +107,12 @@ TEST_CASE("footprint: a uniformly lit plane sampled on a square grid 4x coarser 
     CHECK(footprint_hi < 1.015);
   }
 }
+
+TEST_CASE("footprint: e^-x I0(x) agrees with libstdc++'s Bessel function", "[footprint]") {
+  // A second implementation (std::cyl_bessel_i), wherever I0 itself is finite.
+  for (double x = 0.0; x < 700.0; x = x < 40.0 ? x + 0.0625 : x * 1.01) {
+    INFO("x = " << x);
+    const double expected = std::cyl_bessel_i(0.0, x) * std::exp(-x);
+    CHECK(std::abs(sss::scaled_bessel_i0(x) - expected) <= 1e-13 * expected);
+  }
+}

@@ -327,8 +327,8 @@ TEST_CASE("mesh: PLY coordinates and indices may use every scalar type name", "[
 
 TEST_CASE("mesh: extension is matched case-insensitively and PLY lines may end in CRLF", "[mesh]") {
   TempDir dir;
-  std::string text = ascii_cube_ply();
-  for (std::size_t at = text.find('\n'); at != std::string::npos; at = text.find('\n', at + 2)) text.insert(at, "\r");
+  std::string text;
+  for (char c : ascii_cube_ply()) text += c == '\n' ? std::string("\r\n") : std::string(1, c);
   require_cube(sss::load_mesh(dir.write("CUBE.PLY", text)));
 }
 
