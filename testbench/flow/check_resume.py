@@ -72,9 +72,10 @@ def results(what, cwd):
         return [{k: v for k, v in row.items() if k not in TIMING_COLUMNS} for row in rows]
     if what == "fit":
         return without_timing(json.load(open(os.path.join(cwd, "fit", "fit_report.json"))))
-    # The report, and the digests of the Verilog and the schema from the folder's SHA256SUMS.
+    # The report, and the digests of the Verilog and the schema from the folder's SHA256SUMS (not
+    # flow.json's: it records how long the front end's frame took).
     digests = [line for line in open(os.path.join(cwd, "hls", "SHA256SUMS")).read().splitlines()
-               if line.endswith(".v") or line.endswith("pipeline.json") or line.endswith("flow.json")]
+               if line.endswith(".v") or line.endswith("pipeline.json")]
     return {"hls_report.json": without_timing(json.load(open(os.path.join(cwd, "hls", "hls_report.json")))),
             "SHA256SUMS": digests}
 
