@@ -89,6 +89,17 @@ struct VectorSet {
       throw std::runtime_error(dir + "/manifest.json: not an sss-vectors manifest");
     return set;
   }
+  // A whole number of the manifest within [lo, hi]: get<int>() of a number such as 3e108 would be
+  // undefined behaviour (fuzz_vector_manifest found it).
+  static long long whole_number(const nlohmann::json& value, const std::string& where, const char* key, long long lo, long long hi) {
+    const bool whole = value.is_number_integer();
+    const bool in_range = whole && (value.is_number_unsigned() ? value.get<unsigned long long>() <= static_cast<unsigned long long>(hi)
+                                                               : value.get<long long>() >= lo && value.get<long long>() <= hi);
+    if (!in_range)
+      throw std::runtime_error(where + ": '" + key + "' is " + value.dump() + ", not a whole number from " + std::to_string(lo) +
+                               " to " + std::to_string(hi));
+    return value.get<long long>();
+  }
   bool has(const std::string& name) const { return manifest.at("streams").contains(name); }
   // The stream `name`, every field format and every word checked: a manifest is read as
   // untrusted input (const access to a missing JSON key is undefined behaviour, so only at()).
@@ -101,15 +112,13 @@ struct VectorSet {
     try {
       const nlohmann::json& s = manifest.at("streams").at(name);
       for (const auto& f : s.at("fields"))
-        stream.fields.push_back({f.at("name").get<std::string>(), f.at("width").get<int>(), f.at("frac").get<int>(),
-                                 f.at("signed").get<bool>()});
+        stream.fields.push_back({f.at("name").get<std::string>(), static_cast<int>(whole_number(f.at("width"), where, "width", 1, 64)),
+                                 static_cast<int>(whole_number(f.at("frac"), where, "frac", -4096, 4096)), f.at("signed").get<bool>()});
       file = s.at("file").get<std::string>();
-      records = s.at("records").get<std::size_t>();
+      records = static_cast<std::size_t>(whole_number(s.at("records"), where, "records", 0, 1LL << 40));
     } catch (const nlohmann::json::exception& e) {
       throw std::runtime_error(where + ": " + e.what());
     }
-    for (const VectorField& f : stream.fields)
-      if (f.width < 1 || f.width > 64) throw std::runtime_error(where + ": field '" + f.name + "' is " + std::to_string(f.width) + " bits, not 1 to 64");
     if (file.empty() || file.find('/') != std::string::npos || file == "." || file == "..")
       throw std::runtime_error(where + ": file '" + file + "' is not a file name in the vector set's folder");
     const std::string path = dir + "/" + file;

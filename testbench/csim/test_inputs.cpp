@@ -51,7 +51,11 @@ TEST_CASE("a lying vector set manifest is refused, naming the problem", "[inputs
     REQUIRE_THROWS_WITH(sss::VectorSet::read(dir).stream("s"), Contains(problem));
   };
   refused(vector_set("no_width", R"([{"name": "a", "frac": 0, "signed": false}])", "s.hex", "1\n", 1), "width");
-  refused(vector_set("wide", R"([{"name": "a", "width": 65, "frac": 0, "signed": false}])", "s.hex", "1\n", 1), "not 1 to 64");
+  refused(vector_set("wide", R"([{"name": "a", "width": 65, "frac": 0, "signed": false}])", "s.hex", "1\n", 1), "from 1 to 64");
+  // Numbers that are no int: get<int>() of them would be undefined behaviour (fuzz_vector_manifest).
+  refused(vector_set("huge", R"([{"name": "a", "width": 3e108, "frac": 0, "signed": false}])", "s.hex", "1\n", 1), "'width' is 3e+108");
+  refused(vector_set("fraction", R"([{"name": "a", "width": 8, "frac": 1.5, "signed": false}])", "s.hex", "1\n", 1), "'frac' is 1.5");
+  refused(vector_set("negative", kTwoFields, "s.hex", "1 1\n", -1), "'records' is -1");
   refused(vector_set("outside", kTwoFields, "../s.hex", "1 1\n", 1), "not a file name");
   refused(vector_set("too_few", kTwoFields, "s.hex", "1 1\n", 2), "the manifest says 2");
   refused(vector_set("beyond_width", kTwoFields, "s.hex", "100 1\n", 1), "not a hexadecimal word of the field's width");
