@@ -105,7 +105,7 @@ inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words, const Rgb<f
   // The words read as packed floats (r, g, b, r, g, b, ...).
   static_assert(sizeof(Rgb<float>) == 3 * sizeof(float) && std::is_standard_layout_v<Rgb<float>>);
   using Int = xsimd::batch<int32_t>;
-  // (An unsigned compare: a negative address, which linear_address never gives, also reads `beyond`.)
+  // (A negative address, which neither address function gives, would read `beyond` too.)
   const auto inside = xsimd::bool_cast(xsimd::batch_bool<int32_t>(
       (address.v >= Int(0)) & (address.v < Int(static_cast<int32_t>(words.size())))));
   const Int offset = (address.v << 1) + address.v;  // 3 floats a word (a shift and an add: a 32-bit multiply is slow)

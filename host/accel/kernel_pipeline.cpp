@@ -85,9 +85,7 @@ PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelForm
   auto t0 = clock::now();
   SampleSet samples = build_sample_set(frame.mesh, params);
   prepared.stl_ms = ms_since(t0);
-  t0 = clock::now();
-  prepared.surface = sample_surface(frame, std::move(samples));
-  prepared.visibility_ms = ms_since(t0);
+  prepared.surface = sample_surface(frame, samples);
   t0 = clock::now();
   const double sigma = footprint_sigma_mm(frame.scene, prepared.surface.samples);
   prepared.table = build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),

@@ -53,9 +53,8 @@ struct PipelineInputs {
   RdTable table;
   PipelineRegisters registers;
   // What building them took: the STL (samples, areas, relaxation: once per mesh and sampling
-  // settings), the Rd table (once per material and table design) and the occlusion rays (every
-  // frame whose lights or geometry move).
-  double stl_ms = 0.0, rd_table_ms = 0.0, visibility_ms = 0.0;
+  // settings) and the Rd table (once per material and table design).
+  double stl_ms = 0.0, rd_table_ms = 0.0;
 };
 PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelFormats& formats);
 
@@ -187,6 +186,23 @@ hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const Pipelin
   return config;
 }
 
+// Float pass 2's inputs on SIMD registers: the broadcast ASL, the ROM and the output stage's
+// constants for hls::accumulator<hls::SimdFloat> (host/accel/simd_accumulator.h).
+struct SimdPass2 {
+  std::vector<hls::AslEntry<hls::SimdFloat>> asl;
+  hls::RdRom<hls::SimdFloat> rom;
+  hls::AccumulatorConfig<hls::SimdFloat> config;
+  void run(const std::vector<hls::PixelRecord<float>>& records, std::size_t begin, std::size_t end,
+           std::vector<hls::Rgb<float>>& out) const {
+    simd_accumulate(records, begin, end, asl, rom, config, out);
+  }
+};
+inline SimdPass2 simd_pass2(const Scene& scene, const RdTable& table, const PipelineRegisters& k, const hls::KernelFormats& formats,
+                            const std::vector<hls::AslEntry<float>>& asl) {
+  return {broadcast_asl(asl), rd_rom<hls::SimdFloat>(table, k, formats.rd_rom),
+          accumulator_config<hls::SimdFloat>(scene, k, formats.accumulator)};
+}
+
 // The STL entries of a frame in the kernels' normalised units.
 template <class Num>
 std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const PipelineInputs& prepared, const hls::KernelFormats& formats) {
@@ -276,21 +292,14 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   std::optional<TracedAccumulator> traced;
   if constexpr (std::is_same_v<Num, hls::Fixed>) traced.emplace(rom, config, formats.sampler.position, formats.compactor.flux);
   const bool simd = std::is_same_v<Num, float> && setup.simd && setup.rd_evaluation == RdEvaluation::Table;
-  std::optional<std::vector<hls::AslEntry<hls::SimdFloat>>> simd_asl;
-  std::optional<hls::RdRom<hls::SimdFloat>> simd_rom;
-  std::optional<hls::AccumulatorConfig<hls::SimdFloat>> simd_config;
-  if constexpr (std::is_same_v<Num, float>) {
-    if (simd) {
-      simd_asl = broadcast_asl(asl);
-      simd_rom = rd_rom<hls::SimdFloat>(table, k, formats.rd_rom);
-      simd_config = accumulator_config<hls::SimdFloat>(scene, k, af);
-    }
-  }
+  std::optional<SimdPass2> simd_work;
+  if constexpr (std::is_same_v<Num, float>)
+    if (simd) simd_work = simd_pass2(scene, table, k, formats, asl);
   Progress progress("pass 2", hits.size());
   parallel_for(hits.size(), 256, [&](std::size_t begin, std::size_t end) {
     if constexpr (std::is_same_v<Num, float>) {
       if (simd) {
-        simd_accumulate(records, begin, end, *simd_asl, *simd_rom, *simd_config, kernel_out);
+        simd_work->run(records, begin, end, kernel_out);
         return;
       }
     }

@@ -122,13 +122,9 @@ nlohmann::json measure_pass2_anchors(const PreparedFrame& frame, int repeats) {
 
   // The kernel, both ways, through the same entry as float mode (pass 1 included in neither time).
   std::vector<hls::Rgb<float>> kernel(w.pixels.size()), scalar_kernel(w.pixels.size());
-  const auto simd_asl = broadcast_asl(w.asl);
-  const auto simd_rom = rd_rom<hls::SimdFloat>(prepared.table, prepared.registers, formats.rd_rom);
-  const auto simd_config = accumulator_config<hls::SimdFloat>(scene, prepared.registers, formats.accumulator);
+  const SimdPass2 simd = simd_pass2(scene, prepared.table, prepared.registers, formats, w.asl);
   const double simd_ms = best_ms(repeats, [&] {
-    parallel_for(w.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
-      simd_accumulate(w.pixels, begin, end, simd_asl, simd_rom, simd_config, kernel);
-    });
+    parallel_for(w.pixels.size(), 256, [&](std::size_t begin, std::size_t end) { simd.run(w.pixels, begin, end, kernel); });
   });
   const double scalar_kernel_ms = best_ms(repeats, [&] {
     parallel_for(w.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
