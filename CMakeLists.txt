@@ -140,6 +140,10 @@ set_tests_properties(rtl_render PROPERTIES TIMEOUT 1200)
 add_test(NAME route_top_small COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_route.sh $<TARGET_FILE:sss>)
 set_tests_properties(route_top_small PROPERTIES TIMEOUT 1800)
 add_test(NAME sweep_quick COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_sweep.sh $<TARGET_FILE:sss>)
+# `sss bench --table1` at a small size: the paper's Table 1 rows and their counts.
+add_test(NAME bench_table1 COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/cli/check_table1.sh $<TARGET_FILE:sss>
+                                  ${CMAKE_SOURCE_DIR}/../shared/models/bunny.ply)
+set_tests_properties(bench_table1 PROPERTIES SKIP_RETURN_CODE 77)
 # `sss accuracy` at a small size: the reference and the footprint against the slab's closed form.
 add_test(NAME accuracy_small COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_accuracy.sh $<TARGET_FILE:sss>)
 # `sss fit`: the fitted profile of the default scene and of the bunny meets its bound and is smaller
@@ -161,6 +165,6 @@ endforeach()
 # (the command line end to end, a minute or two), flow (XLS, Verilator, Yosys, nextpnr: minutes
 # each). `ctest --preset quick` runs unit and cli; CI runs everything.
 set_tests_properties(layers_refuse_upward_include trace_rejects_data_dependent_branch PROPERTIES LABELS unit)
-set_tests_properties(cli_render cli_help accuracy_small install_relocatable PROPERTIES LABELS cli)
+set_tests_properties(cli_render cli_help accuracy_small install_relocatable bench_table1 PROPERTIES LABELS cli)
 set_tests_properties(hls_flow cosim_mismatch_report axi_stream_wrapper four_state_reset_check rtl_render route_top_small sweep_quick fit_default fit_bunny
                      PROPERTIES LABELS flow)

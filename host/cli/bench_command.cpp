@@ -4,6 +4,7 @@
 #include "host/support/files.h"
 #include "host/support/install_paths.h"
 #include "host/cli/bench_anchors.h"
+#include "host/cli/bench_table1.h"
 #include "host/cli/commands.h"
 #include "host/support/metrics.h"
 #include "host/accel/profile.h"
@@ -25,6 +26,9 @@ const std::vector<OptionSpec>& bench_options() {
       {"height", "N", "image height (default 512)"},
       {"profiles", "A,B,..", "precision profiles for fixed mode (default: default,wide)"},
       {"out", "DIR", "where bench.json and bench.md go (default out/bench)"},
+      {"table1", "", "only the paper's Table 1 in its layout, for the bunny (--mesh, default: data/scenes/bunny.json's)"},
+      {"more-meshes", "FILE,..", "with --table1: a further row for each mesh, fitted into the bunny's box"},
+      {"clock-mhz", "F", "with --table1: the hardware model's clock (default 81.5, the routed top of docs/realtime.md)"},
       {"help", "", "this text"},
   };
   return specs;
@@ -45,6 +49,32 @@ std::string psnr_text(const ImageError& e) {
   return text;
 }
 
+// `sss bench --table1`: writes OUT/table1.json and OUT/table1.md and prints the table.
+int table1_command(const CommandLine& cli, const std::string& out) {
+  Table1Options options;
+  options.width = cli.get_int("width", 512), options.height = cli.get_int("height", 512);
+  options.clock_mhz = cli.get_double("clock-mhz", 81.5);
+  if (!(options.clock_mhz > 0.0)) throw InputError("--clock-mhz " + *cli.get("clock-mhz") + ": must be > 0");
+  options.profile = split(cli.get("profiles").value_or("default"), ',').front();
+  const std::string bunny_scene = data_dir() + "/scenes/bunny.json";
+  options.bunny_mesh = cli.get("mesh").value_or(load_scene(bunny_scene).mesh_path);
+  if (!std::filesystem::exists(options.bunny_mesh))
+    throw InputError("--table1 needs the Stanford bunny: " + options.bunny_mesh +
+                     (cli.has("mesh") ? " does not exist" : " (the mesh of " + bunny_scene + ") does not exist; give --mesh FILE"));
+  if (const auto more = cli.get("more-meshes"))
+    for (const std::string& mesh : split(*more, ',')) {
+      if (!std::filesystem::exists(mesh)) throw InputError("--more-meshes: " + mesh + ": no such mesh file");
+      options.more_meshes.push_back(mesh);
+    }
+  const Table1 table = run_table1(options);
+  std::filesystem::create_directories(out);
+  write_text_file(out + "/table1.json", nlohmann::json{{"provenance", provenance()}, {"table1", table.json}}.dump(2) + "\n");
+  write_text_file(out + "/table1.md", table.markdown);
+  std::fputs(table.markdown.c_str(), stdout);
+  std::printf("wrote %s/table1.json and %s/table1.md\n", out.c_str(), out.c_str());
+  return 0;
+}
+
 }  // namespace
 
 int bench_command(const std::vector<std::string>& args) {
@@ -59,6 +89,7 @@ int bench_command(const std::vector<std::string>& args) {
   }
   const std::string out = cli.get("out").value_or("out/bench");
   prepare_output_directory(out);
+  if (cli.has("table1")) return table1_command(cli, out);
   const std::string width = std::to_string(cli.get_int("width", 512)), height = std::to_string(cli.get_int("height", 512));
   std::vector<std::unique_ptr<Profile>> profiles;
   for (const std::string& name : split(cli.get("profiles").value_or("default,wide"), ','))
