@@ -91,7 +91,7 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
 // A uniform grid over the samples, for nearest-sample queries.
 class SampleGrid {
  public:
-  SampleGrid(const std::vector<glm::vec3>& positions, float cell) : positions_(positions) {
+  SampleGrid(const std::vector<glm::vec3>& positions, float cell) {
     lo_ = glm::vec3(std::numeric_limits<float>::max());
     glm::vec3 hi(-std::numeric_limits<float>::max());
     for (glm::vec3 p : positions) lo_ = glm::min(lo_, p), hi = glm::max(hi, p);
@@ -105,6 +105,8 @@ class SampleGrid {
     members_.resize(positions.size());
     std::vector<int> fill(start_.begin(), start_.end() - 1);
     for (std::size_t s = 0; s < positions.size(); ++s) members_[fill[index(coordinates(positions[s]))]++] = static_cast<int>(s);
+    // The positions again in cell order, so that a query reads a cell's samples from one run of memory.
+    for (int s : members_) cell_positions_.push_back(positions[s]);
   }
 
   // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
@@ -119,19 +121,26 @@ class SampleGrid {
       // Every sample in ring r is at least (r - 1) cells away (x may lie anywhere in its cell).
       const float reach = std::max(ring - 1, 0) * cell_;
       if (found >= 0 && reach * reach > best) break;
-      for (int z = centre.z - ring; z <= centre.z + ring; ++z)
-        for (int y = centre.y - ring; y <= centre.y + ring; ++y)
-          for (int x0 = centre.x - ring; x0 <= centre.x + ring; ++x0) {
-            if (std::max({std::abs(x0 - centre.x), std::abs(y - centre.y), std::abs(z - centre.z)}) != ring) continue;
-            if (x0 < 0 || y < 0 || z < 0 || x0 >= dims_.x || y >= dims_.y || z >= dims_.z) continue;
-            const std::size_t i = index({x0, y, z});
-            for (int k = start_[i]; k < start_[i + 1]; ++k) {
-              const int s = members_[k];
-              const glm::vec3 d = positions_[s] - x;
-              const float d2 = glm::dot(d, d);
-              if (d2 < best && accept(s)) best = d2, found = s;
-            }
+      auto visit = [&](int x0, int y, int z) {
+        const std::size_t i = index({x0, y, z});
+        for (int k = start_[i]; k < start_[i + 1]; ++k) {
+          const glm::vec3 d = cell_positions_[k] - x;
+          const float d2 = glm::dot(d, d);
+          if (d2 < best && accept(members_[k])) best = d2, found = members_[k];
+        }
+      };
+      // The cells of the ring's shell that lie in the grid, in z, y, x order: a whole row where
+      // the row lies on a face of the shell, its two ends otherwise.
+      const glm::ivec3 lo = glm::max(centre - ring, glm::ivec3(0)), hi = glm::min(centre + ring, dims_ - 1);
+      for (int z = lo.z; z <= hi.z; ++z)
+        for (int y = lo.y; y <= hi.y; ++y) {
+          if (std::abs(z - centre.z) == ring || std::abs(y - centre.y) == ring) {
+            for (int x0 = lo.x; x0 <= hi.x; ++x0) visit(x0, y, z);
+          } else {
+            if (centre.x - ring >= 0) visit(centre.x - ring, y, z);
+            if (ring > 0 && centre.x + ring < dims_.x) visit(centre.x + ring, y, z);
           }
+        }
     }
     return found;
   }
@@ -139,11 +148,11 @@ class SampleGrid {
  private:
   glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
   std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
-  const std::vector<glm::vec3>& positions_;
   glm::vec3 lo_;
   float cell_;
   glm::ivec3 dims_;
   std::vector<int> start_, members_;
+  std::vector<glm::vec3> cell_positions_;
 };
 
 // Each element's sample: the nearest whose normal is within 90 degrees of the element's (so that
@@ -218,11 +227,14 @@ Grid make_grid(const Mesh& mesh, int cells) {
 
 int occupied_cells(const Mesh& mesh, int cells) {
   const Grid grid = make_grid(mesh, cells);
-  std::vector<int> keys;
-  keys.reserve(mesh.positions.size());
-  for (glm::vec3 p : mesh.positions) keys.push_back(grid.index(p));
-  std::sort(keys.begin(), keys.end());
-  return static_cast<int>(std::unique(keys.begin(), keys.end()) - keys.begin());
+  std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
+  int count = 0;
+  for (glm::vec3 p : mesh.positions) {
+    const std::size_t i = static_cast<std::size_t>(grid.index(p));
+    const uint64_t bit = uint64_t{1} << (i % 64);
+    if (!(occupied[i / 64] & bit)) occupied[i / 64] |= bit, ++count;
+  }
+  return count;
 }
 
 // The largest N (cells per axis) whose occupied cells fit in `capacity`.
