@@ -9,7 +9,7 @@ against the converged reference (`sss render --compare reference`), and the fram
 from the pipeline schema's cycle model with the co-simulated unit latencies, at the routed clock.
 Writes DIR/realtime.json and DIR/realtime.md.
 
-Usage: realtime.py SSS BUNNY_SCENE DIR [--lanes L] [--clock-ps P] [--strides S,S..]
+Usage: realtime.py SSS BUNNY_SCENE DIR [--lanes L] [--clock-ps P] [--table-mapping M] [--strides S,S..]
 """
 import argparse
 import json
@@ -33,7 +33,8 @@ def routed_design(args, lights):
     directory = os.path.join(args.out, "hls_%d" % lights)
     if not os.path.exists(os.path.join(directory, "hls_report.json")):
         run([args.sss, "hls", "--scene", args.scene, "--lights", str(lights), "--lanes", str(args.lanes), "--clock-ps",
-             str(args.clock_ps), "--route-top", "--vectors", "200", "--cosim-width", "32", "--out", directory])
+             str(args.clock_ps), "--table-mapping", args.table_mapping, "--route-top", "--vectors", "200", "--cosim-width",
+             "32", "--out", directory])
     return json.load(open(os.path.join(directory, "hls_report.json"))), schema.load(os.path.join(directory, "pipeline.json"))
 
 
@@ -47,7 +48,8 @@ def frame(args, lights, width, height, stride):
         if not os.path.exists(os.path.join(directory, "compare_reference")):
             os.symlink(shared, os.path.join(directory, "compare_reference"))
         run([args.sss, "render", "--scene", args.scene, "--lights", str(lights), "--width", str(width), "--height",
-             str(height), "--mode", "fixed", "--sss-stride", str(stride), "--compare", "reference", "--out", directory])
+             str(height), "--mode", "fixed", "--table-mapping", args.table_mapping, "--sss-stride", str(stride), "--compare",
+             "reference", "--out", directory])
     return json.load(open(os.path.join(directory, "report.json")))
 
 
@@ -58,6 +60,7 @@ def main():
     parser.add_argument("out")
     parser.add_argument("--lanes", type=int, default=11)
     parser.add_argument("--clock-ps", type=int, default=1100)
+    parser.add_argument("--table-mapping", default="r", help="the Rd table address of the design and the frames (r, r2, log_r2)")
     parser.add_argument("--strides", default="1,2,3,4,6")
     parser.add_argument("--lights", default="1,3")
     args = parser.parse_args()
