@@ -153,6 +153,11 @@ add_test(NAME fit_default COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_
 add_test(NAME fit_bunny COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_fit.sh $<TARGET_FILE:sss>
                                 ${CMAKE_SOURCE_DIR}/data/scenes/bunny.json 0.1 ${CMAKE_BINARY_DIR}/fit_design_cache)
 set_tests_properties(fit_default fit_bunny PROPERTIES TIMEOUT 1200 SKIP_RETURN_CODE 77)
+# The sweep on Dask: a worker killed mid-task changes nothing in results.csv, a failing task is
+# recorded once, an unreachable scheduler is refused (testbench/flow/check_dask.py).
+add_test(NAME sweep_dask_faults COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/testbench/flow/check_dask.py $<TARGET_FILE:sss>
+                                        ${CMAKE_BINARY_DIR}/sweep_dask_faults)
+set_tests_properties(sweep_dask_faults PROPERTIES TIMEOUT 1200 LABELS flow)
 # Kill -9 at seeded random points and resume: the same results as a run never interrupted, and
 # damaged cache entries found by their SHA256SUMS and rebuilt (testbench/flow/check_resume.py).
 foreach(command sweep fit hls)

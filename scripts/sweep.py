@@ -13,15 +13,19 @@ DIR/error_vs_stl_size.png, DIR/error_vs_sampling.png, DIR/error_vs_time.png (wit
 front), DIR/table_size_strip.png and, with --resources, DIR/error_vs_luts.png and
 DIR/error_vs_fps.png.
 
-Usage: sweep.py SSS DIR [--quick] [--resources] [--scene S[,S..]] [--jobs N] [--only REGEX]
+Usage: sweep.py SSS DIR [--quick] [--resources] [--scene S[,S..]] [--jobs N] [--scheduler ADDRESS] [--only REGEX]
 (several scenes: DIR/<scene>/ each)
+
+The renders and designs are Dask tasks (flow/cluster.py): on a LocalCluster of --jobs worker
+processes, or on the workers of the scheduler at ADDRESS, which must see DIR and SSS at the same
+paths. A task that fails is recorded in results.csv (column "failed") with its message, the sweep
+goes on, and exits 1 at the end.
 
 Resuming: a finished render or design is reused only when its folder's SHA256SUMS vouches for
 every file (scripts/flow/files.py); one that a killed run left unfinished, or that was damaged
 since, is done again, so a resumed sweep writes the same results.csv as one never interrupted.
 """
 import argparse
-import concurrent.futures
 import csv
 import io
 import json
@@ -38,7 +42,7 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 import flip_evaluator  # noqa: E402
 
-from flow import files, report as flow_report, schema  # noqa: E402  (the cycle model and resources per lane count)
+from flow import cluster, files, report as flow_report, schema  # noqa: E402  (the cycle model and resources per lane count)
 
 
 def configurations(quick):
@@ -135,9 +139,9 @@ def run(sss, out, scene, size, config):
         os.symlink(target, shared)
     command = [sss, "render", "--scene", scene, "--width", str(size), "--height", str(size), "--out", directory,
                "--compare", "reference"] + arguments(config, out)
-    done = subprocess.run(command, capture_output=True, text=True)
+    done = cluster.run_command(command)
     if done.returncode != 0:
-        raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
+        raise RuntimeError("%s failed: %s" % (" ".join(command), "".join(done.stderr.strip().splitlines()[-1:])))
     return config, json.load(open(report_path)), False
 
 
@@ -169,9 +173,9 @@ def synthesise(sss, out, design, scene):
                    "--out", directory, "--profile",
                    width_profile(out, design["widths"]) if "widths" in design else design["profile"], "--table-size", str(design["table_size"]),
                    "--table-mapping", design["table_mapping"]] + (["--interpolate"] if design["interpolate"] else [])
-        done = subprocess.run(command, capture_output=True, text=True)
+        done = cluster.run_command(command)
         if done.returncode != 0:
-            raise RuntimeError("%s failed: %s" % (" ".join(command), done.stderr.strip().splitlines()[-1:]))
+            raise RuntimeError("%s failed: %s" % (" ".join(command), "".join(done.stderr.strip().splitlines()[-1:])))
     return json.load(open(report_path)), schema.load(schema_path)
 
 
@@ -322,44 +326,51 @@ def sweep_scene(args, scene, out):
         subprocess.run([args.sss, "render", "--scene", scene, "--width", str(size), "--height", str(size),
                         "--out", reference, "--compare", "reference"], check=True, capture_output=True)
     configs = [c for c in configurations(args.quick) if args.only.search(config_id(c))]
-    if not configs:
-        refuse("--only '%s' matches no configuration (they are named like %s)"
-               % (args.only.pattern, config_id(configurations(True)[0])))
     rows = []
-    with concurrent.futures.ThreadPoolExecutor(max_workers=args.jobs) as pool:
-        jobs = [pool.submit(run, args.sss, out, scene, size, c) for c in configs]
-        for done, job in enumerate(concurrent.futures.as_completed(jobs), 1):
-            config, report, cached = job.result()
-            row = dict(config)
-            row.update({"scene": scene, "directory": os.path.join(out, "runs", config_id(config)),
-                        "sss_rel_rmse": report["compare"]["sss"]["rel_rmse"],
-                        "sss_psnr_db": report["compare"]["sss"]["psnr_db"],
-                        "sss_max_abs": report["compare"]["sss"]["max_abs"],
-                        "beauty_psnr_db": report["compare"]["beauty"]["psnr_db"],
-                        "beauty_rel_rmse": report["compare"]["beauty"]["rel_rmse"],
-                        "sss_rel_p50": report["compare"]["sss"]["rel_error"]["p50"],
-                        "sss_rel_p99": report["compare"]["sss"]["rel_error"]["p99"],
-                        "sss_rel_max": report["compare"]["sss"]["rel_error"]["max"],
-                        "beauty_flip": beauty_flip(os.path.join(out, "runs", config_id(config))),
-                        "pass2_ms": report["time_ms"]["pass2"], "asl_count": report["asl_count"],
-                        "visible_pixels": report["visible_pixels"],
-                        "stl_count": report["stl_count"], "saturations": report.get("saturation_total", 0)})
+    by_id = {config_id(c): c for c in configs}
+    tasks = [("render-" + key, run, (args.sss, out, scene, size, c)) for key, c in by_id.items()]
+    for key, result, error in cluster.run_tasks(args.client, tasks, "sweep", lambda r: " (cached)" if r[2] else ""):
+        config = by_id[key[len("render-"):]]
+        row = dict(config)
+        row.update({"scene": scene, "directory": os.path.join(out, "runs", config_id(config))})
+        if error:
+            row["failed"] = error
             rows.append(row)
-            print("sweep: [%d/%d] %s: SSS rel. RMSE %.4g%s" % (done, len(configs), config_id(config), row["sss_rel_rmse"],
-                                                             " (cached)" if cached else ""), flush=True)
+            continue
+        report = result[1]
+        row.update({"sss_rel_rmse": report["compare"]["sss"]["rel_rmse"],
+                    "sss_psnr_db": report["compare"]["sss"]["psnr_db"],
+                    "sss_max_abs": report["compare"]["sss"]["max_abs"],
+                    "beauty_psnr_db": report["compare"]["beauty"]["psnr_db"],
+                    "beauty_rel_rmse": report["compare"]["beauty"]["rel_rmse"],
+                    "sss_rel_p50": report["compare"]["sss"]["rel_error"]["p50"],
+                    "sss_rel_p99": report["compare"]["sss"]["rel_error"]["p99"],
+                    "sss_rel_max": report["compare"]["sss"]["rel_error"]["max"],
+                    "beauty_flip": beauty_flip(row["directory"]),
+                    "pass2_ms": report["time_ms"]["pass2"], "asl_count": report["asl_count"],
+                    "visible_pixels": report["visible_pixels"],
+                    "stl_count": report["stl_count"], "saturations": report.get("saturation_total", 0)})
+        rows.append(row)
     if args.resources:
-        designs = {config_id(design_of(r)): design_of(r) for r in rows}
+        measured = [r for r in rows if "failed" not in r]
+        designs = {config_id(design_of(r)): design_of(r) for r in measured}
         print("sweep: synthesising %d designs" % len(designs), flush=True)
-        with concurrent.futures.ThreadPoolExecutor(max_workers=max(1, args.jobs // 2)) as pool:
-            resources = dict(zip(designs, pool.map(lambda d: synthesise(args.sss, out, d, scene), designs.values())))
-        for r in rows:
-            report, pipeline = resources[config_id(design_of(r))]
+        tasks = [("design-" + key, synthesise, (args.sss, out, design, scene)) for key, design in designs.items()]
+        resources, design_errors = {}, {}
+        for key, result, error in cluster.run_tasks(args.client, tasks, "sweep"):
+            (design_errors if error else resources)[key[len("design-"):]] = error or result
+        for r in measured:
+            key = config_id(design_of(r))
+            if key in design_errors:
+                r["failed"] = "design %s: %s" % (key, design_errors[key])
+                continue
+            report, pipeline = resources[key]
             r.update({k: report["top"]["resources_xc7"][k] for k in ("lut", "ff", "dsp", "bram")})
             r["lanes"] = report["lanes"]
             r["frame_cycles"], r["clock_mhz_xls"], r["fps_at_xls_clock"] = frame_rate(report, pipeline, r, report["lanes"])
         # The lanes knob: the default configuration's image (lanes do not change a pixel), with
         # each count's resources and rate (when --only kept that configuration).
-        default = next((r for r in rows if r["mode"] == "fixed" and r.get("profile") == "default"), None)
+        default = next((r for r in rows if r["mode"] == "fixed" and r.get("profile") == "default" and "failed" not in r), None)
         report, pipeline = resources[config_id(design_of(default))] if default else (None, None)
         for lanes in LANES if default else ():
             if lanes == report["lanes"]:
@@ -373,7 +384,7 @@ def sweep_scene(args, scene, out):
                                                                      "stl_size", "sampling", "threshold", "profile", "widths",
                                                                      "lanes")}))
     write_results(rows, out, {"scene": scene, "size": size, "provenance": json.loads(args.provenance)})
-    plot(rows, out)
+    plot([r for r in rows if "failed" not in r], out)
     return rows
 
 
@@ -381,7 +392,7 @@ KEYS = ["scene", "mode", "table_size", "table_mapping", "interpolate", "stl_size
         "widths", "lanes", "sss_rel_rmse", "sss_psnr_db", "sss_max_abs", "sss_rel_p50", "sss_rel_p99", "sss_rel_max",
         "beauty_psnr_db", "beauty_rel_rmse", "beauty_flip", "pass2_ms",
         "asl_count", "stl_count", "visible_pixels", "saturations", "lut", "ff", "dsp", "bram", "frame_cycles",
-        "clock_mhz_xls", "fps_at_xls_clock"]
+        "clock_mhz_xls", "fps_at_xls_clock", "failed"]
 
 
 def write_results(rows, out, header):
@@ -405,7 +416,8 @@ def main():
     parser.add_argument("out")
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--scene", default="default", help="a scene, or several separated by commas")
-    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2)
+    parser.add_argument("--jobs", type=int, default=os.cpu_count() or 2, help="worker processes of the local cluster")
+    parser.add_argument("--scheduler", metavar="ADDRESS", help="a running Dask scheduler (tcp://host:8786) instead")
     parser.add_argument("--resources", action="store_true",
                         help="also synthesise every distinct design (xc7 LUT/FF/DSP/BRAM of the whole pipeline; cached)")
     parser.add_argument("--only", default="", metavar="REGEX",
@@ -416,16 +428,31 @@ def main():
         args.only = re.compile(args.only)
     except re.error as error:
         refuse("--only '%s': not a regular expression (%s)" % (args.only, error))
+    if args.jobs < 1:
+        refuse("--jobs %d: must be at least 1" % args.jobs)
+    if not any(args.only.search(config_id(c)) for c in configurations(args.quick)):
+        refuse("--only '%s' matches no configuration (they are named like %s)"
+               % (args.only.pattern, config_id(configurations(True)[0])))
     scenes = [s for s in args.scene.split(",") if s]
-    if len(scenes) == 1:
-        sweep_scene(args, scenes[0], args.out)
-    else:  # one folder per scene, and every row in one table
-        rows = []
-        for scene in scenes:
-            rows += sweep_scene(args, scene, os.path.join(args.out, os.path.splitext(os.path.basename(scene))[0]))
-        os.makedirs(args.out, exist_ok=True)
-        write_results(rows, args.out, {"scenes": scenes})
+    args.client = cluster.connect(args.scheduler, args.jobs, "sweep")
+    try:
+        if len(scenes) == 1:
+            rows = sweep_scene(args, scenes[0], args.out)
+        else:  # one folder per scene, and every row in one table
+            rows = []
+            for scene in scenes:
+                rows += sweep_scene(args, scene, os.path.join(args.out, os.path.splitext(os.path.basename(scene))[0]))
+            os.makedirs(args.out, exist_ok=True)
+            write_results(rows, args.out, {"scenes": scenes})
+    finally:
+        cluster.close(args.client)
     print("sweep: wrote %s/results.csv, results.json and the plots" % args.out)
+    failed = [r for r in rows if "failed" in r]
+    if failed:
+        print("sweep: %d of %d configurations failed (results.csv, column 'failed'), e.g. %s"
+              % (len(failed), len(rows), failed[0]["failed"]), file=sys.stderr)
+        return 1
+    return 0
 
 
 if __name__ == "__main__":

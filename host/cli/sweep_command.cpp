@@ -17,7 +17,8 @@ const std::vector<OptionSpec>& sweep_options() {
       {"out", "DIR", "output folder (default out/sweep)"},
       {"quick", "", "a small grid at 128x128 that finishes in minutes"},
       {"scene", "S[,S..]", "scene file or built-in name, or several separated by commas (default: default)"},
-      {"jobs", "N", "configurations rendered at once (default: the cores)"},
+      {"jobs", "N", "worker processes of the local Dask cluster, configurations rendered at once (default: the cores)"},
+      {"scheduler", "ADDRESS", "run the renders and designs on the workers of this Dask scheduler (tcp://HOST:8786)"},
       {"resources", "", "also synthesise each distinct design with the HLS flow (xc7 resources; cached)"},
       {"only", "REGEX", "only the configurations whose name (their folder in DIR/runs) matches REGEX"},
       {"help", "", "this text"},
@@ -33,7 +34,9 @@ int sweep_command(const std::vector<std::string>& args) {
     std::cout << usage("sweep",
                        "Renders the scene over the knobs that trade speed for accuracy (Rd table size,\n"
                        "mapping, interpolation, STL size, threshold, fixed-point profile) against one\n"
-                       "reference, in parallel and resumably, and writes results.csv, results.json and plots.",
+                       "reference, as Dask tasks (local worker processes, or a cluster's), resumably, and writes\n"
+                       "results.csv, results.json and plots. A configuration that fails is recorded with its\n"
+                       "message; the sweep then exits 1.",
                        sweep_options());
     return 0;
   }
@@ -48,6 +51,7 @@ int sweep_command(const std::vector<std::string>& args) {
   if (cli.has("resources")) script_args.push_back("--resources");
   if (cli.has("only")) script_args.insert(script_args.end(), {"--only", cli.get("only").value()});
   if (cli.has("jobs")) script_args.insert(script_args.end(), {"--jobs", std::to_string(cli.get_int("jobs", 2))});
+  if (cli.has("scheduler")) script_args.insert(script_args.end(), {"--scheduler", cli.get("scheduler").value()});
   run_project_script("sweep.py", script_args);
   return 0;
 }
