@@ -244,7 +244,7 @@ def plot(rows, out):
     if interp:
         ax.plot(*zip(*interp), marker="x", linestyle="--", label="r, interpolated")
     ax.axvline(100, color="grey", linewidth=0.8, linestyle=":")
-    ax.text(105, max(r["sss_rel_rmse"] for r in table), "paper: noise below ~100", fontsize=8, va="top")
+    ax.text(105, max((r["sss_rel_rmse"] for r in table), default=1.0), "paper: noise below ~100", fontsize=8, va="top")
     ax.set(xscale="log", yscale="log", xlabel="Rd table entries", ylabel="SSS term relative RMSE vs reference",
            title="Error against Rd table size (float mode)")
     ax.legend(fontsize=8)
@@ -384,7 +384,9 @@ def sweep_scene(args, scene, out):
                                                                      "stl_size", "sampling", "threshold", "profile", "widths",
                                                                      "lanes")}))
     write_results(rows, out, {"scene": scene, "size": size, "provenance": json.loads(args.provenance)})
-    plot([r for r in rows if "failed" not in r], out)
+    measured = [r for r in rows if "failed" not in r]
+    if measured:
+        plot(measured, out)
     return rows
 
 

@@ -7,7 +7,9 @@
 2. a task that fails for a reason of its own (fixed mode on a scene whose STL the profile cannot
    hold) is recorded in results.csv with its message, attempted once, the other tasks finish and
    the sweep exits 1;
-3. a scheduler that cannot be reached is refused with exit status 2, naming it.
+3. a scheduler that cannot be reached is refused with exit status 2, naming it;
+4. a cluster started by hand (scripts/dask_node.sh, a scheduler and a worker on loopback) gives
+   the results of the local one.
 
 Usage: check_dask.py SSS WORKDIR [--seed N]
 """
@@ -133,6 +135,30 @@ def main():
                           capture_output=True, text=True, timeout=120)
     if done.returncode != 2 or "tcp://127.0.0.1:9" not in done.stderr:
         fail("an unreachable scheduler: exit %d" % done.returncode, done.stderr)
+    print("check_dask: an unreachable scheduler is refused")
+
+    # 4. A scheduler and a worker started as README says, on loopback.
+    root = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+    node = os.path.join(root, "scripts", "dask_node.sh")
+    port = rng.randrange(20000, 40000)
+    address = "tcp://127.0.0.1:%d" % port
+    nodes = [subprocess.Popen(["bash", node, "scheduler", "--port", str(port), "--dashboard-address", ":0"],
+                              stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)]
+    time.sleep(3)
+    nodes.append(subprocess.Popen(["bash", node, "worker", address, "--nworkers", "2"], stdout=subprocess.DEVNULL,
+                                  stderr=subprocess.DEVNULL))
+    try:
+        remote = os.path.join(args.work, "remote")
+        done = subprocess.run(sweep(args.sss, remote, "--only", ONLY, "--scheduler", address), capture_output=True,
+                              text=True, timeout=600)
+        if done.returncode != 0:
+            fail("the sweep on the hand-started cluster failed", done.stdout + done.stderr)
+        if results(os.path.join(remote, "results.csv")) != results(os.path.join(serial, "results.csv")):
+            fail("results.csv on the hand-started cluster differs from the local run's")
+    finally:
+        for process in nodes:
+            process.terminate()
+            process.wait(timeout=60)
     print("check_dask: all checks passed")
 
 
