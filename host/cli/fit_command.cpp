@@ -7,6 +7,8 @@
 #include "host/accel/kernel_pipeline.h"
 #include "host/flow/fit.h"
 #include "host/flow/hls_flow.h"
+#include "host/flow/project_script.h"
+#include "host/support/install_paths.h"
 #include "host/support/metrics.h"
 #include "host/render/render.h"
 #include "host/cli/scene_options.h"
@@ -37,6 +39,8 @@ const std::vector<OptionSpec>& fit_options() {
       {"clock-ps", "N", "clock period of the frame model and of XLS scheduling (default 4000)"},
       {"design-cache", "DIR", "HLS results of designs already synthesised, by design hash (default out/design_cache)"},
       {"no-resources", "", "skip the HLS flow (no resources, no saving in the report)"},
+      {"jobs", "N", "worker processes of the local Dask cluster that synthesises the designs (default 2)"},
+      {"scheduler", "ADDRESS", "synthesise the designs on the workers of this Dask scheduler (tcp://HOST:8786)"},
       {"help", "", "this text"},
   });
   return specs;
@@ -59,39 +63,60 @@ json portable_scene(const Scene& scene) {
   return root;
 }
 
-// xc7 resources of the whole pipeline (scripts/xls_flow.py's `top`) for a scene file and a
-// profile file, through `sss hls` without co-simulation or place and route, cached by a hash of
-// the design's inputs (the scene at the flow's image size, and the profile's text).
-json design_resources(const std::string& scene_path, const std::string& profile_path, const std::string& cache, int clock_ps) {
+// The design cache entry of a scene file and a profile file: a hash of the design's inputs (the
+// scene at the flow's image size, and the profile's text) and the clock.
+std::string design_entry(const std::string& scene_path, const std::string& profile_path, const std::string& cache, int clock_ps) {
   SceneSource source = read_scene_source(scene_path);
   source.root["camera"]["width"] = 32;
   source.root["camera"]["height"] = 32;
   const auto profile = load_profile(profile_path);
-  const std::string key = scene_key(parse_scene(source), Mode::Fixed, profile.get()) + "_" + std::to_string(clock_ps);
-  const std::string dir = cache + "/" + key;
+  return cache + "/" + scene_key(parse_scene(source), Mode::Fixed, profile.get()) + "_" + std::to_string(clock_ps);
+}
+
+// The HLS flow's options for a design: without co-simulation or place and route.
+std::vector<std::string> design_hls_args(const std::string& scene_path, const std::string& profile_path, int clock_ps) {
+  return {"--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32", "--clock-ps",
+          std::to_string(clock_ps), "--scene", scene_path, "--profile", profile_path};
+}
+
+// Synthesises the designs whose cache entry is not intact (every file of its SHA256SUMS, which the
+// flow writes last), as Dask tasks (scripts/fit_designs.py: local workers, or --scheduler's).
+void synthesise_designs(const std::vector<std::pair<std::string, std::vector<std::string>>>& designs, const std::string& cache,
+                        const CommandLine& cli) {
   remove_abandoned_partials(cache, false);
-  // An entry is trusted only when every file of its SHA256SUMS (the flow writes it last) is intact.
-  if (const std::optional<std::string> problem = content_manifest_problem(dir)) {
-    if (fs::exists(dir))
-      std::fprintf(stderr, "fit: the cached design %s cannot be trusted (%s): synthesising it again\n", dir.c_str(),
-                   problem->c_str());
-    std::fprintf(stderr, "fit: synthesising %s with profile %s (HLS flow, a minute or two)\n", scene_path.c_str(),
-                 profile_path.c_str());
-    const std::string partial = partial_path(dir);
-    fs::remove_all(partial);
-    hls_command({"--no-ecp5", "--no-cosim", "--vectors", "20", "--width", "32", "--height", "32", "--clock-ps",
-                 std::to_string(clock_ps), "--scene", scene_path, "--profile", profile_path, "--out", partial});
-    if (const std::optional<std::string> incomplete = content_manifest_problem(partial))
-      throw std::runtime_error(partial + ": the HLS flow left no complete result (" + *incomplete + ")");
-    fs::remove_all(dir);
-    fs::rename(partial, dir);
-  } else {
-    std::fprintf(stderr, "fit: resources of %s with profile %s from the cache (%s)\n", scene_path.c_str(),
-                 profile_path.c_str(), dir.c_str());
+  json jobs = json::array();
+  for (const auto& [entry, hls_args] : designs) {
+    if (const std::optional<std::string> problem = content_manifest_problem(entry)) {
+      if (fs::exists(entry))
+        std::fprintf(stderr, "fit: the cached design %s cannot be trusted (%s): synthesising it again\n", entry.c_str(),
+                     problem->c_str());
+      jobs.push_back({{"entry", entry}, {"args", hls_args}});
+    } else {
+      std::fprintf(stderr, "fit: resources from the cache (%s)\n", entry.c_str());
+    }
   }
-  std::ifstream report(dir + "/hls_report.json");
+  if (jobs.empty()) return;
+  std::fprintf(stderr, "fit: synthesising %zu design(s) (HLS flow, a minute or two each)\n", jobs.size());
+  fs::create_directories(cache);
+  const std::string jobs_path = partial_path(cache + "/design_jobs.json");
+  write_json(jobs_path, jobs);
+  std::vector<std::string> script_args = {executable_path(), jobs_path};
+  if (const auto scheduler = cli.get("scheduler")) script_args.insert(script_args.end(), {"--scheduler", *scheduler});
+  else script_args.insert(script_args.end(), {"--jobs", std::to_string(cli.get_int("jobs", 2))});
+  try {
+    run_project_script("fit_designs.py", script_args);
+  } catch (...) {
+    fs::remove(jobs_path);
+    throw;
+  }
+  fs::remove(jobs_path);
+}
+
+// xc7 resources of the whole pipeline (scripts/xls_flow.py's `top`) from a design's cache entry.
+json design_resources(const std::string& entry) {
+  std::ifstream report(entry + "/hls_report.json");
   const json top = json::parse(report)["top"]["resources_xc7"];
-  return {{"lut", top["lut"]}, {"ff", top["ff"]}, {"dsp", top["dsp"]}, {"bram", top["bram"]}, {"design", dir}};
+  return {{"lut", top["lut"]}, {"ff", top["ff"]}, {"dsp", top["dsp"]}, {"bram", top["bram"]}, {"design", entry}};
 }
 
 std::string markdown_report(const json& r) {
@@ -147,6 +172,7 @@ int fit_command(const std::vector<std::string>& args) {
   if (cli.has("fps") && !(fps > 0.0)) throw InputError("--fps " + *cli.get("fps") + ": must be > 0");
   const int clock_ps = cli.get_int("clock-ps", 4000);
   if (clock_ps < 100 || clock_ps > 1000000) throw InputError("--clock-ps " + std::to_string(clock_ps) + ": expected 100 to 1000000");
+  if (cli.has("jobs") && cli.get_int("jobs", 0) < 1) throw InputError("--jobs " + *cli.get("jobs") + ": must be at least 1");
   const std::string out = cli.get("out").value();
   // The report is written beside `out` and renamed into place at the end.
   prepare_output_directory(fs::path(out).parent_path().empty() ? "." : fs::path(out).parent_path().string());
@@ -284,8 +310,13 @@ int fit_command(const std::vector<std::string>& args) {
                  {"generic", {{"profile", generic->path}, {"scene", "generic_scene.json"}, {"table_size", original.table_size},
                               {"table_range_mm", table_range_mm(scene, inputs.mesh)}, {"lanes", generic->lanes}}}};
   if (!cli.has("no-resources")) {
-      const json fitted_resources = design_resources(partial + "/scene.json", partial + "/profile.json", cache, clock_ps);
-      const json generic_resources = design_resources(partial + "/generic_scene.json", generic->path, cache, clock_ps);
+      const std::string fitted_entry = design_entry(partial + "/scene.json", partial + "/profile.json", cache, clock_ps);
+      const std::string generic_entry = design_entry(partial + "/generic_scene.json", generic->path, cache, clock_ps);
+      synthesise_designs({{fitted_entry, design_hls_args(partial + "/scene.json", partial + "/profile.json", clock_ps)},
+                          {generic_entry, design_hls_args(partial + "/generic_scene.json", generic->path, clock_ps)}},
+                         cache, cli);
+      const json fitted_resources = design_resources(fitted_entry);
+      const json generic_resources = design_resources(generic_entry);
       report["resources"] = {{"fitted", fitted_resources}, {"generic", generic_resources}};
       for (const char* key : {"lut", "ff", "dsp", "bram"}) {
         const double g = generic_resources[key].get<double>(), f = fitted_resources[key].get<double>();

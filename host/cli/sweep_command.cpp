@@ -3,10 +3,8 @@
 #include "host/support/files.h"
 #include "host/cli/commands.h"
 #include "host/flow/project_script.h"
+#include "host/support/install_paths.h"
 
-#include <unistd.h>
-
-#include <climits>
 #include <iostream>
 
 namespace sss {
@@ -40,11 +38,9 @@ int sweep_command(const std::vector<std::string>& args) {
                        sweep_options());
     return 0;
   }
-  char self[PATH_MAX] = {};
-  if (readlink("/proc/self/exe", self, sizeof self - 1) <= 0) throw std::runtime_error("cannot find the sss executable");
   const std::string out = cli.get("out").value_or("out/sweep");
   prepare_output_directory(out);
-  std::vector<std::string> script_args = {self, out, "--scene",
+  std::vector<std::string> script_args = {executable_path(), out, "--scene",
                                           cli.get("scene").value_or("default")};
   script_args.insert(script_args.end(), {"--provenance", provenance().dump()});
   if (cli.has("quick")) script_args.push_back("--quick");

@@ -2,6 +2,7 @@
 
 #include <cstdlib>
 #include <filesystem>
+#include <stdexcept>
 #include <system_error>
 
 namespace sss {
@@ -19,6 +20,13 @@ std::string project_root() {
     return std::string(SSS_SOURCE_DIR);
   }();
   return root;
+}
+
+std::string executable_path() {
+  std::error_code error;
+  const fs::path executable = fs::read_symlink("/proc/self/exe", error);
+  if (error) throw std::runtime_error("cannot find the sss executable (/proc/self/exe: " + error.message() + ")");
+  return executable.string();
 }
 
 std::string data_dir() {

@@ -12,6 +12,9 @@ namespace sss {
 // CMakeLists.txt), else the source tree it was built from.
 std::string project_root();
 
+// This executable's path, for the scripts that run it again (sweep, fit); throws when unknown.
+std::string executable_path();
+
 // $SSS_DATA_DIR, else project_root()/data: materials.json, profiles/, scenes/.
 std::string data_dir();
 
