@@ -54,23 +54,30 @@ constexpr std::array<double, 8> kGaussWeights = {0.1012285362903763, 0.222381034
                                                  0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
                                                  0.2223810344533745, 0.1012285362903763};
 
+// The three channels' values of one function at one r.
+using Channels = std::array<double, 3>;
+void add_weighted(double& sum, double weight, double value) { sum += weight * value; }
+void add_weighted(Channels& sum, double weight, const Channels& value) {
+  for (int c = 0; c < 3; ++c) sum[c] += weight * value[c];
+}
+
 // Integral of g(r) over [r0, r1] by 8-point Gauss-Legendre over pieces no longer than
-// `piece_length(r)` at their start.
-template <class Length, class Integrand>
-double integrate_pieces(double r0, double r1, const Length& piece_length, const Integrand& g) {
-  double sum = 0.0;
+// `piece_length(r)` at their start; Value is double, or Channels for three integrands on the same
+// nodes.
+template <class Value, class Length, class Integrand>
+Value integrate_pieces(double r0, double r1, const Length& piece_length, const Integrand& g) {
+  Value sum{};
   for (double a = r0; a < r1;) {
     const double b = std::min(r1, a + piece_length(a));
     for (std::size_t k = 0; k < kGaussNodes.size(); ++k) {
       const double r = 0.5 * (a + b) + 0.5 * (b - a) * kGaussNodes[k];
-      sum += kGaussWeights[k] * 0.5 * (b - a) * g(r);
+      add_weighted(sum, kGaussWeights[k] * 0.5 * (b - a), g(r));
     }
     if (!(b > a)) break;  // r1 - a below the resolution of a
     a = b;
   }
   return sum;
 }
-
 
 // Pieces that 8 nodes resolve: no longer than a quarter of z_r (the width of Rd's peak at r = 0)
 // or of r, and, with a footprint, than half its sigma (the Gaussian's width).
@@ -86,8 +93,40 @@ double point_ripple(const DipoleChannel& channel, double spacing_mm) {
 // Integral of 2 pi r Rd(r) (or Rd_sigma) over [r0, r1].
 double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double r0, double r1) {
   auto length = [&](double r) { return resolving_piece(channel, sigma_mm, r); };
-  return integrate_pieces(r0, r1, length, [&](double r) {
+  return integrate_pieces<double>(r0, r1, length, [&](double r) {
     return 2.0 * std::numbers::pi * r * (sigma_mm > 0.0 ? footprint_rd(channel, sigma_mm, r) : dipole_rd(channel, r));
+  });
+}
+
+
+// With a footprint no wider than half of every channel's z_r, resolving_piece is half the sigma
+// for every channel and r: the three channels' integrals share their nodes.
+bool channels_share_pieces(const std::array<DipoleChannel, 3>& channels, double sigma_mm) {
+  if (!(sigma_mm > 0.0)) return false;
+  for (const DipoleChannel& channel : channels)
+    if (0.5 * sigma_mm > 0.25 * channel.z_r) return false;
+  return true;
+}
+
+// annulus_reflectance of the three channels on shared nodes (channels_share_pieces): the
+// footprint's Gaussian and Bessel factors are evaluated once for the three, in the same order of
+// operations as footprint_rd, so each channel gets the same bits.
+Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double r0, double r1) {
+  const double s2 = sigma_mm * sigma_mm;
+  auto length = [&](double r) { return resolving_piece(channels[0], sigma_mm, r); };
+  auto footprint = [&](double r_mm) {
+    return integrate_pieces<Channels>(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
+      const double gaussian = std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)), bessel = scaled_bessel_i0(r_mm * rho / s2);
+      Channels value;
+      for (int c = 0; c < 3; ++c) value[c] = dipole_rd(channels[c], rho) * rho / s2 * gaussian * bessel;
+      return value;
+    });
+  };
+  return integrate_pieces<Channels>(r0, r1, length, [&](double r) {
+    const Channels rd = footprint(r);
+    Channels value;
+    for (int c = 0; c < 3; ++c) value[c] = 2.0 * std::numbers::pi * r * rd[c];
+    return value;
   });
 }
 
@@ -113,7 +152,7 @@ double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) 
   // The Gaussian kernel is below e^-32 of its peak beyond 8 sigma.
   const double s2 = sigma_mm * sigma_mm;
   auto length = [&](double rho) { return resolving_piece(channel, sigma_mm, rho); };
-  return integrate_pieces(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
+  return integrate_pieces<double>(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
     return dipole_rd(channel, rho) * rho / s2 * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
            scaled_bessel_i0(r_mm * rho / s2);
   });
@@ -224,10 +263,16 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
   table.entries.resize(size);
   const std::array<DipoleChannel, 3> channels = dipole_channels(material);
   const double sigma = footprint_sigma_mm;
+  const bool shared = channels_share_pieces(channels, sigma);
   parallel_for(static_cast<std::size_t>(size), 16, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
       const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
+      if (!interpolate && shared) {
+        const Channels reflectance = annulus_reflectance_shared(channels, sigma, r0, r1);
+        for (int c = 0; c < 3; ++c) table.entries[i][c] = reflectance[c] / annulus_area;
+        continue;
+      }
       for (int c = 0; c < 3; ++c)
         table.entries[i][c] = interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0) : dipole_rd(channels[c], r0))
                                           : annulus_reflectance(channels[c], sigma, r0, r1) / annulus_area;
