@@ -7,7 +7,7 @@ shares. Each run starts in an empty folder, so nothing is reused from another.
 
 Writes DIR/scaling.json and DIR/scaling.md.
 
-Usage: sweep_scaling.py SSS DIR [--workers 1,2,4] [--only REGEX]
+Usage: sweep_scaling.py SSS DIR [--workers 1,2,4] [--resources] [--only REGEX]
 """
 import argparse
 import os
@@ -25,6 +25,7 @@ def main():
     parser.add_argument("sss")
     parser.add_argument("out")
     parser.add_argument("--workers", default="1,2,4")
+    parser.add_argument("--resources", action="store_true", help="also synthesise every design (sss sweep --resources)")
     parser.add_argument("--only", default="", metavar="REGEX", help="a subset of the configurations (sss sweep --only)")
     args = parser.parse_args()
     try:
@@ -42,6 +43,8 @@ def main():
         command = [args.sss, "sweep", "--quick", "--jobs", str(workers), "--out", directory]
         if args.only:
             command += ["--only", args.only]
+        if args.resources:
+            command.append("--resources")
         print("sweep_scaling: %d worker(s): %s" % (workers, " ".join(command)), flush=True)
         start = time.time()
         done = subprocess.run(command, capture_output=True, text=True)
@@ -54,12 +57,13 @@ def main():
     serial = next((r["wall_s"] for r in rows if r["workers"] == 1), rows[0]["wall_s"])
     for row in rows:
         row["speedup"] = serial / row["wall_s"]
-    files.write_json(os.path.join(args.out, "scaling.json"), {"cpus": os.cpu_count(), "runs": rows})
+    files.write_json(os.path.join(args.out, "scaling.json"), {"cpus": os.cpu_count(), "resources": args.resources, "runs": rows})
     lines = ["| workers | configurations | wall time | speed-up over 1 worker |", "|---|---|---|---|"]
     lines += ["| %d | %d | %.1f s | %.2fx |" % (r["workers"], r["tasks"], r["wall_s"], r["speedup"]) for r in rows]
     table = "\n".join(lines) + "\n"
     files.write_text(os.path.join(args.out, "scaling.md"), "# The quick sweep on 1 to N local Dask workers\n\n"
-                     "This machine: %d CPUs. Each run from an empty folder, one after the other.\n\n" % os.cpu_count() + table)
+                     "This machine: %d CPUs; %s. Each run from an empty folder, one after the other.\n\n"
+                     % (os.cpu_count(), "renders and designs (--resources)" if args.resources else "renders") + table)
     print(table + "sweep_scaling: wrote %s/scaling.json and scaling.md" % args.out)
 
 
