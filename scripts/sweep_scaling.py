@@ -53,12 +53,12 @@ def main():
             sys.exit("sweep_scaling: %s failed: %s" % (" ".join(command), done.stderr.strip()[-2000:]))
         tasks = len(re.findall(r"^sweep: \[\d+/\d+\]", done.stdout, re.M))
         rows.append({"workers": workers, "wall_s": wall, "tasks": tasks})
-        print("sweep_scaling: %d worker(s): %.1f s for %d configurations" % (workers, wall, tasks), flush=True)
+        print("sweep_scaling: %d worker(s): %.1f s for %d tasks" % (workers, wall, tasks), flush=True)
     serial = next((r["wall_s"] for r in rows if r["workers"] == 1), rows[0]["wall_s"])
     for row in rows:
         row["speedup"] = serial / row["wall_s"]
     files.write_json(os.path.join(args.out, "scaling.json"), {"cpus": os.cpu_count(), "resources": args.resources, "runs": rows})
-    lines = ["| workers | configurations | wall time | speed-up over 1 worker |", "|---|---|---|---|"]
+    lines = ["| workers | tasks (renders and designs) | wall time | speed-up over 1 worker |", "|---|---|---|---|"]
     lines += ["| %d | %d | %.1f s | %.2fx |" % (r["workers"], r["tasks"], r["wall_s"], r["speedup"]) for r in rows]
     table = "\n".join(lines) + "\n"
     files.write_text(os.path.join(args.out, "scaling.md"), "# The quick sweep on 1 to N local Dask workers\n\n"
