@@ -327,10 +327,10 @@ def sweep_scene(args, scene, out):
                         "--out", reference, "--compare", "reference"], check=True, capture_output=True)
     configs = [c for c in configurations(args.quick) if args.only.search(config_id(c))]
     rows = []
-    by_id = {config_id(c): c for c in configs}
-    tasks = [("render-" + key, run, (args.sss, out, scene, size, c)) for key, c in by_id.items()]
+    by_key = {"render-" + config_id(c): c for c in configs}
+    tasks = [(key, run, (args.sss, out, scene, size, c)) for key, c in by_key.items()]
     for key, result, error in cluster.run_tasks(args.client, tasks, "sweep", lambda r: " (cached)" if r[2] else ""):
-        config = by_id[key[len("render-"):]]
+        config = by_key[key]
         row = dict(config)
         row.update({"scene": scene, "directory": os.path.join(out, "runs", config_id(config))})
         if error:
@@ -357,8 +357,12 @@ def sweep_scene(args, scene, out):
         print("sweep: synthesising %d designs" % len(designs), flush=True)
         tasks = [("design-" + key, synthesise, (args.sss, out, design, scene)) for key, design in designs.items()]
         resources, design_errors = {}, {}
-        for key, result, error in cluster.run_tasks(args.client, tasks, "sweep"):
-            (design_errors if error else resources)[key[len("design-"):]] = error or result
+        for task_key, result, error in cluster.run_tasks(args.client, tasks, "sweep"):
+            key = task_key[len("design-"):]
+            if error:
+                design_errors[key] = error
+            else:
+                resources[key] = result
         for r in measured:
             key = config_id(design_of(r))
             if key in design_errors:

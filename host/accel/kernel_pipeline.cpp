@@ -59,9 +59,8 @@ PipelineRegisters pipeline_registers(const PreparedFrame& frame, const SampleSet
 
 double table_range_mm(const Scene& scene, const Mesh& mesh) {
   if (scene.algorithm.table_range_mm > 0.0) return scene.algorithm.table_range_mm;
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-  for (glm::vec3 p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
-  const double extent_mm = glm::length(hi - lo) * scene.mm_per_unit;
+  const BoundingBox box = bounding_box(mesh.positions);
+  const double extent_mm = glm::length(box.hi - box.lo) * scene.mm_per_unit;
   const double energy_mm = dipole_energy_radius(scene.material, 0.999);
   return std::max(std::min(energy_mm, extent_mm), 1e-9);
 }

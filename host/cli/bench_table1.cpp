@@ -9,6 +9,7 @@
 #include "host/render/render.h"
 #include "host/support/install_paths.h"
 #include "host/support/process_memory.h"
+#include "host/support/stopwatch.h"
 
 #include <glm/gtc/matrix_transform.hpp>
 
@@ -55,27 +56,12 @@ Scene bunny_scene(const std::string& mesh, int lights, const Table1Options& opti
   return scene_from_options(CommandLine(args, with_scene_options({{"help", "", ""}})));
 }
 
-struct Box {
-  glm::vec3 lo{1e30f}, hi{-1e30f};
-  glm::vec3 centre() const { return 0.5f * (lo + hi); }
-  float extent() const { return glm::max(hi.x - lo.x, glm::max(hi.y - lo.y, hi.z - lo.z)); }
-};
-Box bounding_box(const Mesh& mesh) {
-  Box box;
-  for (const glm::vec3& p : mesh.positions) box.lo = glm::min(box.lo, p), box.hi = glm::max(box.hi, p);
-  return box;
-}
-
 // Scales and moves `mesh` (its largest extent onto the bunny's, centre onto centre), so that the
 // bunny's camera, lights and mm_per_unit frame it the same way.
-glm::mat4 fit_into(const Box& bunny, const Box& mesh) {
-  const float scale = bunny.extent() / mesh.extent();
+glm::mat4 fit_into(const BoundingBox& bunny, const BoundingBox& mesh) {
+  const float scale = bunny.largest_extent() / mesh.largest_extent();
   return glm::translate(glm::mat4(1.0f), bunny.centre()) * glm::scale(glm::mat4(1.0f), glm::vec3(scale)) *
          glm::translate(glm::mat4(1.0f), -mesh.centre());
-}
-
-double elapsed_ms(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
 }
 
 struct MeasuredRow {
@@ -135,7 +121,7 @@ Table1 run_table1(const Table1Options& options) {
   for (const PaperRow& row : paper_bunny_rows()) plan.push_back({row, options.bunny_mesh, false});
   for (const std::string& mesh : options.more_meshes) plan.push_back({PaperRow{mesh, 1, true, true, 0.0, 0, 0}, mesh, true});
 
-  const Box bunny_box = bounding_box(load_mesh(options.bunny_mesh));
+  const BoundingBox bunny_box = bounding_box(load_mesh(options.bunny_mesh).positions);
   struct Done {
     PaperRow paper;
     MeasuredRow ours;
@@ -147,7 +133,7 @@ Table1 run_table1(const Table1Options& options) {
     Scene scene = bunny_scene(plan[i].mesh, paper.lights, options);
     if (plan[i].fitted) {
       const Mesh mesh = load_mesh(plan[i].mesh);
-      scene.transform = fit_into(bunny_box, bounding_box(mesh));
+      scene.transform = fit_into(bunny_box, bounding_box(mesh.positions));
       if (const auto known = paper_mesh_row(mesh.positions.size())) paper = *known;
     }
     std::fprintf(stderr, "bench: table 1, row %zu of %zu: %s\n", i + 1, plan.size(), paper.label.c_str());

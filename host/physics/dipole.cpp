@@ -98,7 +98,6 @@ double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double
   });
 }
 
-
 // With a footprint no wider than half of every channel's z_r, resolving_piece is half the sigma
 // for every channel and r: the three channels' integrals share their nodes.
 bool channels_share_pieces(const std::array<DipoleChannel, 3>& channels, double sigma_mm) {

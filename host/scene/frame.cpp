@@ -1,19 +1,12 @@
 #include "host/scene/frame.h"
 
 #include "host/scene/procedural.h"
+#include "host/support/stopwatch.h"
 
 #include <chrono>
 #include <limits>
 
 namespace sss {
-namespace {
-
-double elapsed_ms(std::chrono::steady_clock::time_point since) {
-  return std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - since).count();
-}
-
-}  // namespace
-
 PreparedFrame prepare_frame(const Scene& scene) {
   PreparedFrame frame;
   frame.scene = scene;

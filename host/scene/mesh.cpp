@@ -828,6 +828,12 @@ double surface_area(const Mesh& mesh) {
   return 0.5 * twice_area;
 }
 
+BoundingBox bounding_box(const std::vector<glm::vec3>& points) {
+  BoundingBox box;
+  for (glm::vec3 p : points) box.lo = glm::min(box.lo, p), box.hi = glm::max(box.hi, p);
+  return box;
+}
+
 void transform_mesh(Mesh& mesh, const glm::mat4& transform) {
   for (glm::vec3& p : mesh.positions) p = glm::vec3(transform * glm::vec4(p, 1.0f));
   const glm::mat3 linear(transform);

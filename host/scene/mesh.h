@@ -8,6 +8,7 @@
 
 #include <array>
 
+#include <limits>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -43,6 +44,14 @@ std::vector<glm::vec3> area_weighted_normals(const Mesh& mesh);
 std::vector<double> vertex_areas(const Mesh& mesh);
 
 double surface_area(const Mesh& mesh);
+
+// The axis-aligned box of a set of points (lo > hi in every axis when there are none).
+struct BoundingBox {
+  glm::vec3 lo{std::numeric_limits<float>::max()}, hi{-std::numeric_limits<float>::max()};
+  glm::vec3 centre() const { return 0.5f * (lo + hi); }
+  float largest_extent() const { return glm::max(hi.x - lo.x, glm::max(hi.y - lo.y, hi.z - lo.z)); }
+};
+BoundingBox bounding_box(const std::vector<glm::vec3>& points);
 
 // The point with barycentric coordinates b of a triangle, lifted off the flat face towards the
 // smooth surface its vertex normals describe (Hanika, "Hacking the shadow terminator", Ray

@@ -92,9 +92,9 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
 class SampleGrid {
  public:
   SampleGrid(const std::vector<glm::vec3>& positions, float cell) {
-    lo_ = glm::vec3(std::numeric_limits<float>::max());
-    glm::vec3 hi(-std::numeric_limits<float>::max());
-    for (glm::vec3 p : positions) lo_ = glm::min(lo_, p), hi = glm::max(hi, p);
+    const BoundingBox box = bounding_box(positions);
+    lo_ = box.lo;
+    const glm::vec3 hi = box.hi;
     cell_ = std::max(cell, 1e-30f);
     dims_ = glm::clamp(glm::ivec3(glm::floor((hi - lo_) / cell_)) + 1, glm::ivec3(1), glm::ivec3(1024));
     const glm::vec3 per_cell = (hi - lo_) / glm::vec3(dims_);
@@ -219,10 +219,9 @@ struct Grid {
 };
 
 Grid make_grid(const Mesh& mesh, int cells) {
-  glm::vec3 lo(std::numeric_limits<float>::max()), hi(-std::numeric_limits<float>::max());
-  for (glm::vec3 p : mesh.positions) lo = glm::min(lo, p), hi = glm::max(hi, p);
-  const glm::vec3 extent = glm::max(hi - lo, glm::vec3(1e-30f));
-  return {lo, extent / static_cast<float>(cells), cells};
+  const BoundingBox box = bounding_box(mesh.positions);
+  const glm::vec3 extent = glm::max(box.hi - box.lo, glm::vec3(1e-30f));
+  return {box.lo, extent / static_cast<float>(cells), cells};
 }
 
 int occupied_cells(const Mesh& mesh, int cells) {
