@@ -87,6 +87,9 @@ int bench_command(const std::vector<std::string>& args) {
                        bench_options());
     return 0;
   }
+  if (!cli.has("table1"))
+    for (const char* option : {"more-meshes", "clock-mhz"})
+      if (cli.has(option)) throw InputError(std::string("--") + option + " belongs to --table1, which was not given");
   const std::string out = cli.get("out").value_or("out/bench");
   prepare_output_directory(out);
   if (cli.has("table1")) return table1_command(cli, out);

@@ -64,4 +64,11 @@ for bad in "--more-meshes $out/missing.obj" "--clock-mhz 0" "--mesh $out/missing
   grep -q -e "missing" -e "clock-mhz" "$out/err" || { echo "$bad: the message does not name the input"; cat "$out/err"; exit 1; }
   [ ! -e "$out/bad/table1.json" ] || { echo "$bad: table1.json written"; exit 1; }
 done
+# An option of --table1 without it is refused, not ignored.
+set +e
+"$sss" bench --clock-mhz 100 --out "$out/bad" 2> "$out/err"
+status=$?
+set -e
+[ "$status" -eq 2 ] && grep -q -- "--clock-mhz belongs to --table1" "$out/err" && [ ! -e "$out/bad" ] ||
+  { echo "--clock-mhz without --table1: exit $status, or a folder written"; cat "$out/err"; exit 1; }
 echo "check_table1: all checks passed"
