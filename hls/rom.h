@@ -4,6 +4,7 @@
 #pragma once
 
 #include <cstdint>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -12,22 +13,23 @@ namespace hls {
 template <class T>
 class Rom {
  public:
-  Rom() = default;
-  Rom(std::vector<T> words, T beyond) : words_(std::move(words)), beyond_(beyond) {}
-  T read(uint32_t address) const { return address < words_.size() ? words_[address] : beyond_; }
+  Rom() : contents_(1) {}
+  // The words are kept with `beyond` after the last one, so that a read of a SIMD address clamped
+  // to size() needs no mask (hls/simd.h), and a traced read lists the same words (hls/trace.h).
+  Rom(std::vector<T> words, T beyond) : contents_(std::move(words)) { contents_.push_back(beyond); }
+  T read(uint32_t address) const { return contents_[address < size() ? address : size()]; }
   // An address that is not a plain integer (a traced one, hls/trace.h; one per SIMD lane,
   // hls/simd.h) reads through rom_read, found by argument-dependent lookup.
   template <class Index>
     requires(!std::is_integral_v<Index>)
   auto read(const Index& address) const {
-    return rom_read(words_, beyond_, address);
+    return rom_read(contents_, address);
   }
-  uint32_t size() const { return static_cast<uint32_t>(words_.size()); }
-  const std::vector<T>& words() const { return words_; }
+  uint32_t size() const { return static_cast<uint32_t>(contents_.size() - 1); }
+  std::span<const T> words() const { return {contents_.data(), size()}; }
 
  private:
-  std::vector<T> words_;
-  T beyond_{};
+  std::vector<T> contents_;  // the words, then the word read beyond them
 };
 
 }  // namespace hls

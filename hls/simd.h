@@ -50,8 +50,14 @@ inline SimdFloat constant<SimdFloat>(double value, const Format&) {
 }
 
 inline SimdFloat quantize(const SimdFloat& x, const Format&) { return x; }
+// As sqrt(float): 0 for x <= 0 and for NaN. On x86 max(x, 0) is already that (maxps returns its
+// second operand, +0, when the first is NaN or a zero), one instruction for the compare and select.
 inline SimdFloat sqrt(const SimdFloat& x, const Format&) {
+#if defined(__x86_64__)
+  return SimdFloat(xsimd::sqrt(xsimd::max(x.v, SimdFloat::Register(0.0f))));
+#else
   return SimdFloat(xsimd::select(x.v > 0.0f, xsimd::sqrt(x.v), SimdFloat::Register(0.0f)));
+#endif
 }
 inline SimdFloat max(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(xsimd::select(a.v > b.v, a.v, b.v)); }
 inline SimdFloat min(const SimdFloat& a, const SimdFloat& b) { return SimdFloat(xsimd::select(a.v < b.v, a.v, b.v)); }
@@ -80,38 +86,37 @@ inline SimdIndex log2_address(const SimdFloat& x, int mantissa_bits, int first_e
   return {xsimd::select(positive, bounded, Int(0))};
 }
 
-// base[offset] in the lanes where `inside` holds and `outside` elsewhere: the hardware's masked
-// gather where the build has one (lanes outside are not read).
-inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset,
-                                  const xsimd::batch_bool<float>& inside, float outside) {
+// base[offset] in every lane (the hardware's gather where the build has one).
+inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset) {
 #if defined(__AVX512F__)
   static_assert(SimdFloat::kLanes == 16);
-  return _mm512_mask_i32gather_ps(_mm512_set1_ps(outside), inside, offset, base, 4);  // (the mask is a k register)
+  return _mm512_i32gather_ps(offset, base, 4);
 #elif defined(__AVX2__)
   static_assert(SimdFloat::kLanes == 8);
-  return _mm256_mask_i32gather_ps(_mm256_set1_ps(outside), base, offset, inside, 4);
+  return _mm256_i32gather_ps(base, offset, 4);
 #else
   alignas(64) int32_t at[SimdFloat::kLanes];
-  alignas(64) float value[SimdFloat::kLanes], read[SimdFloat::kLanes];
+  alignas(64) float value[SimdFloat::kLanes];
   offset.store_aligned(at);
-  xsimd::select(inside, SimdFloat::Register(1.0f), SimdFloat::Register(0.0f)).store_aligned(read);
-  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = read[lane] != 0.0f ? base[at[lane]] : outside;
+  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = base[at[lane]];
   return SimdFloat::Register::load_aligned(value);
 #endif
 }
 
-// A ROM read in every lane: a gather of each channel; addresses at or beyond the end read `beyond`.
-inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words, const Rgb<float>& beyond, const SimdIndex& address) {
+// A ROM read in every lane (hls/rom.h keeps the word read beyond the end after the last one): an
+// address clamped to that word, then a gather of each channel.
+inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words_then_beyond, const SimdIndex& address) {
   // The words read as packed floats (r, g, b, r, g, b, ...).
   static_assert(sizeof(Rgb<float>) == 3 * sizeof(float) && std::is_standard_layout_v<Rgb<float>>);
   using Int = xsimd::batch<int32_t>;
-  // (A negative address, which neither address function gives, would read `beyond` too.)
-  const auto inside = xsimd::bool_cast(xsimd::batch_bool<int32_t>(
-      (address.v >= Int(0)) & (address.v < Int(static_cast<int32_t>(words.size())))));
-  const Int offset = (address.v << 1) + address.v;  // 3 floats a word (a shift and an add: a 32-bit multiply is slow)
-  const float* packed = reinterpret_cast<const float*>(words.data());
+  using Unsigned = xsimd::batch<uint32_t>;
+  // Unsigned, so that a negative address (which neither address function gives) reads beyond too.
+  const Unsigned beyond(static_cast<uint32_t>(words_then_beyond.size() - 1));
+  const Int clamped = xsimd::bitwise_cast<Int>(xsimd::min(xsimd::bitwise_cast<Unsigned>(address.v), beyond));
+  const Int offset = (clamped << 1) + clamped;  // 3 floats a word (a shift and an add: a 32-bit multiply is slow)
+  const float* packed = reinterpret_cast<const float*>(words_then_beyond.data());
   Rgb<SimdFloat> value;
-  for (int c = 0; c < 3; ++c) value[c] = SimdFloat(gather(packed + c, offset, inside, beyond[c]));
+  for (int c = 0; c < 3; ++c) value[c] = SimdFloat(gather(packed + c, offset));
   return value;
 }
 

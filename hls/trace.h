@@ -256,22 +256,22 @@ inline TracedBool bit(const TracedWord& word, int index) {
   return TracedBool(trace_detail::graph().add(n));
 }
 
-// Rom<T>::read with a traced address (found by argument-dependent lookup from hls/rom.h).
-inline Traced rom_read(const std::vector<Traced>& words, const Traced& beyond, const TracedIndex& address) {
-  TraceNode n{TraceOp::RomRead, {address.node()}, beyond.shape()};
-  for (const Traced& w : words) {
+// Rom<T>::read with a traced address (found by argument-dependent lookup from hls/rom.h): the
+// words, then the one read beyond them.
+inline Traced rom_read(const std::vector<Traced>& words_then_beyond, const TracedIndex& address) {
+  TraceNode n{TraceOp::RomRead, {address.node()}, words_then_beyond.back().shape()};
+  for (const Traced& w : words_then_beyond) {
     n.rom.push_back(w.node());
     n.shape = union_shape(n.shape, w.shape());
   }
-  n.rom.push_back(beyond.node());
   return {trace_detail::graph().add(n), n.shape};
 }
-inline Rgb<Traced> rom_read(const std::vector<Rgb<Traced>>& words, const Rgb<Traced>& beyond, const TracedIndex& address) {
+inline Rgb<Traced> rom_read(const std::vector<Rgb<Traced>>& words_then_beyond, const TracedIndex& address) {
   Rgb<Traced> value;
   for (int c = 0; c < 3; ++c) {
     std::vector<Traced> channel;
-    for (const Rgb<Traced>& w : words) channel.push_back(w[c]);
-    value[c] = rom_read(channel, beyond[c], address);
+    for (const Rgb<Traced>& w : words_then_beyond) channel.push_back(w[c]);
+    value[c] = rom_read(channel, address);
   }
   return value;
 }

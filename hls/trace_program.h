@@ -17,6 +17,8 @@
 #include "hls/trace.h"
 
 #include <algorithm>
+#include <bit>
+#include <cmath>
 #include <array>
 #include <cstdint>
 #include <stdexcept>
@@ -64,7 +66,9 @@ class TraceProgram {
       if (n.op == TraceOp::Mul) {
         const Shape& x = graph.nodes[n.operands[0]].shape;
         const Shape& y = graph.nodes[n.operands[1]].shape;
-        step.narrow_unsigned = !x.is_signed && !y.is_signed && x.width <= 32 && y.width <= 32;
+        const auto fits_int32 = [](const Shape& v) { return v.width <= (v.is_signed ? 32 : 31); };
+        if (!x.is_signed && !y.is_signed && x.width <= 32 && y.width <= 32) step.narrow = Narrow::Unsigned;
+        else if (fits_int32(x) && fits_int32(y)) step.narrow = Narrow::Signed;
       }
       step.result = allocate(id);
       steps_.push_back(std::move(step));
@@ -106,9 +110,12 @@ class TraceProgram {
         case TraceOp::Sub: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - (b[i] << sb); break;
         case TraceOp::Neg: for (int i = 0; i < active; ++i) out[i] = -a[i]; break;
         case TraceOp::Mul:
-          if (s.narrow_unsigned) {  // 32 x 32 -> 64 bits, which vectorises
+          if (s.narrow == Narrow::Unsigned) {  // 32 x 32 -> 64 bits, which vectorises
             for (int i = 0; i < active; ++i)
               out[i] = static_cast<int64_t>(uint64_t{static_cast<uint32_t>(a[i])} * static_cast<uint32_t>(b[i]));
+          } else if (s.narrow == Narrow::Signed) {
+            for (int i = 0; i < active; ++i)
+              out[i] = int64_t{static_cast<int32_t>(a[i])} * static_cast<int32_t>(b[i]);
           } else {
             for (int i = 0; i < active; ++i) out[i] = a[i] * b[i];
           }
@@ -121,7 +128,13 @@ class TraceProgram {
           for (int i = 0; i < active; ++i) out[i] = fractional_part(Fixed(a[i], shape), s.format).raw();
           break;
         case TraceOp::LinearAddress:
-          for (int i = 0; i < active; ++i) out[i] = linear_address(Fixed(a[i], shape), s.limit);
+          if (shape.frac >= 0 && shape.frac < 63) {  // linear_address(Fixed) of hls/fixed.h, its shift resolved
+            const int64_t limit = s.limit;
+            const int frac = shape.frac;
+            for (int i = 0; i < active; ++i) out[i] = a[i] < 0 ? limit : std::min(a[i] >> frac, limit);
+          } else {
+            for (int i = 0; i < active; ++i) out[i] = linear_address(Fixed(a[i], shape), s.limit);
+          }
           break;
         case TraceOp::LogAddress:
           for (int i = 0; i < active; ++i) out[i] = log2_address(Fixed(a[i], shape), s.aux[0], s.aux[1], s.aux[2]);
@@ -129,7 +142,8 @@ class TraceProgram {
         case TraceOp::IndexAdd: for (int i = 0; i < active; ++i) out[i] = a[i] + s.aux[0]; break;
         case TraceOp::RomRead: {
           const uint64_t beyond = s.rom.size() - 1;
-          for (int i = 0; i < active; ++i) out[i] = s.rom[std::min(static_cast<uint64_t>(a[i]), beyond)];
+          const int64_t* words = s.rom.data();
+          for (int i = 0; i < active; ++i) out[i] = words[std::min(static_cast<uint64_t>(a[i]), beyond)];
           break;
         }
         case TraceOp::Bit: for (int i = 0; i < active; ++i) out[i] = (a[i] >> s.aux[0]) & 1; break;
@@ -138,6 +152,7 @@ class TraceProgram {
   }
 
  private:
+  enum class Narrow { No, Unsigned, Signed };
   struct Step {
     TraceOp op;
     int result;                   // register offsets
@@ -153,9 +168,10 @@ class TraceProgram {
     // target's range; a value outside the range takes the hls::Fixed function, which saturates
     // or wraps and counts the event.
     bool fast = false;
+    bool radicand_below_2_52 = false;  // Sqrt: every radicand (after the shift) below 2^52
     int shift = 0;
     int64_t half = 0, lo = 0, hi = 0;
-    bool narrow_unsigned = false;  // Mul: both operands unsigned and at most 32 bits wide
+    Narrow narrow = Narrow::No;   // Mul: both operands at most 32 bits wide (as int32 or uint32)
   };
 
   // Quantize and Sqrt: the fast path over every lane (branch-free, its constants in registers),
@@ -165,7 +181,24 @@ class TraceProgram {
     const int shift = s.shift;
     const int64_t half = s.half, lo = s.lo, hi = s.hi;
     bool inside = true;
-    if (s.op == TraceOp::Sqrt) {
+    if (s.op == TraceOp::Sqrt && s.radicand_below_2_52) {
+      // fixed.h's floor_sqrt, in a form that vectorises: below 2^52 the radicand is the mantissa
+      // of 2^52 + x, so it converts to a double exactly; the root rounded to the nearest integer
+      // (the mantissa of 2^52 + root) is the floor or one above it, and the root (below 2^26)
+      // squares in 32 x 32 -> 64 bits.
+      constexpr double two_52 = 4503599627370496.0;
+      constexpr uint64_t exponent_52 = 0x4330000000000000ull, mantissa = (uint64_t{1} << 52) - 1;
+      const int left = std::max(shift, 0), right = std::max(-shift, 0);
+      uint64_t largest = 0;
+      for (int i = 0; i < active; ++i) {
+        const uint64_t x = ((a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0) << left) >> right;
+        uint64_t r = std::bit_cast<uint64_t>(std::sqrt(std::bit_cast<double>(x | exponent_52) - two_52) + two_52) & mantissa;
+        r -= uint64_t{static_cast<uint32_t>(r)} * static_cast<uint32_t>(r) > x;
+        out[i] = static_cast<int64_t>(r);
+        largest = std::max(largest, r);
+      }
+      inside = largest <= static_cast<uint64_t>(hi);
+    } else if (s.op == TraceOp::Sqrt) {
       for (int i = 0; i < active; ++i) {
         const uint64_t x = a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0;
         out[i] = static_cast<int64_t>(fixed_detail::floor_sqrt(shift > 0 ? x << shift : x >> -shift));
@@ -220,6 +253,8 @@ class TraceProgram {
     const fixed_detail::SqrtScaling scaling = fixed_detail::sqrt_scaling(s.operand_shape.frac, s.format.frac);
     s.shift = scaling.right > 0 ? -std::min(scaling.right, 63) : scaling.left;
     s.fast = scaling.root_shift == 0 && (scaling.right > 0 || s.operand_shape.width + scaling.left <= 63);
+    const int radicand_bits = scaling.right > 0 ? s.operand_shape.width - std::min(scaling.right, 63) : s.operand_shape.width + scaling.left;
+    s.radicand_below_2_52 = s.fast && radicand_bits <= 52;
   }
 
   struct Port {

@@ -59,13 +59,13 @@ Rgb<Num> subsurface_output(const Rgb<Num>& b, const Num& cos_phi, const Accumula
 // (hls/pipeline/schedule.h): groups of lanes x slots pixels, each ASL entry issued to every slot
 // of every lane. Each pixel sums the entries in ASL order, so the result does not depend on the
 // lanes or the slots.
-template <class Num, class RdSource>
+template <class Num, class RdSource, class Top = pipeline::TopConfig>
 void accumulator(Stream<PixelRecord<Num>>& pixels, Stream<Rgb<Num>>& out, std::size_t count,
                  const std::vector<AslEntry<Num>>& asl, const RdSource& rd, const AccumulatorConfig<Num>& config,
-                 const pipeline::TopConfig& top = {}) {
+                 const Top& top = {}) {
   const Num zero = constant<Num>(0.0, config.formats.sum);
-  std::vector<PixelRecord<Num>> group(top.group());
-  std::vector<Rgb<Num>> sums(group.size());
+  auto group = pipeline::group_storage<PixelRecord<Num>>(top);
+  auto sums = pipeline::group_storage<Rgb<Num>>(top);
   pipeline::for_each_group(count, top, [&](std::size_t, std::size_t active) {
     for (std::size_t p = 0; p < active; ++p) {
       group[p] = pixels.read();

@@ -15,6 +15,8 @@
 #pragma once
 
 #include <algorithm>
+#include <array>
+#include <type_traits>
 #include <cstddef>
 #include <map>
 #include <stdexcept>
@@ -29,6 +31,24 @@ struct TopConfig {
   std::size_t group() const { return static_cast<std::size_t>(lanes) * static_cast<std::size_t>(slots); }
 };
 
+// A top level whose lanes and slots are fixed when the kernel is compiled, as they are when it is
+// synthesised: the C-simulation can then unroll a group and keep its sums in registers.
+template <int Lanes, int Slots>
+struct FixedTopConfig {
+  static constexpr int lanes = Lanes;
+  static constexpr int slots = Slots;
+  static constexpr std::size_t group() { return static_cast<std::size_t>(Lanes) * Slots; }
+};
+
+// Storage for one value per pixel of a group: an array when the group's size is fixed.
+template <class T, class Config>
+auto group_storage(const Config& config) {
+  if constexpr (requires { std::integral_constant<std::size_t, Config::group()>{}; })
+    return std::array<T, Config::group()>{};
+  else
+    return std::vector<T>(config.group());
+}
+
 // The slots a lane needs: B of a pixel comes back `lane_cycles` after it was issued (the lane's
 // registered stages plus the flopped input of each unit), plus the cycle that writes it; a power
 // of two so that an index within a group splits into lane and slot bits; at least 4.
@@ -41,16 +61,16 @@ inline int slots_for_lane_latency(int lane_cycles) {
 }
 
 // Calls visit(first, count) for each group of consecutive pixels the top processes together.
-template <class Visit>
-void for_each_group(std::size_t pixels, const TopConfig& config, Visit&& visit) {
+template <class Config, class Visit>
+void for_each_group(std::size_t pixels, const Config& config, Visit&& visit) {
   for (std::size_t first = 0; first < pixels; first += config.group())
     visit(first, std::min(config.group(), pixels - first));
 }
 
 // The order in which the top issues (entry, pixel of the group) pairs within a group: entry by
 // entry, slot by slot, every lane at once. Pixels beyond `count` (a short last group) are skipped.
-template <class Visit>
-void for_each_issue(std::size_t count, std::size_t entries, const TopConfig& config, Visit&& visit) {
+template <class Config, class Visit>
+void for_each_issue(std::size_t count, std::size_t entries, const Config& config, Visit&& visit) {
   for (std::size_t entry = 0; entry < entries; ++entry)
     for (int slot = 0; slot < config.slots; ++slot)
       for (int lane = 0; lane < config.lanes; ++lane) {

@@ -112,7 +112,7 @@ void dump_golden_vectors(const std::string& dir, const FixedPointStreams<hls::Fi
     for (const auto& r : records) out.push_back(hls::field_values<Fixed>(r, f));
     return out;
   };
-  auto rgb_rows = [](const std::vector<hls::Rgb<Fixed>>& colours) {
+  auto rgb_rows = [](std::span<const hls::Rgb<Fixed>> colours) {
     std::vector<std::vector<Fixed>> out;
     for (const auto& c : colours) out.push_back({c.r, c.g, c.b});
     return out;

@@ -47,7 +47,7 @@ inline void simd_accumulate(const std::vector<hls::PixelRecord<float>>& records,
                   hls::SimdFloat(Register::load_aligned(cos_phi))});
   }
   hls::Stream<hls::Rgb<hls::SimdFloat>> radiance("l_sss");
-  hls::accumulator(pixels, radiance, registers, asl, rom, config, {1, kSimdSlots});
+  hls::accumulator(pixels, radiance, registers, asl, rom, config, hls::pipeline::FixedTopConfig<1, kSimdSlots>{});
   for (std::size_t r = 0; r < registers; ++r) {
     const hls::Rgb<hls::SimdFloat> value = radiance.read();
     alignas(64) float channel[3][W];

@@ -33,7 +33,7 @@ struct Pass2Work {
 
 // B of every pixel, a pixel at a time over the ASL entries in order: plain C++ over the records.
 void scalar_loop(const Pass2Work& w, std::vector<hls::Rgb<float>>& sums) {
-  const std::vector<hls::Rgb<float>>& table = w.rom.table.words();
+  const std::span<const hls::Rgb<float>> table = w.rom.table.words();
   const float scale = w.rom.address_scale;
   const float size = static_cast<float>(table.size());
   parallel_for(w.pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
@@ -57,7 +57,7 @@ void scalar_loop(const Pass2Work& w, std::vector<hls::Rgb<float>>& sums) {
 // that the compiler vectorises the inner loop over pixels (no reassociation of a sum is needed)
 // with gathers from a table padded by a zero word.
 void soa_loop(const Pass2Work& w, std::vector<hls::Rgb<float>>& sums) {
-  const std::vector<hls::Rgb<float>>& words = w.rom.table.words();
+  const std::span<const hls::Rgb<float>> words = w.rom.table.words();
   const int size = static_cast<int>(words.size());
   std::vector<float> table_r(size + 1, 0.0f), table_g(size + 1, 0.0f), table_b(size + 1, 0.0f);
   for (int i = 0; i < size; ++i) table_r[i] = words[i].r, table_g[i] = words[i].g, table_b[i] = words[i].b;

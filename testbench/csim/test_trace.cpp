@@ -342,3 +342,31 @@ TEST_CASE("xls front end: products wider than the multiplier become partial prod
     for (const auto& [wa, wb] : split) CHECK((wa <= 18 && wb <= 18));
   }
 }
+
+TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at every perfect square's edges", "[trace]") {
+  // Radicands up to 2^52 take the vectorised double-precision path, wider ones the exact loop:
+  // check both on n^2 - 1, n^2 and n^2 + 1, where a rounded root is one off if it is not corrected.
+  for (int width : {20, 40, 52, 53, 62}) {
+    const Format in{width, 8, false};
+    const Format out{32, 4, false};
+    TraceGraph graph;
+    {
+      TraceScope scope(graph);
+      sqrt(Traced::input("x", in), out).output("root");
+    }
+    std::vector<int64_t> radicands = {0, 1, 2, 3, in.max_raw(), in.max_raw() - 1};
+    std::mt19937_64 rng(width);
+    for (int k = 0; k < 300; ++k) {
+      const int64_t n = static_cast<int64_t>(std::sqrt(static_cast<double>(in.max_raw()))) - std::uniform_int_distribution<int64_t>(0, 1000)(rng);
+      for (int64_t d : {-1, 0, 1}) radicands.push_back(std::clamp<int64_t>(n * n + d, 0, in.max_raw()));
+    }
+    const TraceProgram program(graph, static_cast<int>(radicands.size()));
+    TraceProgram::Registers registers = program.registers();
+    std::copy(radicands.begin(), radicands.end(), program.input(registers, program.input_index("x")));
+    program.run(registers, static_cast<int>(radicands.size()));
+    for (std::size_t i = 0; i < radicands.size(); ++i) {
+      INFO("width " << width << ", radicand " << radicands[i]);
+      CHECK(program.output(registers, 0)[i] == sqrt(Fixed(radicands[i], in.width, in.frac, false), out).raw());
+    }
+  }
+}
