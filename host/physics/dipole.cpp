@@ -8,6 +8,7 @@
 #include <numbers>
 #include <stdexcept>
 #include <string>
+#include <tuple>
 
 namespace sss {
 
@@ -46,13 +47,40 @@ double pole_within(double z, double sigma_tr, double radius_mm) {
   return std::exp(-sigma_tr * z) - outside;
 }
 
-// 8-point Gauss-Legendre nodes and weights on [-1, 1].
-constexpr std::array<double, 8> kGaussNodes = {-0.9602898564975363, -0.7966664774136267, -0.5255324099163290,
-                                               -0.1834346424956498, 0.1834346424956498,  0.5255324099163290,
-                                               0.7966664774136267,  0.9602898564975363};
-constexpr std::array<double, 8> kGaussWeights = {0.1012285362903763, 0.2223810344533745, 0.3137066458778873,
-                                                 0.3626837833783620, 0.3626837833783620, 0.3137066458778873,
-                                                 0.2223810344533745, 0.1012285362903763};
+// Gauss-Legendre rules on [-1, 1] with 1 to 8 nodes: the nodes by Newton's method on the
+// Legendre polynomial P_n (three-term recurrence), the weights 2 / ((1 - x^2) P_n'(x)^2).
+constexpr int kMaxGaussNodes = 8;
+struct GaussRule {
+  int size = 0;
+  std::array<double, kMaxGaussNodes> nodes{}, weights{};
+};
+GaussRule gauss_legendre(int n) {
+  GaussRule rule;
+  rule.size = n;
+  for (int i = 0; i < n; ++i) {
+    double x = std::cos(std::numbers::pi * (i + 0.75) / (n + 0.5)), derivative = 1.0;
+    for (int iteration = 0; iteration < 100; ++iteration) {
+      double p0 = 1.0, p1 = x;
+      for (int k = 2; k <= n; ++k) std::tie(p0, p1) = std::pair(p1, ((2.0 * k - 1.0) * x * p1 - (k - 1.0) * p0) / k);
+      const double p = n == 1 ? x : p1, previous = n == 1 ? 1.0 : p0;
+      derivative = n * (x * p - previous) / (x * x - 1.0);
+      const double step = p / derivative;
+      x -= step;
+      if (std::abs(step) < 1e-16) break;
+    }
+    rule.nodes[n - 1 - i] = x;
+    rule.weights[n - 1 - i] = 2.0 / ((1.0 - x * x) * derivative * derivative);
+  }
+  return rule;
+}
+const std::array<GaussRule, kMaxGaussNodes + 1>& gauss_rules() {
+  static const std::array<GaussRule, kMaxGaussNodes + 1> rules = [] {
+    std::array<GaussRule, kMaxGaussNodes + 1> r{};
+    for (int n = 1; n <= kMaxGaussNodes; ++n) r[n] = gauss_legendre(n);
+    return r;
+  }();
+  return rules;
+}
 
 // The three channels' values of one function at one r.
 using Channels = std::array<double, 3>;
@@ -61,17 +89,22 @@ void add_weighted(Channels& sum, double weight, const Channels& value) {
   for (int c = 0; c < 3; ++c) sum[c] += weight * value[c];
 }
 
-// Integral of g(r) over [r0, r1] by 8-point Gauss-Legendre over pieces no longer than
-// `piece_length(r)` at their start; Value is double, or Channels for three integrands on the same
-// nodes.
+// Integral of g(r) over [r0, r1] by Gauss-Legendre over pieces no longer than `piece_length(r)`
+// at their start: 8 nodes on a whole piece, and on a shorter one (an Rd table's bin is often a
+// small part of a piece) as many as keep 8 nodes' accuracy on it, at least 3 (an n-node rule's
+// error falls as (length / piece)^2n). Value is double, or Channels for three integrands on the
+// same nodes.
 template <class Value, class Length, class Integrand>
 Value integrate_pieces(double r0, double r1, const Length& piece_length, const Integrand& g) {
   Value sum{};
   for (double a = r0; a < r1;) {
-    const double b = std::min(r1, a + piece_length(a));
-    for (std::size_t k = 0; k < kGaussNodes.size(); ++k) {
-      const double r = 0.5 * (a + b) + 0.5 * (b - a) * kGaussNodes[k];
-      add_weighted(sum, kGaussWeights[k] * 0.5 * (b - a), g(r));
+    const double length = piece_length(a);
+    const double b = std::min(r1, a + length);
+    const int nodes = std::clamp(static_cast<int>(std::ceil(kMaxGaussNodes * (b - a) / length)), 3, kMaxGaussNodes);
+    const GaussRule& rule = gauss_rules()[nodes];
+    for (int k = 0; k < rule.size; ++k) {
+      const double r = 0.5 * (a + b) + 0.5 * (b - a) * rule.nodes[k];
+      add_weighted(sum, rule.weights[k] * 0.5 * (b - a), g(r));
     }
     if (!(b > a)) break;  // r1 - a below the resolution of a
     a = b;
@@ -107,20 +140,51 @@ bool channels_share_pieces(const std::array<DipoleChannel, 3>& channels, double 
   return true;
 }
 
+// Rd of the three channels at the 8 Gauss-Legendre nodes of each piece [j h, (j + 1) h] of a
+// lattice of pieces h = sigma / 2 long (what resolving_piece gives when channels_share_pieces),
+// from r = 0 to beyond `r_max_mm` + 8 sigma: the footprint's inner integrals all take their nodes
+// from it, so that Rd is evaluated once per node rather than once per node and table bin.
+struct RdLattice {
+  double piece = 0.0;
+  std::vector<std::array<Channels, kMaxGaussNodes>> rd;  // [piece][node], rho * Rd / sigma^2
+};
+RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double r_max_mm) {
+  RdLattice lattice;
+  lattice.piece = 0.5 * sigma_mm;
+  const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
+  const std::size_t pieces = static_cast<std::size_t>(std::ceil((r_max_mm + 8.0 * sigma_mm) / lattice.piece)) + 1;
+  lattice.rd.resize(pieces);
+  for (std::size_t j = 0; j < pieces; ++j)
+    for (int k = 0; k < kMaxGaussNodes; ++k) {
+      const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * lattice.piece;
+      for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = dipole_rd(channels[c], rho) * rho / (sigma_mm * sigma_mm);
+    }
+  return lattice;
+}
+
 // annulus_reflectance of the three channels on shared nodes (channels_share_pieces): the
-// footprint's Gaussian and Bessel factors are evaluated once for the three, in the same order of
-// operations as footprint_rd, so each channel gets the same bits.
-Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double r0, double r1) {
+// footprint's inner integral over the lattice's pieces that meet [r - 8 sigma, r + 8 sigma] (the
+// Gaussian is below e^-32 of its peak beyond), its Gaussian and Bessel factors evaluated once for
+// the three channels.
+Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels, const RdLattice& lattice,
+                                    double sigma_mm, double r0, double r1) {
   const double s2 = sigma_mm * sigma_mm;
-  auto length = [&](double r) { return resolving_piece(channels[0], sigma_mm, r); };
+  const double h = lattice.piece;
+  const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
   auto footprint = [&](double r_mm) {
-    return integrate_pieces<Channels>(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
-      const double gaussian = std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)), bessel = scaled_bessel_i0(r_mm * rho / s2);
-      Channels value;
-      for (int c = 0; c < 3; ++c) value[c] = dipole_rd(channels[c], rho) * rho / s2 * gaussian * bessel;
-      return value;
-    });
+    Channels sum{};
+    const std::size_t first = static_cast<std::size_t>(std::max(0.0, std::floor((r_mm - 8.0 * sigma_mm) / h)));
+    const std::size_t last = std::min(lattice.rd.size(), static_cast<std::size_t>(std::ceil((r_mm + 8.0 * sigma_mm) / h)));
+    for (std::size_t j = first; j < last; ++j)
+      for (int k = 0; k < kMaxGaussNodes; ++k) {
+        const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * h;
+        const double factor = rule.weights[k] * 0.5 * h * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
+                              scaled_bessel_i0(r_mm * rho / s2);
+        for (int c = 0; c < 3; ++c) sum[c] += factor * lattice.rd[j][k][c];
+      }
+    return sum;
   };
+  auto length = [&](double r) { return resolving_piece(channels[0], sigma_mm, r); };
   return integrate_pieces<Channels>(r0, r1, length, [&](double r) {
     const Channels rd = footprint(r);
     Channels value;
@@ -262,13 +326,14 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
   table.entries.resize(size);
   const std::array<DipoleChannel, 3> channels = dipole_channels(material);
   const double sigma = footprint_sigma_mm;
-  const bool shared = channels_share_pieces(channels, sigma);
+  const bool shared = !interpolate && channels_share_pieces(channels, sigma);
+  const RdLattice lattice = shared ? rd_lattice(channels, sigma, r_max_mm) : RdLattice{};
   parallel_for(static_cast<std::size_t>(size), 16, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
       const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
-      if (!interpolate && shared) {
-        const Channels reflectance = annulus_reflectance_shared(channels, sigma, r0, r1);
+      if (shared) {
+        const Channels reflectance = annulus_reflectance_shared(channels, lattice, sigma, r0, r1);
         for (int c = 0; c < 3; ++c) table.entries[i][c] = reflectance[c] / annulus_area;
         continue;
       }

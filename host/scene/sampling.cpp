@@ -64,27 +64,47 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
   if (!(total > 0.0) || samples == 0) return elements;
   // An equilateral element of edge h has 0.43 h^2 of area.
   const double edge = std::sqrt(total / (static_cast<double>(samples) * per_sample) / 0.43);
-  for (const glm::uvec3& tri : mesh.triangles) {
-    const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
-    const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
-    const double area = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
-    if (!(area > 0.0)) continue;
-    const double longest = std::max({glm::length(p[1] - p[0]), glm::length(p[2] - p[1]), glm::length(p[0] - p[2])});
-    const int cuts = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
-    const glm::vec3 geometric = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
-    auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
-      const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
-      elements.positions.push_back(w * p[0] + u * p[1] + v * p[2]);
-      const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
-      elements.normals.push_back(glm::length(normal) > 0.0f ? glm::normalize(normal) : geometric);
-      elements.areas.push_back(area / (cuts * cuts));
-    };
-    for (int i = 0; i < cuts; ++i)
-      for (int j = 0; i + j < cuts; ++j) {
-        add((i + 1.0 / 3.0) / cuts, (j + 1.0 / 3.0) / cuts);                          // upward
-        if (i + j + 1 < cuts) add((i + 2.0 / 3.0) / cuts, (j + 2.0 / 3.0) / cuts);    // downward
-      }
+  // Each triangle's cuts (0 for a degenerate one), then its first element: the triangles fill
+  // their own runs of the arrays in parallel, in triangle order.
+  const std::size_t triangles = mesh.triangles.size();
+  std::vector<int> cuts(triangles, 0);
+  std::vector<std::size_t> first(triangles + 1, 0);
+  for (std::size_t t = 0; t < triangles; ++t) {
+    const glm::uvec3 tri = mesh.triangles[t];
+    const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
+    if (0.5 * glm::length(glm::cross(p1 - p0, p2 - p0)) > 0.0) {
+      const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
+      cuts[t] = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
+    }
+    first[t + 1] = first[t] + static_cast<std::size_t>(cuts[t]) * cuts[t];
   }
+  elements.positions.resize(first.back());
+  elements.normals.resize(first.back());
+  elements.areas.resize(first.back());
+  parallel_for(triangles, 1024, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t t = begin; t < end; ++t) {
+      if (cuts[t] == 0) continue;
+      const glm::uvec3 tri = mesh.triangles[t];
+      const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
+      const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
+      const double area = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
+      const int c = cuts[t];
+      const glm::vec3 geometric = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+      std::size_t next = first[t];
+      auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
+        const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
+        elements.positions[next] = w * p[0] + u * p[1] + v * p[2];
+        const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
+        elements.normals[next] = glm::length(normal) > 0.0f ? glm::normalize(normal) : geometric;
+        elements.areas[next++] = area / (c * c);
+      };
+      for (int i = 0; i < c; ++i)
+        for (int j = 0; i + j < c; ++j) {
+          add((i + 1.0 / 3.0) / c, (j + 1.0 / 3.0) / c);                        // upward
+          if (i + j + 1 < c) add((i + 2.0 / 3.0) / c, (j + 2.0 / 3.0) / c);    // downward
+        }
+    }
+  });
   return elements;
 }
 
@@ -107,13 +127,28 @@ class SampleGrid {
     for (std::size_t s = 0; s < positions.size(); ++s) members_[fill[index(coordinates(positions[s]))]++] = static_cast<int>(s);
     // The positions again in cell order, so that a query reads a cell's samples from one run of memory.
     for (int s : members_) cell_positions_.push_back(positions[s]);
+    build_neighbourhoods(positions);
   }
 
   // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
   // closer one can remain.
   template <class Accept>
   int nearest(glm::vec3 x, const Accept& accept) const {
+    // Rings 0 and 1 first, from the cell's neighbourhood list (the same samples in the order the
+    // rings visit them). Every other sample is at least a cell away, so a sample found within a
+    // cell's distance is the rings' answer too; otherwise the rings from the start.
     const glm::ivec3 centre = coordinates(x);
+    {
+      const std::size_t c = index(centre);
+      float best = std::numeric_limits<float>::max();
+      int found = -1;
+      for (int k = near_start_[c]; k < near_start_[c + 1]; ++k) {
+        const glm::vec3 d = near_positions_[k] - x;
+        const float d2 = glm::dot(d, d);
+        if (d2 < best && accept(near_members_[k])) best = d2, found = near_members_[k];
+      }
+      if (found >= 0 && best <= cell_ * cell_) return found;
+    }
     float best = std::numeric_limits<float>::max();
     int found = -1;
     const int rings = std::max({dims_.x, dims_.y, dims_.z});
@@ -146,6 +181,44 @@ class SampleGrid {
   }
 
  private:
+  // For every cell, the samples of rings 0 and 1 around it in the order nearest() visits them:
+  // the cell's own, then its 26 neighbours' in z, y, x order, each cell's in member order. Built
+  // by scattering each cell's samples to the 27 cells whose neighbourhood holds it.
+  void build_neighbourhoods(const std::vector<glm::vec3>& positions) {
+    std::vector<glm::ivec3> offsets = {glm::ivec3(0)};
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx || dy || dz) offsets.push_back({dx, dy, dz});
+    const std::size_t cells = start_.size() - 1;
+    std::vector<std::size_t> occupied;
+    for (std::size_t cell = 0; cell < cells; ++cell)
+      if (start_[cell] < start_[cell + 1]) occupied.push_back(cell);
+    near_start_.assign(cells + 1, 0);
+    auto for_each_placement = [&](auto&& place) {
+      for (const glm::ivec3 offset : offsets)
+        for (std::size_t source : occupied) {
+          // The cell whose neighbour at `offset` is `source`.
+          const glm::ivec3 target = cell_of(source) - offset;
+          if (glm::any(glm::lessThan(target, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(target, dims_))) continue;
+          place(index(target), source);
+        }
+    };
+    for_each_placement([&](std::size_t target, std::size_t source) { near_start_[target + 1] += start_[source + 1] - start_[source]; });
+    for (std::size_t i = 1; i < near_start_.size(); ++i) near_start_[i] += near_start_[i - 1];
+    near_positions_.resize(near_start_.back());
+    near_members_.resize(near_start_.back());
+    std::vector<int> fill(near_start_.begin(), near_start_.end() - 1);
+    for_each_placement([&](std::size_t target, std::size_t source) {
+      for (int k = start_[source]; k < start_[source + 1]; ++k) {
+        near_positions_[fill[target]] = positions[members_[k]];
+        near_members_[fill[target]++] = members_[k];
+      }
+    });
+  }
+  glm::ivec3 cell_of(std::size_t i) const {
+    return {static_cast<int>(i % dims_.x), static_cast<int>(i / dims_.x % dims_.y), static_cast<int>(i / dims_.x / dims_.y)};
+  }
   glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
   std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
   glm::vec3 lo_;
@@ -153,6 +226,8 @@ class SampleGrid {
   glm::ivec3 dims_;
   std::vector<int> start_, members_;
   std::vector<glm::vec3> cell_positions_;
+  std::vector<int> near_start_, near_members_;
+  std::vector<glm::vec3> near_positions_;
 };
 
 // Each element's sample: the nearest whose normal is within 90 degrees of the element's (so that

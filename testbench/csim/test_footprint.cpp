@@ -116,3 +116,29 @@ TEST_CASE("footprint: e^-x I0(x) agrees with libstdc++'s Bessel function", "[foo
     CHECK(std::abs(sss::scaled_bessel_i0(x) - expected) <= 1e-13 * expected);
   }
 }
+
+TEST_CASE("footprint: the Rd table's words are Rd_sigma's mean over each bin, whichever way the table shares its nodes",
+          "[footprint]") {
+  // The table integrates the three channels on one lattice of nodes when the footprint is narrow
+  // against every z_r, and each channel on its own otherwise; either way a word must be the
+  // area-weighted mean of footprint_rd over its annulus (here by Simpson in r).
+  for (const char* name : {"skimmilk", "marble"}) {
+    const Material m = material_preset(name);
+    const std::array<DipoleChannel, 3> channels = dipole_channels(m);
+    const double z_r = std::min({channels[0].z_r, channels[1].z_r, channels[2].z_r});
+    for (double sigma : {0.3 * z_r, 3.0 * z_r}) {
+      for (hls::TableMapping mapping : {hls::TableMapping::Radius, hls::TableMapping::LogRadiusSquared}) {
+        const RdTable table = build_rd_table(m, 256, 20.0 * z_r, mapping, false, 4, sigma);
+        for (std::size_t i : {std::size_t{0}, std::size_t{3}, std::size_t{40}, std::size_t{200}, std::size_t{255}}) {
+          const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
+          for (int c = 0; c < 3; ++c) {
+            const double mean = simpson([&](double r) { return 2.0 * std::numbers::pi * r * footprint_rd(channels[c], sigma, r); },
+                                        r0, r1, 64) / (std::numbers::pi * (r1 * r1 - r0 * r0));
+            INFO(name << " sigma " << sigma << " bin " << i << " channel " << c);
+            CHECK(table.entries[i][c] == Approx(mean).epsilon(1e-9));
+          }
+        }
+      }
+    }
+  }
+}
