@@ -152,7 +152,7 @@ def main():
                                              os.path.join(out, "four_state", "sss_top"), {"LANES": pipeline.top.lanes})
         # The whole top, all lanes, RAMs and control, synthesised, placed and routed (slow).
         top_routed = pool.submit(synthesis.ecp5_place_and_route, top_paths[0], "sss_top", os.path.join(out, "ecp5", "sss_top"),
-                                 top_paths[1:] + unit_files) if flow.get("route_top") else None
+                                 top_paths[1:] + unit_files, router="router2") if flow.get("route_top") else None
         for name in verilog_paths:
             kernel = report["units"][name]
             kernel["resources_xc7"] = synthesised[name].result()
