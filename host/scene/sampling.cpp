@@ -251,7 +251,7 @@ std::vector<int> nearest_samples(const AreaElements& elements, const std::vector
 // the cell's centroid (Lloyd's relaxation, on the surface) and measures the cells again: a sample
 // off the centre of the area it stands for puts that area's light off by as much, which shows as
 // a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
-// the samples from `first_movable` on move.
+// the samples from `first_movable` on move, and they take their area's mean normal direction.
 std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals,
                                  int relaxation_steps, std::size_t first_movable = 0) {
   constexpr int kElementsPerSample = 64;
@@ -278,7 +278,17 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
     owner = nearest_samples(elements, positions, normals, spacing);
   }
   std::vector<double> areas(positions.size(), 0.0);
-  for (std::size_t e = 0; e < owner.size(); ++e) areas[owner[e]] += elements.areas[e];
+  std::vector<glm::dvec3> vector_area(positions.size(), glm::dvec3(0.0));
+  for (std::size_t e = 0; e < owner.size(); ++e) {
+    areas[owner[e]] += elements.areas[e];
+    vector_area[owner[e]] += elements.areas[e] * glm::dvec3(elements.normals[e]);
+  }
+  // A moved sample's normal becomes the mean direction of its area's normals: the sampler lights
+  // the whole area through it, and one point's normal on a scanned surface carries the bumps of
+  // its triangles (on the bunny at STL 2048 the per-pixel p99 fell from 10.7 % to 9.2 %, the
+  // median from 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse).
+  for (std::size_t s = first_movable; s < positions.size(); ++s)
+    if (glm::length(vector_area[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area[s]));
   return areas;
 }
 

@@ -29,7 +29,8 @@ struct SampleSet {
 //   which pick round-robin from the groups (seeded random order inside each group);
 // - auto: grid with the largest N whose non-empty cells fit in the capacity (the paper's choice).
 // Subsampled sets are then relaxed (params.relaxation_steps of Lloyd's algorithm on the surface):
-// each sample moves to the centre of the area it stands for; of the virtual points, only they move.
+// each sample moves to the centre of the area it stands for and takes the mean direction of that
+// area's normals; of the virtual points, only they move.
 // Areas: every element of a dense deterministic subdivision of the surface (about 64 per sample)
 // goes to the nearest chosen point whose normal agrees, so the areas sum to the surface area
 // whatever the count, without the noise of a few random or vertex elements per sample.

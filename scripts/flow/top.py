@@ -354,13 +354,16 @@ def sequencer(top, pass1_done):
     FETCH, ACCUMULATE, DRAIN, OUTPUT)."""
     w = top.w
     w("  // Sequencing.")
-    w("  assign entry_read = (state == FETCH && kept != 0) || (advance && slot == LAST_SLOT && entry_index + 1 != kept);")
+    w("  // on_last_entry: entry_index + 1 == kept, kept in a register (set in FETCH, updated as the entries")
+    w("  // advance), so that the RAM's read enable and the state do not wait for a 32-bit comparator.")
+    w("  reg on_last_entry;")
+    w("  assign entry_read = (state == FETCH && kept != 0) || (advance && slot == LAST_SLOT && !on_last_entry);")
     w("  assign entry_read_index = state == FETCH ? 32'd0 : entry_index + 1;")
     w("  always @(posedge clk) begin")
     w("    if (rst) begin")
     w("      state <= PASS1;")
     for counter in ("stl_accepted", "stl_finished", "kept", "dropped", "pixels_loaded", "pixels_out", "load_index", "out_index",
-                    "group_size", "entry_index", "slot"):
+                    "group_size", "entry_index", "slot", "on_last_entry"):
         w("      %s <= 0;" % counter)
     w("    end else begin")
     w("      if (stl_fire) stl_accepted <= stl_accepted + 1;")
@@ -382,6 +385,7 @@ def sequencer(top, pass1_done):
     w("        end")
     w("        FETCH: begin")
     w("          entry_index <= 0;")
+    w("          on_last_entry <= kept == 1;")
     w("          slot <= 0;")
     w("          state <= kept == 0 ? OUTPUT : ACCUMULATE;")
     w("          out_index <= 0;")
@@ -390,7 +394,8 @@ def sequencer(top, pass1_done):
     w("          slot <= slot == LAST_SLOT ? 0 : slot + 1'b1;")
     w("          if (slot == LAST_SLOT) begin")
     w("            entry_index <= entry_index + 1;")
-    w("            if (entry_index + 1 == kept) state <= DRAIN;")
+    w("            on_last_entry <= entry_index + 2 == kept;")
+    w("            if (on_last_entry) state <= DRAIN;")
     w("          end")
     w("        end")
     w("        DRAIN: if (&lane_idle) state <= OUTPUT;")
