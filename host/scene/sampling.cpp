@@ -283,10 +283,11 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
     areas[owner[e]] += elements.areas[e];
     vector_area[owner[e]] += elements.areas[e] * glm::dvec3(elements.normals[e]);
   }
-  // A moved sample's normal becomes the mean direction of its area's normals: the sampler lights
-  // the whole area through it, and one point's normal on a scanned surface carries the bumps of
-  // its triangles (on the bunny at STL 2048 the per-pixel p99 fell from 10.7 % to 9.2 %, the
-  // median from 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse).
+  // A movable sample's normal becomes the mean direction of its area's normals (relaxed or not):
+  // the sampler lights the whole area through it, and one point's normal on a scanned surface
+  // carries the bumps of its triangles (on the bunny at STL 2048 the per-pixel p99 fell from
+  // 10.7 % to 9.3 %, the median from 1.09 % to 0.99 %; the mean normal's shorter length, kept,
+  // made both worse: docs/accuracy.md).
   for (std::size_t s = first_movable; s < positions.size(); ++s)
     if (glm::length(vector_area[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area[s]));
   return areas;
