@@ -10,6 +10,7 @@ from the pipeline schema's cycle model with the co-simulated unit latencies, at 
 Writes DIR/realtime.json and DIR/realtime.md.
 
 Usage: realtime.py SSS BUNNY_SCENE DIR [--lanes L] [--clock-ps P] [--table-mapping M] [--strides S,S..]
+                   [--lights N,N..] [--resolutions WxH,WxH..]
 """
 import argparse
 import json
@@ -19,7 +20,6 @@ import sys
 
 from flow import files, schema
 
-RESOLUTIONS = ((512, 512), (1920, 1080))
 
 
 def run(command):
@@ -63,7 +63,14 @@ def main():
     parser.add_argument("--table-mapping", default="r", help="the Rd table address of the design and the frames (r, r2, log_r2)")
     parser.add_argument("--strides", default="1,2,3,4,6")
     parser.add_argument("--lights", default="1,3")
+    parser.add_argument("--resolutions", default="512x512,1920x1080")
     args = parser.parse_args()
+    try:
+        resolutions = [tuple(int(n) for n in r.split("x")) for r in args.resolutions.split(",")]
+        if any(len(r) != 2 or min(r) < 1 for r in resolutions):
+            raise ValueError
+    except ValueError:
+        parser.error("--resolutions %s: expected WIDTHxHEIGHT[,WIDTHxHEIGHT..]" % args.resolutions)
     os.makedirs(args.out, exist_ok=True)
     rows = []
     for lights in [int(l) for l in args.lights.split(",")]:
@@ -71,7 +78,7 @@ def main():
         routed = report["top"]["ecp5_routed"]
         latency = {name: u["latency_cycles"] for name, u in report["units"].items()}
         slots, lanes = report["top"]["parameters"]["slots"], report["lanes"]
-        for width, height in RESOLUTIONS:
+        for width, height in resolutions:
             for stride in [int(s) for s in args.strides.split(",")]:
                 r = frame(args, lights, width, height, stride)
                 points = r["output_points"]["evaluated"]
