@@ -25,6 +25,14 @@
 #include <string>
 #include <vector>
 
+// GCC makes one resolver of an inline function's clones for the whole program; clang emits one
+// per translation unit, which the linker refuses, so there the build's -march alone is used.
+#if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
+#define HLS_AVX512_CLONE __attribute__((target_clones("arch=x86-64-v4", "default")))
+#else
+#define HLS_AVX512_CLONE
+#endif
+
 namespace hls {
 
 class TraceProgram {
@@ -93,10 +101,10 @@ class TraceProgram {
   const int64_t* output(const Registers& r, int index) const { return r.data() + outputs_[index].offset; }
   const Shape& output_shape(int index) const { return outputs_[index].shape; }
 
-  // Evaluates the graph on lanes [0, active). Compiled twice, chosen when the program starts:
-  // for AVX-512 (8 lanes of int64, a 64-bit multiply, 64-bit conversions: about 10 % faster on
-  // the bunny) and for the build's own -march.
-  __attribute__((target_clones("arch=x86-64-v4", "default"))) void run(Registers& r, int active) const {
+  // Evaluates the graph on lanes [0, active). With GCC compiled twice, chosen when the program
+  // starts: for AVX-512 (8 lanes of int64, a 64-bit multiply, 64-bit conversions: about 10 %
+  // faster on the bunny) and for the build's own -march (HLS_AVX512_CLONE).
+  HLS_AVX512_CLONE void run(Registers& r, int active) const {
     int64_t* base = r.data();
     for (const Step& s : steps_) {
       int64_t* out = base + s.result;
