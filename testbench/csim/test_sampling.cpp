@@ -4,6 +4,7 @@
 
 #include <catch2/catch.hpp>
 
+#include <cmath>
 #include <numeric>
 
 using namespace sss;
@@ -91,4 +92,36 @@ TEST_CASE("sampling: normal bins must be 2 k^2", "[sampling]") {
   params.normal_bins = 10;
   REQUIRE_THROWS_WITH(build_sample_set(mesh, params), Catch::Contains("2 k^2"));
   CHECK(normal_bin({0, 0, 1}, 2) != normal_bin({0, 0, -1}, 2));
+}
+
+TEST_CASE("sampling: a subsampled sample takes the mean normal direction of its area, not its vertex's bump", "[sampling]") {
+  // A flat square whose vertex normals lean 30 degrees one way or the other in a checkerboard (a
+  // scanned surface's bumps at the scale of its triangles): the mean over any sample's area of
+  // many vertices is the plane's normal, whatever vertex the grid strategy picked.
+  const int n = 64;
+  Mesh mesh;
+  const float lean = std::sin(0.5236f), up = std::cos(0.5236f);
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      mesh.positions.push_back({static_cast<float>(i), static_cast<float>(j), 0.0f});
+      const float sign = (i + j) % 2 ? 1.0f : -1.0f;
+      mesh.normals.push_back({sign * lean, 0.0f, up});
+    }
+  for (int j = 0; j + 1 < n; ++j)
+    for (int i = 0; i + 1 < n; ++i) {
+      const unsigned v = static_cast<unsigned>(j * n + i);
+      mesh.triangles.push_back({v, v + 1, v + n + 1});
+      mesh.triangles.push_back({v, v + n + 1, v + n});
+    }
+  for (int steps : {0, 3}) {
+    AlgorithmParams params;
+    params.stl_capacity = 256;  // about 16 vertices a sample
+    params.relaxation_steps = steps;
+    const SampleSet set = build_sample_set(mesh, params);
+    REQUIRE(set.positions.size() > 100);
+    int upright = 0;
+    for (const glm::vec3& normal : set.normals) upright += normal.z > std::cos(0.0873f);  // within 5 degrees
+    INFO(steps << " relaxation steps: " << upright << " of " << set.normals.size() << " within 5 degrees of the plane's normal");
+    CHECK(upright >= static_cast<int>(0.95 * set.normals.size()));
+  }
 }
