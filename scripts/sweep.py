@@ -317,7 +317,11 @@ def plot(rows, out):
 def sweep_scene(args, scene, out):
     """The whole grid on one scene into `out`; returns its rows."""
     size = 128 if args.quick else 256
-    os.makedirs(out, exist_ok=True)
+    # The folders the tasks' own folders go into, made before the tasks run side by side: a task
+    # that had to make one itself would race another's removal of it (sss hls and render probe
+    # their output folder and remove what they made for the probe).
+    for folder in ("runs", "designs"):
+        os.makedirs(os.path.join(out, folder), exist_ok=True)
     files.remove_abandoned_partials(out)  # what a killed run was writing
     # The reference once, into the folder every run links to.
     reference = os.path.join(out, "reference")

@@ -99,7 +99,13 @@ inline void prepare_output_directory(const std::string& dir) {
     if (p == p.parent_path()) break;
   }
   std::error_code error;
-  fs::create_directories(dir, error);
+  // Another process preparing a sibling folder (the sweep's tasks run side by side) may remove a
+  // parent it created for its own probe while this one creates inside it: try again then.
+  for (int attempt = 0; attempt < 5; ++attempt) {
+    error.clear();
+    fs::create_directories(dir, error);
+    if (error != std::errc::no_such_file_or_directory) break;
+  }
   const std::string probe = dir + "/.write_test" + std::to_string(getpid());
   const bool writable = !error && fs::is_directory(dir) && static_cast<bool>(std::ofstream(probe));
   fs::remove(probe, error);
