@@ -68,11 +68,13 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
   // their own runs of the arrays in parallel, in triangle order.
   const std::size_t triangles = mesh.triangles.size();
   std::vector<int> cuts(triangles, 0);
+  std::vector<double> area(triangles, 0.0);
   std::vector<std::size_t> first(triangles + 1, 0);
   for (std::size_t t = 0; t < triangles; ++t) {
     const glm::uvec3 tri = mesh.triangles[t];
     const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
-    if (0.5 * glm::length(glm::cross(p1 - p0, p2 - p0)) > 0.0) {
+    area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
+    if (area[t] > 0.0) {
       const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
       cuts[t] = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
     }
@@ -87,7 +89,6 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
       const glm::uvec3 tri = mesh.triangles[t];
       const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
       const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
-      const double area = 0.5 * glm::length(glm::cross(p[1] - p[0], p[2] - p[0]));
       const int c = cuts[t];
       const glm::vec3 geometric = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
       std::size_t next = first[t];
@@ -96,7 +97,7 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
         elements.positions[next] = w * p[0] + u * p[1] + v * p[2];
         const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
         elements.normals[next] = glm::length(normal) > 0.0f ? glm::normalize(normal) : geometric;
-        elements.areas[next++] = area / (c * c);
+        elements.areas[next++] = area[t] / (c * c);
       };
       for (int i = 0; i < c; ++i)
         for (int j = 0; i + j < c; ++j) {
@@ -138,19 +139,21 @@ class SampleGrid {
     // rings visit them). Every other sample is at least a cell away, so a sample found within a
     // cell's distance is the rings' answer too; otherwise the rings from the start.
     const glm::ivec3 centre = coordinates(x);
-    {
-      const std::size_t c = index(centre);
-      float best = std::numeric_limits<float>::max();
-      int found = -1;
-      for (int k = near_start_[c]; k < near_start_[c + 1]; ++k) {
-        const glm::vec3 d = near_positions_[k] - x;
-        const float d2 = glm::dot(d, d);
-        if (d2 < best && accept(near_members_[k])) best = d2, found = near_members_[k];
-      }
-      if (found >= 0 && best <= cell_ * cell_) return found;
-    }
     float best = std::numeric_limits<float>::max();
     int found = -1;
+    // The candidates [begin, end) of a run of positions and their sample indices.
+    auto scan = [&](const std::vector<glm::vec3>& at, const std::vector<int>& sample, int begin, int end) {
+      for (int k = begin; k < end; ++k) {
+        const glm::vec3 d = at[k] - x;
+        const float d2 = glm::dot(d, d);
+        if (d2 < best && accept(sample[k])) best = d2, found = sample[k];
+      }
+    };
+    const std::size_t c = index(centre);
+    scan(near_positions_, near_members_, near_start_[c], near_start_[c + 1]);
+    if (found >= 0 && best <= cell_ * cell_) return found;
+    best = std::numeric_limits<float>::max();
+    found = -1;
     const int rings = std::max({dims_.x, dims_.y, dims_.z});
     for (int ring = 0; ring <= rings; ++ring) {
       // Every sample in ring r is at least (r - 1) cells away (x may lie anywhere in its cell).
@@ -158,11 +161,7 @@ class SampleGrid {
       if (found >= 0 && reach * reach > best) break;
       auto visit = [&](int x0, int y, int z) {
         const std::size_t i = index({x0, y, z});
-        for (int k = start_[i]; k < start_[i + 1]; ++k) {
-          const glm::vec3 d = cell_positions_[k] - x;
-          const float d2 = glm::dot(d, d);
-          if (d2 < best && accept(members_[k])) best = d2, found = members_[k];
-        }
+        scan(cell_positions_, members_, start_[i], start_[i + 1]);
       };
       // The cells of the ring's shell that lie in the grid, in z, y, x order: a whole row where
       // the row lies on a face of the shell, its two ends otherwise.
