@@ -25,6 +25,8 @@
 #include <string>
 #include <vector>
 
+#include <immintrin.h>
+
 // GCC makes one resolver of an inline function's clones for the whole program; clang emits one
 // per translation unit, which the linker refuses, so there the build's -march alone is used.
 #if defined(__x86_64__) && defined(__GNUC__) && !defined(__clang__)
@@ -150,12 +152,7 @@ class TraceProgram {
           for (int i = 0; i < active; ++i) out[i] = log2_address(Fixed(a[i], shape), s.aux[0], s.aux[1], s.aux[2]);
           break;
         case TraceOp::IndexAdd: for (int i = 0; i < active; ++i) out[i] = a[i] + s.aux[0]; break;
-        case TraceOp::RomRead: {
-          const uint64_t beyond = s.rom.size() - 1;
-          const int64_t* words = s.rom.data();
-          for (int i = 0; i < active; ++i) out[i] = words[std::min(static_cast<uint64_t>(a[i]), beyond)];
-          break;
-        }
+        case TraceOp::RomRead: run_read(s, base, a, active); break;
         case TraceOp::Bit: for (int i = 0; i < active; ++i) out[i] = (a[i] >> s.aux[0]) & 1; break;
       }
     }
@@ -178,20 +175,55 @@ class TraceProgram {
     // target's range; a value outside the range takes the hls::Fixed function, which saturates
     // or wraps and counts the event.
     bool fast = false;
-    bool radicand_below_2_52 = false;  // Sqrt: every radicand (after the shift) below 2^52
+    int radicand_bits = 64;       // Sqrt, fast path: every radicand (after the shift) is below 2^radicand_bits
     int shift = 0;
     int64_t half = 0, lo = 0, hi = 0;
     Narrow narrow = Narrow::No;   // Mul: both operands at most 32 bits wide (as int32 or uint32)
   };
 
+  static void run_read(const Step& s, int64_t* base, const int64_t* address, int active) {
+    const int64_t* words = s.rom.data();
+    const uint64_t beyond = s.rom.size() - 1;
+    int64_t* out = base + s.result;
+    // A vector gather where the build has one: scalar loads stored lane by lane would stall the
+    // next step's vector loads of them (a load is not forwarded from several stores).
+    int i = 0;
+#if defined(__AVX2__)
+    const __m256i sign = _mm256_set1_epi64x(INT64_MIN), last = _mm256_set1_epi64x(static_cast<int64_t>(beyond));
+    for (; i + 4 <= active; i += 4) {
+      const __m256i index = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(address + i));
+      const __m256i beyond_end = _mm256_cmpgt_epi64(_mm256_xor_si256(index, sign), _mm256_xor_si256(last, sign));  // unsigned >
+      const __m256i clamped = _mm256_blendv_epi8(index, last, beyond_end);
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i),
+                          _mm256_i64gather_epi64(reinterpret_cast<const long long*>(words), clamped, 8));
+    }
+#endif
+    for (; i < active; ++i) out[i] = words[std::min(static_cast<uint64_t>(address[i]), beyond)];
+  }
+
   // Quantize and Sqrt: the fast path over every lane (branch-free, its constants in registers),
   // then hls::Fixed's function for the lanes it leaves out of range, if any.
-  static void run_rounding(const Step& s, const int64_t* a, int64_t* out, int active) {
+  [[gnu::always_inline]] static void run_rounding(const Step& s, const int64_t* a, int64_t* out, int active) {
     if (!s.fast) return run_through_fixed(s, a, out, active, [](int64_t) { return true; });
     const int shift = s.shift;
     const int64_t half = s.half, lo = s.lo, hi = s.hi;
     bool inside = true;
-    if (s.op == TraceOp::Sqrt && s.radicand_below_2_52) {
+    if (s.op == TraceOp::Sqrt && s.radicand_bits <= 44) {
+      // fixed.h's floor_sqrt through single precision: the radicand rounds to a float within a
+      // relative 2^-24 and its root is rounded once more, so below 2^44 the float root is within
+      // 2^22 * 1.5 * 2^-24 < 3/8 of the true root. Rounded to the nearest integer (adding 1/2 is
+      // exact below 2^22) it is the floor or one above it, and one correction makes it exact.
+      const int left = std::max(shift, 0), right = std::max(-shift, 0);
+      uint64_t largest = 0;
+      for (int i = 0; i < active; ++i) {
+        const uint64_t x = ((a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0) << left) >> right;
+        uint64_t r = static_cast<uint64_t>(std::sqrt(static_cast<float>(static_cast<int64_t>(x))) + 0.5f);
+        r -= r * r > x;
+        out[i] = static_cast<int64_t>(r);
+        largest = std::max(largest, r);
+      }
+      inside = largest <= static_cast<uint64_t>(hi);
+    } else if (s.op == TraceOp::Sqrt && s.radicand_bits <= 52) {
       // fixed.h's floor_sqrt, in a form that vectorises: below 2^52 the radicand is the mantissa
       // of 2^52 + x, so it converts to a double exactly; the root rounded to the nearest integer
       // (the mantissa of 2^52 + root) is the floor or one above it, and the root (below 2^26)
@@ -209,11 +241,13 @@ class TraceProgram {
       }
       inside = largest <= static_cast<uint64_t>(hi);
     } else if (s.op == TraceOp::Sqrt) {
+      int64_t largest = 0;
       for (int i = 0; i < active; ++i) {
         const uint64_t x = a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0;
         out[i] = static_cast<int64_t>(fixed_detail::floor_sqrt(shift > 0 ? x << shift : x >> -shift));
-        inside &= out[i] <= hi;
+        largest = std::max(largest, out[i]);
       }
+      inside = largest <= hi;
     } else if (shift > 0 && !s.operand_shape.is_signed) {
       // Non-negative values: a logical shift, and v > hi exactly when v has a bit above hi's
       // (hi + 1 is a power of two), which vectorises.
@@ -225,16 +259,21 @@ class TraceProgram {
         outside |= value & above;
       }
       inside = outside == 0;
-    } else if (shift > 0) {
-      for (int i = 0; i < active; ++i) {
-        out[i] = (a[i] + half) >> shift;
-        inside &= (out[i] >= lo) & (out[i] <= hi);
-      }
     } else {
-      for (int i = 0; i < active; ++i) {
-        out[i] = a[i] << -shift;
-        inside &= (out[i] >= lo) & (out[i] <= hi);
+      // The range check as a minimum and a maximum over the lanes, which vectorise.
+      int64_t smallest = hi, largest = lo;
+      if (shift > 0) {
+        for (int i = 0; i < active; ++i) {
+          out[i] = (a[i] + half) >> shift;
+          smallest = std::min(smallest, out[i]), largest = std::max(largest, out[i]);
+        }
+      } else {
+        for (int i = 0; i < active; ++i) {
+          out[i] = a[i] << -shift;
+          smallest = std::min(smallest, out[i]), largest = std::max(largest, out[i]);
+        }
       }
+      inside = smallest >= lo && largest <= hi;
     }
     if (!inside) [[unlikely]]
       run_through_fixed(s, a, out, active, [&](int64_t fast) { return fast < lo || fast > hi; });
@@ -263,8 +302,7 @@ class TraceProgram {
     const fixed_detail::SqrtScaling scaling = fixed_detail::sqrt_scaling(s.operand_shape.frac, s.format.frac);
     s.shift = scaling.right > 0 ? -std::min(scaling.right, 63) : scaling.left;
     s.fast = scaling.root_shift == 0 && (scaling.right > 0 || s.operand_shape.width + scaling.left <= 63);
-    const int radicand_bits = scaling.right > 0 ? s.operand_shape.width - std::min(scaling.right, 63) : s.operand_shape.width + scaling.left;
-    s.radicand_below_2_52 = s.fast && radicand_bits <= 52;
+    s.radicand_bits = scaling.right > 0 ? s.operand_shape.width - std::min(scaling.right, 63) : s.operand_shape.width + scaling.left;
   }
 
   struct Port {

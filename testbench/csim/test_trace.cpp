@@ -344,9 +344,10 @@ TEST_CASE("xls front end: products wider than the multiplier become partial prod
 }
 
 TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at every perfect square's edges", "[trace]") {
-  // Radicands up to 2^52 take the vectorised double-precision path, wider ones the exact loop:
-  // check both on n^2 - 1, n^2 and n^2 + 1, where a rounded root is one off if it is not corrected.
-  for (int width : {20, 40, 52, 53, 62}) {
+  // Radicands up to 2^44 take the single-precision path, up to 2^52 the double-precision one,
+  // wider ones the exact loop: check each, at its widest, on n^2 - 1, n^2 and n^2 + 1, where a
+  // rounded root is one off if it is not corrected.
+  for (int width : {20, 32, 40, 44, 45, 52, 53, 62}) {
     const Format in{width, 8, false};
     const Format out{32, 4, false};
     TraceGraph graph;
