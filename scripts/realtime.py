@@ -9,7 +9,7 @@ against the converged reference (`sss render --compare reference`), and the fram
 from the pipeline schema's cycle model with the co-simulated unit latencies, at the routed clock.
 Writes DIR/realtime.json and DIR/realtime.md.
 
-Usage: realtime.py SSS BUNNY_SCENE DIR [--lanes L] [--clock-ps P] [--table-mapping M] [--strides S,S..]
+Usage: realtime.py SSS BUNNY_SCENE DIR [--lanes L] [--clock-ps P] [--table-mapping M] [--profile P] [--strides S,S..]
                    [--lights N,N..] [--resolutions WxH,WxH..]
 """
 import argparse
@@ -33,8 +33,8 @@ def routed_design(args, lights):
     directory = os.path.join(args.out, "hls_%d" % lights)
     if not os.path.exists(os.path.join(directory, "hls_report.json")):
         run([args.sss, "hls", "--scene", args.scene, "--lights", str(lights), "--lanes", str(args.lanes), "--clock-ps",
-             str(args.clock_ps), "--table-mapping", args.table_mapping, "--route-top", "--vectors", "200", "--cosim-width",
-             "32", "--out", directory])
+             str(args.clock_ps), "--table-mapping", args.table_mapping, "--profile", args.profile, "--route-top", "--vectors",
+             "200", "--cosim-width", "32", "--out", directory])
     return json.load(open(os.path.join(directory, "hls_report.json"))), schema.load(os.path.join(directory, "pipeline.json"))
 
 
@@ -48,8 +48,8 @@ def frame(args, lights, width, height, stride):
         if not os.path.exists(os.path.join(directory, "compare_reference")):
             os.symlink(shared, os.path.join(directory, "compare_reference"))
         run([args.sss, "render", "--scene", args.scene, "--lights", str(lights), "--width", str(width), "--height",
-             str(height), "--mode", "fixed", "--table-mapping", args.table_mapping, "--sss-stride", str(stride), "--compare",
-             "reference", "--out", directory])
+             str(height), "--mode", "fixed", "--table-mapping", args.table_mapping, "--profile", args.profile, "--sss-stride",
+             str(stride), "--compare", "reference", "--out", directory])
     return json.load(open(os.path.join(directory, "report.json")))
 
 
@@ -61,6 +61,7 @@ def main():
     parser.add_argument("--lanes", type=int, default=11)
     parser.add_argument("--clock-ps", type=int, default=1100)
     parser.add_argument("--table-mapping", default="r", help="the Rd table address of the design and the frames (r, r2, log_r2)")
+    parser.add_argument("--profile", default="default", help="the precision profile of the design and the frames (a name or a file)")
     parser.add_argument("--strides", default="1,2,3,4,6")
     parser.add_argument("--lights", default="1,3")
     parser.add_argument("--resolutions", default="512x512,1920x1080")
@@ -85,7 +86,7 @@ def main():
                 pass1, pass2 = pipeline.frame_cycles(latency, r["stl_count"], r["asl_count"], points, lanes, slots)
                 cycles = pass1 + pass2
                 compare = r["compare"]["sss"]
-                rows.append({"lights": lights, "width": width, "height": height, "stride": stride,
+                rows.append({"profile": args.profile, "table_mapping": args.table_mapping, "lights": lights, "width": width, "height": height, "stride": stride,
                              "visible_pixels": r["visible_pixels"], "evaluated_points": points, "stl": r["stl_count"],
                              "asl": r["asl_count"], "lanes": lanes, "slots": slots, "clock_mhz": routed["fmax_mhz"],
                              "utilisation_percent": routed["utilisation_percent"], "cycles": cycles,
@@ -95,7 +96,8 @@ def main():
                       % (lights, width, height, stride, points, cycles, rows[-1]["fps"], rows[-1]["sss_rel_p99"],
                          rows[-1]["sss_rel_rmse"]), flush=True)
     files.write_json(os.path.join(args.out, "realtime.json"), rows)
-    lines = ["| lights | resolution | stride | points | lanes | routed MHz | LUT4 / FF / MULT18 / DP16KD % | cycles | fps | SSS p99 | SSS rel. RMSE |",
+    lines = ["Precision profile: %s; Rd table mapping: %s." % (args.profile, args.table_mapping), "",
+             "| lights | resolution | stride | points | lanes | routed MHz | LUT4 / FF / MULT18 / DP16KD % | cycles | fps | SSS p99 | SSS rel. RMSE |",
              "|---|---|---|---|---|---|---|---|---|---|---|"]
     for row in rows:
         u = row["utilisation_percent"]
