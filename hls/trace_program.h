@@ -66,6 +66,7 @@ class TraceProgram {
       const int aligned_frac = n.op == TraceOp::Less ? std::max(graph.nodes[n.operands[0]].shape.frac,
                                                                 graph.nodes[n.operands[1]].shape.frac)
                                                      : n.shape.frac;
+      step.operand_count = static_cast<int>(n.operands.size());
       for (std::size_t k = 0; k < n.operands.size(); ++k) {
         step.operands[k] = register_of[n.operands[k]];
         step.shifts[k] = aligned_frac - graph.nodes[n.operands[k]].shape.frac;
@@ -102,6 +103,28 @@ class TraceProgram {
   int64_t* input(Registers& r, int index) const { return r.data() + inputs_[index].offset; }
   const int64_t* output(const Registers& r, int index) const { return r.data() + outputs_[index].offset; }
   const Shape& output_shape(int index) const { return outputs_[index].shape; }
+
+  // Makes the output with index `output` be computed into the lanes of input `input`, for a value
+  // carried from one run to the next (the accumulator's running sum B): no copy between runs.
+  // Allowed when both have one shape and no step reads the input once the output is computed.
+  void carry(int output, int input) {
+    const int from = outputs_[output].offset, to = inputs_[input].offset;
+    const std::string what = "trace program: output '" + outputs_[output].name + "' cannot carry input '" + inputs_[input].name + "': ";
+    if (outputs_[output].shape != inputs_[input].shape) throw std::invalid_argument(what + "their shapes differ");
+    std::size_t producer = steps_.size();
+    for (std::size_t k = 0; k < steps_.size(); ++k)
+      if (steps_[k].result == from) producer = k;
+    if (producer == steps_.size()) throw std::invalid_argument(what + "no step computes the output");
+    for (std::size_t k = producer; k < steps_.size(); ++k)
+      for (int j = 0; j < steps_[k].operand_count; ++j)
+        if (steps_[k].operands[j] == to) throw std::invalid_argument(what + "the input is read after the output is computed");
+    steps_[producer].result = to;
+    for (std::size_t k = producer + 1; k < steps_.size(); ++k)
+      for (int j = 0; j < steps_[k].operand_count; ++j)
+        if (steps_[k].operands[j] == from) steps_[k].operands[j] = to;
+    for (Port& port : outputs_)
+      if (port.offset == from) port.offset = to;
+  }
 
   // Evaluates the graph on lanes [0, active). With GCC compiled twice, chosen when the program
   // starts: for AVX-512 (8 lanes of int64, a 64-bit multiply, 64-bit conversions: about 10 %
@@ -163,7 +186,7 @@ class TraceProgram {
   struct Step {
     TraceOp op;
     int result;                   // register offsets
-    std::array<int, 3> operands;  // unused ones are 0 (never read)
+    std::array<int, 3> operands;  // the first operand_count are read; the others are 0
     std::array<int, 3> shifts;    // left shifts aligning each operand
     Shape operand_shape;          // the first operand's (for the operations run through hls::Fixed)
     Format format;
@@ -179,6 +202,7 @@ class TraceProgram {
     int shift = 0;
     int64_t half = 0, lo = 0, hi = 0;
     Narrow narrow = Narrow::No;   // Mul: both operands at most 32 bits wide (as int32 or uint32)
+    int operand_count = 0;
   };
 
   static void run_read(const Step& s, int64_t* base, const int64_t* address, int active) {

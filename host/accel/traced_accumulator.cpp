@@ -59,6 +59,7 @@ TracedAccumulator::TracedAccumulator(const hls::RdRom<Fixed>& rom, const hls::Ac
     position_[c] = program_.input_index(kPosition[c]);
     entry_position_[c] = program_.input_index(kEntryPosition[c]);
     flux_[c] = program_.input_index(kFlux[c]);
+    program_.carry(c, sum_[c]);  // each run's B is the next run's: the outputs are the sums' inputs
   }
 }
 
@@ -66,13 +67,11 @@ void TracedAccumulator::run(hls::Stream<hls::PixelRecord<Fixed>>& pixels, hls::S
                             const std::vector<hls::AslEntry<Fixed>>& asl) const {
   hls::TraceProgram::Registers registers = program_.registers();
   std::array<int64_t*, 3> sum, position, entry_position, flux;
-  std::array<const int64_t*, 3> next_sum;
   for (int c = 0; c < 3; ++c) {
     sum[c] = program_.input(registers, sum_[c]);
     position[c] = program_.input(registers, position_[c]);
     entry_position[c] = program_.input(registers, entry_position_[c]);
     flux[c] = program_.input(registers, flux_[c]);
-    next_sum[c] = program_.output(registers, c);
   }
   // The ASL as raw words, checked once.
   std::vector<std::array<int64_t, 6>> entries;
@@ -103,7 +102,6 @@ void TracedAccumulator::run(hls::Stream<hls::PixelRecord<Fixed>>& pixels, hls::S
         std::fill_n(flux[c], active, entry[3 + c]);
       }
       program_.run(registers, active);
-      for (int c = 0; c < 3; ++c) std::copy_n(next_sum[c], active, sum[c]);
     }
     for (int lane = 0; lane < active; ++lane) {
       hls::Rgb<Fixed> b;

@@ -371,3 +371,45 @@ TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at ev
     }
   }
 }
+
+TEST_CASE("trace program: a carried output accumulates across runs in its input's lanes, and a carry that would clobber a read is refused",
+          "[trace]") {
+  const Format sum{24, 8, false}, term{12, 4, false};
+  TraceGraph graph;
+  {
+    TraceScope scope(graph);
+    const Traced s = Traced::input("s", sum), x = Traced::input("x", term);
+    quantize(s + x * x, sum).output("next");
+  }
+  TraceProgram program(graph, 16);
+  program.carry(0, program.input_index("s"));
+  TraceProgram::Registers registers = program.registers();
+  std::vector<Fixed> expected(16, constant<Fixed>(0.0, sum));
+  std::mt19937_64 rng(5);
+  for (int run = 0; run < 20; ++run) {
+    int64_t* x = program.input(registers, program.input_index("x"));
+    for (int lane = 0; lane < 16; ++lane) {
+      x[lane] = std::uniform_int_distribution<int64_t>(0, term.max_raw())(rng);
+      const Fixed xf(x[lane], term.width, term.frac, false);
+      expected[lane] = quantize(expected[lane] + xf * xf, sum);
+    }
+    program.run(registers, 16);
+  }
+  for (int lane = 0; lane < 16; ++lane) {
+    CHECK(program.output(registers, 0)[lane] == expected[lane].raw());
+    CHECK(program.input(registers, program.input_index("s"))[lane] == expected[lane].raw());
+  }
+
+  // The input read again after the output is computed: carrying would change what that read sees.
+  TraceGraph reread;
+  {
+    TraceScope scope(reread);
+    const Traced s = Traced::input("s", sum), x = Traced::input("x", term);
+    const Traced next = quantize(s + x, sum);
+    next.output("next");
+    quantize(next + s, sum).output("twice");
+  }
+  TraceProgram refused(reread, 4);
+  CHECK_THROWS_WITH(refused.carry(0, refused.input_index("s")), Catch::Contains("read after"));
+  CHECK_THROWS_WITH(refused.carry(0, refused.input_index("x")), Catch::Contains("shapes differ"));
+}
