@@ -274,7 +274,13 @@ int fit_command(const std::vector<std::string>& args) {
            (e <= table_budget ? " <= " : " > ") + std::to_string(table_budget));
       if (e <= table_budget || sizes.table_size >= generic->table_depth) break;
     }
-    const json profile = fitted_profile(generic_json, bounds, scene.material, sizes, bound, guard, extra_int_bits, log);
+    json profile = fitted_profile(generic_json, bounds, scene.material, sizes, bound, guard, extra_int_bits, log);
+    // Its own name, so that a message about the profile (and a design's report) does not call it the generic one.
+    profile["name"] = scene.name + "_fitted";
+    char bound_text[32];
+    std::snprintf(bound_text, sizeof bound_text, "%g", bound);
+    profile["description"] = "Fitted by sss fit to scene '" + scene.name + "': " + metric + " <= " + bound_text +
+                             " against the converged reference (derivation.md beside it).";
     write_json(partial + "/profile.json", profile);
     auto loaded = load_profile(partial + "/profile.json");
     inputs.scene.algorithm.asl_capacity = std::min(original.asl_capacity, sizes.asl_depth);

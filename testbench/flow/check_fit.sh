@@ -35,6 +35,8 @@ if [[ "$scene" == default ]]; then
 fi
 
 "$sss" fit --scene "$scene" --max-error "$bound" --width $size --height $size --out "$out/fit" --design-cache "$cache"
+# The fitted profile names itself, not the generic profile it started from.
+/usr/bin/python3 -c 'import json, sys; name = json.load(open(sys.argv[1]))["name"]; assert name.endswith("_fitted"), name' "$out/fit/profile.json"
 "$sss" render --scene "$out/fit/scene.json" --mode fixed --profile "$out/fit/profile.json" --width $size --height $size \
   --compare reference --out "$out/render" >/dev/null 2>&1
 # Relative RMSE of the SSS term: RMS(fitted - reference) / RMS(reference), both from oiiotool.
