@@ -11,6 +11,12 @@ module sss_fifo #(parameter WIDTH = 1, parameter LOG2_DEPTH = 4) (
   assign head = storage[read_ptr[LOG2_DEPTH-1:0]];
   assign empty = write_ptr == read_ptr;
   assign full = write_ptr == {~read_ptr[LOG2_DEPTH], read_ptr[LOG2_DEPTH-1:0]};
+`ifndef SYNTHESIS
+  // Where the top relies on a FIFO's depth rather than its full flag (pass 1), an overflow is a
+  // design error: stop the simulation rather than lose an item.
+  always @(posedge clk)
+    if (!rst && push && full && !pop) $fatal(1, "sss_fifo %m: push into a full FIFO");
+`endif
   always @(posedge clk) begin
     if (push) storage[write_ptr[LOG2_DEPTH-1:0]] <= push_data;
     if (rst) begin

@@ -163,7 +163,13 @@ def module_header(top):
 def pass1(top):
     """stl_in -> sampler -> compactor -> the ASL write. FIFO `pending` carries the STL fields the
     compactor and the ASL take past the sampler, FIFO `carried` those the ASL takes past the
-    compactor. Returns the ASL word's fields and its packed expression, and the write enable."""
+    compactor. Returns the ASL word's fields and its packed expression, and the write enable.
+    Pass 1 has no back-pressure past its input: the compactor always takes the sampler's output and
+    the ASL the compactor's, so `pending` holds at most the sampler's latency plus one item and
+    `carried` the compactor's, and the FIFOs are deeper than that (xls_flow.py: the deepest pass-1
+    unit's stages plus 4; sss_fifo stops a simulation that pushes into a full one). So no "full"
+    flag gates the units: it would reach every stage enable of the sampler from the FIFOs'
+    pointers, the routed top's longest path (20 ns of routing at 8 lanes and three lights)."""
     p, w = top.pipeline, top.w
     stl, asl = p.record("stl"), p.record("asl")
     sampler, compactor = [u.name for u in p.units_of("pass1")]
@@ -177,16 +183,16 @@ def pass1(top):
     produced = top.unit(sampler, sampler)
     w("  wire stl_more = state == PASS1 && stl_accepted != stl_count;")
     w("  assign %s_in = %s;" % (sampler, pack(p.unit(sampler).inputs, sources, sampler)))
-    w("  assign %s_in_vld = stl_more && stl_in_vld && !pending_full;" % sampler)
-    w("  assign stl_in_rdy = stl_more && %s_in_rdy && !pending_full;" % sampler)
+    w("  assign %s_in_vld = stl_more && stl_in_vld;" % sampler)
+    w("  assign stl_in_rdy = stl_more && %s_in_rdy;" % sampler)
     w("  wire stl_fire = stl_in_vld && stl_in_rdy;")
     top.fifo("pending", total(pending_fields), "stl_fire", pack([dataclasses.replace(f, origin="stl." + f.name) for f in pending_fields],
                                                                   sources, "pending FIFO"), "compactor_in_fire")
     produced.update(top.unit(compactor, compactor))
     sources = dict(pending, **produced)
     w("  assign %s_in = %s;" % (compactor, pack(p.unit(compactor).inputs, sources, compactor)))
-    w("  assign %s_in_vld = %s_out_vld && !carried_full;" % (compactor, sampler))
-    w("  assign %s_out_rdy = %s_in_rdy && !carried_full;" % (sampler, compactor))
+    w("  assign %s_in_vld = %s_out_vld;" % (compactor, sampler))
+    w("  assign %s_out_rdy = %s_in_rdy;" % (sampler, compactor))
     w("  assign compactor_in_fire = %s_in_vld && %s_in_rdy;" % (compactor, compactor))
     top.fifo("carried", total(carried_fields), "compactor_in_fire",
              pack([dataclasses.replace(f, origin="stl." + f.name) for f in carried_fields], pending, "carried FIFO"),
