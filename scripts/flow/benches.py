@@ -61,7 +61,8 @@ def run_bench(command, what):
     try:
         result = json.loads(run.stdout.strip().splitlines()[-1])
     except (IndexError, ValueError):
-        raise RuntimeError("%s printed no result: %s" % (what, run.stderr[-1000:]))
+        # A $fatal or a failed check of the RTL is printed by Verilator on stdout.
+        raise RuntimeError("%s printed no result (exit status %d): %s" % (what, run.returncode, (run.stderr + run.stdout)[-1000:]))
     result["messages"] = run.stderr.strip().splitlines()[:10]
     return result
 
