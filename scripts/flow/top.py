@@ -225,7 +225,8 @@ def asl_ram(top):
 
 def group_indexing(top):
     """Pass 2's group: the load and output indices split into lane and slot (SLOTS is a power of
-    two), and the buffer of the pixel fields the output stage takes."""
+    two), the buffer of the pixel fields the output stage takes, and the registered pixel the
+    lanes' slot buffers are written from (its slices are returned)."""
     p, w = top.pipeline, top.w
     pixel = p.record("pixel")
     w("  // Pass 2. Slot s of lane l holds pixel l * SLOTS + s of the group; `slot` is the slot being issued.")
@@ -254,8 +255,22 @@ def group_indexing(top):
     w("  reg [%d:0] group_pixels [0:GROUP-1];  // %s, for the output stage" % (total(fields) - 1, ", ".join(f.name for f in fields)))
     w("  always @(posedge clk) if (pixel_fire) group_pixels[load_index[INDEX_BITS-1:0]] <= %s;"
       % pack([dataclasses.replace(f, origin="pixel." + f.name) for f in fields], pixel_slices, "the group's pixels"))
+    w("  // The lanes' slot buffers are written a cycle after the pixel is taken, from registers: the")
+    w("  // write enable fans out to every lane, and from pixel_in_rdy's comparators it was the routed")
+    w("  // top's critical path (docs/realtime.md). The lanes read their slots from FETCH on, at least")
+    w("  // two cycles after the last pixel is taken (group_start, then lanes_restart).")
+    w("  reg lane_pixel_write;")
+    w("  reg [LANE_BITS-1:0] lane_pixel_lane;")
+    w("  reg [SLOT_BITS-1:0] lane_pixel_slot;")
+    w("  reg [%d:0] lane_pixel_in;" % (total(pixel.fields) - 1))
+    w("  always @(posedge clk) begin")
+    w("    lane_pixel_write <= pixel_fire && !rst;")
+    w("    lane_pixel_lane <= load_lane;")
+    w("    lane_pixel_slot <= load_slot;")
+    w("    lane_pixel_in <= pixel_in;")
+    w("  end")
     w()
-    return pixel_slices
+    return slices("lane_pixel_in", pixel.fields, key=lambda f: "pixel." + f.name)
 
 
 def lanes(top, entry, pixel_slices):
@@ -278,7 +293,7 @@ def lanes(top, entry, pixel_slices):
     w("%sreg [%d:0] pixels [0:SLOTS-1];  // %s of each slot's pixel" % (i, total(lane_pixel_fields) - 1,
                                                                        ", ".join(f.name for f in lane_pixel_fields)))
     w("%slocalparam [31:0] LANE_WORD = lane;" % i)
-    w("%salways @(posedge clk) if (pixel_fire && load_lane == LANE_WORD[LANE_BITS-1:0]) pixels[load_slot] <= %s;"
+    w("%salways @(posedge clk) if (lane_pixel_write && lane_pixel_lane == LANE_WORD[LANE_BITS-1:0]) pixels[lane_pixel_slot] <= %s;"
       % (i, pack([dataclasses.replace(f, origin="pixel." + f.name) for f in lane_pixel_fields], pixel_slices, "a lane's pixels")))
     w("%sreg [SLOT_BITS:0] credit;  // slots whose sum is not in flight" % i)
     w("%sassign lane_idle[lane] = credit == SLOTS_WORD[SLOT_BITS:0];" % i)
