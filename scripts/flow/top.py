@@ -11,11 +11,12 @@ in the description reaches its RAM, FIFO and consumers without a change here.
            asl_write_enable and room, as in hls/kernels/compactor.h: the first `capacity`
            survivors are kept, the rest counted)
   pass 2:  pixel_in -> groups of LANES x SLOTS pixels; the ASL is read entry by entry, each
-           entry broadcast to every lane (a generate loop); a lane is the schema's lane units in
-           order, and the running sum loops back from the last one. The loop is SLOTS items long
-           (SLOTS >= the lane's latency), so a lane interleaves SLOTS pixels and still takes one
-           item a cycle; each pixel sums the entries in ASL order, as the C-simulation does. Then
-           the shared output stage turns each pixel's sum into l_sss_out, in pixel order.
+           entry broadcast to every lane (a generate loop; the lanes run in lockstep under one
+           credit counter); a lane is the schema's lane units in order, and the running sum
+           loops back from the last one. The loop is SLOTS items long (SLOTS >= the lane's
+           latency), so a lane interleaves SLOTS pixels and still takes one item a cycle; each
+           pixel sums the entries in ASL order, as the C-simulation does. Then the shared
+           output stage turns each pixel's sum into l_sss_out, in pixel order.
 
 Frame protocol: after reset, hold stl_count and pixel_count; stream stl_count records into
 stl_in, then pixel_count records into pixel_in (accepted once pass 1 is over); pixel_count
@@ -231,13 +232,16 @@ def group_indexing(top):
     pixel = p.record("pixel")
     w("  // Pass 2. Slot s of lane l holds pixel l * SLOTS + s of the group; `slot` is the slot being issued.")
     w("  reg [SLOT_BITS-1:0] slot;")
-    w("  // Each lane takes the item (its slot's pixel against the current entry) in its own cycle:")
-    w("  // a valid never waits for a ready. The item advances once every lane has taken it.")
-    w("  wire [LANES-1:0] lane_fire;")
-    w("  reg [LANES-1:0] lane_taken;")
-    w("  wire advance = state == ACCUMULATE && &(lane_taken | lane_fire);")
-    w("  always @(posedge clk) lane_taken <= rst || advance ? {LANES{1'b0}} : lane_taken | lane_fire;")
-    w("  wire [LANES-1:0] lane_idle;")
+    w("  // The lanes run in lockstep: they are copies of one chain whose last ready is tied high, so none")
+    w("  // of them stalls, each takes the item (its slot's pixel against the current entry) in the cycle")
+    w("  // it is offered and returns its sum the same number of cycles later. One credit counter (slots")
+    w("  // whose sum is not in flight) therefore stands for every lane, here beside the ASL RAM: the")
+    w("  // item advances on it alone, with no AND over the lanes' own counters across the part (the")
+    w("  // routed top's critical path, docs/realtime.md). The simulation checks the lockstep.")
+    w("  reg [SLOT_BITS:0] credit;")
+    w("  wire advance = state == ACCUMULATE && credit != 0;")
+    w("  wire lanes_idle = credit == SLOTS_WORD[SLOT_BITS:0];")
+    w("  wire [LANES-1:0] lane_ready, lane_result;  // each lane's first ready and last valid")
     w("  wire [%d:0] lane_sum [0:LANES-1];" % (total(p.record("sum").fields) - 1))
     for name in ("load", "out"):
         w("  wire [LANE_BITS-1:0] %s_lane = %s_index[SLOT_BITS+LANE_BITS-1:SLOT_BITS];" % (name, name))
@@ -249,6 +253,14 @@ def group_indexing(top):
     w("  // register, not from the group counters' comparators, as it fans out to every lane.")
     w("  reg lanes_restart;")
     w("  always @(posedge clk) lanes_restart <= rst || group_start;")
+    w("  always @(posedge clk)")
+    w("    if (rst || lanes_restart) credit <= SLOTS_WORD[SLOT_BITS:0];")
+    w("    else credit <= credit - {{SLOT_BITS{1'b0}}, advance} + {{SLOT_BITS{1'b0}}, lane_result[0]};")
+    w("`ifndef SYNTHESIS")
+    w("  always @(posedge clk)")
+    w("    if (!rst && ((advance && !(&lane_ready)) || lane_result != {LANES{lane_result[0]}}))")
+    w("      $fatal(1, \"sss_top: the lanes left lockstep (ready %b, result %b)\", lane_ready, lane_result);")
+    w("`endif")
     pixel_slices = slices("pixel_in", pixel.fields, key=lambda f: "pixel." + f.name)
     output = p.units_of("output")[0]
     fields, _ = record_slice(pixel, origins_from(output.inputs, "pixel"), "")
@@ -295,22 +307,20 @@ def lanes(top, entry, pixel_slices):
     w("%slocalparam [31:0] LANE_WORD = lane;" % i)
     w("%salways @(posedge clk) if (lane_pixel_write && lane_pixel_lane == LANE_WORD[LANE_BITS-1:0]) pixels[lane_pixel_slot] <= %s;"
       % (i, pack([dataclasses.replace(f, origin="pixel." + f.name) for f in lane_pixel_fields], pixel_slices, "a lane's pixels")))
-    w("%sreg [SLOT_BITS:0] credit;  // slots whose sum is not in flight" % i)
-    w("%sassign lane_idle[lane] = credit == SLOTS_WORD[SLOT_BITS:0];" % i)
     sources = {}
     for u in chain:
         sources.update(top.unit(u.name, u.name, indent=i))
     w("%swire [%d:0] slot_pixel = pixels[slot];" % (i, total(lane_pixel_fields) - 1))
     first_sources = dict(entry, **slices("slot_pixel", lane_pixel_fields, key=lambda f: "pixel." + f.name))
     w("%sassign %s_in = %s;" % (i, first.name, pack(first.inputs, first_sources, first.name)))
-    w("%sassign %s_in_vld = state == ACCUMULATE && !lane_taken[lane] && credit != 0;" % (i, first.name))
-    w("%swire issue = %s_in_vld && %s_in_rdy;" % (i, first.name, first.name))
-    w("%sassign lane_fire[lane] = issue;" % i)
+    w("%sassign %s_in_vld = advance;" % (i, first.name))
+    w("%sassign lane_ready[lane] = %s_in_rdy;" % (i, first.name))
+    w("%sassign lane_result[lane] = %s_out_vld;" % (i, last.name))
     w("%swire last_fire = %s_in_vld && %s_in_rdy;" % (i, last.name, last.name))
     later = dict(sources)
     if later_asl_fields:
         top.fifo_wires("entry", total(later_asl_fields), indent=i)
-        top.fifo("entry", total(later_asl_fields), "issue",
+        top.fifo("entry", total(later_asl_fields), "advance",
                  pack([dataclasses.replace(f, origin="asl." + f.name) for f in later_asl_fields], entry, "a lane's entry FIFO"),
                  "last_fire", indent=i, log2_depth="SLOT_BITS")
         later.update(slices("entry_head", later_asl_fields, key=lambda f: "asl." + f.name))
@@ -328,12 +338,10 @@ def lanes(top, entry, pixel_slices):
     w("%salways @(posedge clk) begin" % i)
     w("%s  if (%s_out_vld) sums[result_slot] <= %s_out;" % (i, last.name, last.name))
     w("%s  if (rst || lanes_restart) begin" % i)
-    w("%s    credit <= SLOTS_WORD[SLOT_BITS:0];" % i)
     w("%s    issue_slot <= 0;" % i)
     w("%s    result_slot <= 0;" % i)
     w("%s    first_entry <= 1'b1;" % i)
     w("%s  end else begin" % i)
-    w("%s    credit <= credit - {{SLOT_BITS{1'b0}}, issue} + {{SLOT_BITS{1'b0}}, %s_out_vld};" % (i, last.name))
     w("%s    if (last_fire) begin" % i)
     w("%s      issue_slot <= issue_slot == LAST_SLOT ? 0 : issue_slot + 1'b1;" % i)
     w("%s      if (issue_slot == LAST_SLOT) first_entry <= 1'b0;" % i)
@@ -423,7 +431,7 @@ def sequencer(top, pass1_done):
     w("            if (on_last_entry) state <= DRAIN;")
     w("          end")
     w("        end")
-    w("        DRAIN: if (&lane_idle) state <= OUTPUT;")
+    w("        DRAIN: if (lanes_idle) state <= OUTPUT;")
     w("        OUTPUT: begin")
     w("          if (output_fire) out_index <= out_index + 1;")
     w("          if (out_index == group_size) begin")
