@@ -127,7 +127,7 @@ add_test(NAME trace_rejects_data_dependent_branch
          COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/trace_errors/check.sh ${CMAKE_CXX_COMPILER} ${CMAKE_SOURCE_DIR})
 # The HLS flow: XLS IR, Verilog, lint, Yosys and Verilator co-simulation of every kernel.
 add_test(NAME hls_flow COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_hls.sh $<TARGET_FILE:sss>)
-set_tests_properties(hls_flow PROPERTIES TIMEOUT 1200)
+set_tests_properties(hls_flow PROPERTIES TIMEOUT 2400)  # 100,000 vectors a kernel and an ECP5 route of every unit: 20 minutes and more on a shared 2-core machine
 # --trace, the field-by-field mismatch report and its automatic FST window (a corrupted vector set).
 add_test(NAME cosim_mismatch_report COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_cosim_mismatch.sh $<TARGET_FILE:sss>)
 # The AXI4-Stream wrapper co-simulated on a frame, and the FuseSoC core's lint and synthesis targets.
