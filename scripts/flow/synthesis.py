@@ -122,6 +122,17 @@ def ecp5_synthesis_script(top):
 CLOCK_PIN = "G2"
 
 
+def tool_failure(tool, name, run, log):
+    """What a failed Yosys or nextpnr run on `name` says: its exit status (a signal by name: a run
+    killed from outside prints nothing) and the end of its output, or of its log when it printed
+    nothing (Yosys -q, nextpnr -l)."""
+    status = ("killed by signal %d" % -run.returncode) if run.returncode < 0 else "exit status %d" % run.returncode
+    text = (run.stderr or run.stdout or "").strip()
+    if not text and os.path.exists(log):
+        text = "the end of %s:\n%s" % (log, open(log, errors="replace").read()[-1000:])
+    return "%s on %s failed (%s): %s" % (tool, name, status, text[-1000:] or "no output")
+
+
 def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seed=1, router="router1"):
     """Yosys synth_ecp5 and nextpnr-ecp5 on an LFE5U-85F (CABGA381), both from PyPI (yowasp):
     the one FPGA family whose flow is open end to end, so its fmax is a real routed clock.
@@ -144,7 +155,7 @@ def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seed=1, route
                             "read_verilog %s; %s -json %s" % (sources, ecp5_synthesis_script(name + "_harness"), netlist)],
                            capture_output=True, text=True, cwd=work)
     if synth.returncode != 0:
-        raise RuntimeError("synth_ecp5 of %s failed: %s" % (name, (synth.stderr or synth.stdout)[-1000:]))
+        raise RuntimeError(tool_failure("synth_ecp5", name, synth, os.path.join(work, "yosys.log")))
     synth_s = time.time() - started
     # The registers around each multiplier into the MULT18X18D's own (dsp_registers.py).
     packed = dsp_registers.pack_netlist_file(os.path.join(work, netlist))
@@ -154,8 +165,7 @@ def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seed=1, route
                           "--seed", str(seed), "--router", router, "-l", "nextpnr.log", "--report", "nextpnr_report.json"],
                          capture_output=True, text=True, cwd=work)
     if pnr.returncode != 0:
-        text = open(log).read() if os.path.exists(log) else pnr.stderr
-        raise RuntimeError("nextpnr-ecp5 on %s failed: %s" % (name, text[-1000:]))
+        raise RuntimeError(tool_failure("nextpnr-ecp5", name, pnr, log))
     report = json.load(open(os.path.join(work, "nextpnr_report.json")))
     used = {cell: entry["used"] for cell, entry in report["utilization"].items()}
     result = {"fmax_mhz": clock_fmax(report), "lut4": used.get("TRELLIS_COMB", 0), "ff": used.get("TRELLIS_FF", 0),
