@@ -123,14 +123,14 @@ CLOCK_PIN = "G2"
 
 
 def tool_failure(tool, name, run, log):
-    """What a failed Yosys or nextpnr run on `name` says: its exit status (a signal by name: a run
-    killed from outside prints nothing) and the end of its output, or of its log when it printed
-    nothing (Yosys -q, nextpnr -l)."""
+    """What a failed Yosys or nextpnr run on `name` says: its exit status or the signal that
+    stopped it (a run killed from outside prints nothing), and the end of its output, or of its
+    log when it printed nothing (Yosys -q, nextpnr -l)."""
     status = ("killed by signal %d" % -run.returncode) if run.returncode < 0 else "exit status %d" % run.returncode
-    text = (run.stderr or run.stdout or "").strip()
+    text = (run.stderr or run.stdout or "").strip()[-1000:]
     if not text and os.path.exists(log):
         text = "the end of %s:\n%s" % (log, open(log, errors="replace").read()[-1000:])
-    return "%s on %s failed (%s): %s" % (tool, name, status, text[-1000:] or "no output")
+    return "%s on %s failed (%s): %s" % (tool, name, status, text or "no output")
 
 
 def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seed=1, router="router1"):
