@@ -109,70 +109,112 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
   return elements;
 }
 
-// A uniform grid over the samples, for nearest-sample queries.
-class SampleGrid {
+// A uniform grid over the mesh's bounding box, with cells of about the samples' spacing. It stays
+// the same while the samples move between Lloyd steps, so the area elements are bucketed once.
+class CellGrid {
  public:
-  SampleGrid(const std::vector<glm::vec3>& positions, float cell) {
-    const BoundingBox box = bounding_box(positions);
-    lo_ = box.lo;
-    const glm::vec3 hi = box.hi;
+  CellGrid(const BoundingBox& box, float cell) : lo_(box.lo) {
     cell_ = std::max(cell, 1e-30f);
-    dims_ = glm::clamp(glm::ivec3(glm::floor((hi - lo_) / cell_)) + 1, glm::ivec3(1), glm::ivec3(1024));
-    const glm::vec3 per_cell = (hi - lo_) / glm::vec3(dims_);
+    dims_ = glm::clamp(glm::ivec3(glm::floor((box.hi - lo_) / cell_)) + 1, glm::ivec3(1), glm::ivec3(1024));
+    const glm::vec3 per_cell = (box.hi - lo_) / glm::vec3(dims_);
     cell_ = std::max(cell_, std::max({per_cell.x, per_cell.y, per_cell.z}) * 1.0001f);
-    start_.assign(static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z + 1, 0);
-    for (glm::vec3 p : positions) ++start_[index(coordinates(p)) + 1];
-    for (std::size_t i = 1; i < start_.size(); ++i) start_[i] += start_[i - 1];
-    members_.resize(positions.size());
-    std::vector<int> fill(start_.begin(), start_.end() - 1);
-    for (std::size_t s = 0; s < positions.size(); ++s) members_[fill[index(coordinates(positions[s]))]++] = static_cast<int>(s);
+  }
+  float cell() const { return cell_; }
+  glm::ivec3 dims() const { return dims_; }
+  std::size_t cells() const { return static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z; }
+  glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
+  std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
+  glm::ivec3 cell_of(std::size_t i) const {
+    return {static_cast<int>(i % dims_.x), static_cast<int>(i / dims_.x % dims_.y), static_cast<int>(i / dims_.x / dims_.y)};
+  }
+  // Counting sort of `points` by cell: `start` gets cells() + 1 run starts, `order` the indices.
+  void bucket(const std::vector<glm::vec3>& points, std::vector<int>& start, std::vector<int>& order) const {
+    start.assign(cells() + 1, 0);
+    std::vector<int> cell_of_point(points.size());
+    for (std::size_t i = 0; i < points.size(); ++i) ++start[(cell_of_point[i] = static_cast<int>(index(coordinates(points[i])))) + 1];
+    for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+    order.resize(points.size());
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t i = 0; i < points.size(); ++i) order[fill[cell_of_point[i]]++] = static_cast<int>(i);
+  }
+
+ private:
+  glm::vec3 lo_;
+  float cell_;
+  glm::ivec3 dims_;
+};
+
+// Positions and normals as separate arrays, so that one cell's elements are compared with its
+// candidate samples by vector instructions.
+struct PointArrays {
+  std::vector<float> x, y, z, nx, ny, nz;
+  void push_back(glm::vec3 p, glm::vec3 n) {
+    x.push_back(p.x), y.push_back(p.y), z.push_back(p.z);
+    nx.push_back(n.x), ny.push_back(n.y), nz.push_back(n.z);
+  }
+};
+
+// The area elements in cell order.
+struct ElementCells {
+  ElementCells(const AreaElements& elements, const CellGrid& grid) {
+    grid.bucket(elements.positions, start, element);
+    for (int e : element) points.push_back(elements.positions[e], elements.normals[e]);
+    for (std::size_t c = 0; c + 1 < start.size(); ++c)
+      if (start[c] < start[c + 1]) occupied.push_back(static_cast<int>(c));
+  }
+  std::vector<int> start, element, occupied;
+  PointArrays points;
+};
+
+// The samples in the grid's cells, for nearest-sample queries.
+class SampleCells {
+ public:
+  SampleCells(const CellGrid& grid, const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals)
+      : grid_(grid) {
+    grid.bucket(positions, start_, members_);
     // The positions again in cell order, so that a query reads a cell's samples from one run of memory.
     for (int s : members_) cell_positions_.push_back(positions[s]);
-    build_neighbourhoods(positions);
+    build_neighbourhoods(positions, normals);
   }
+
+  // The samples of rings 0 and 1 around a cell ([begin, end) of neighbourhood()): every other
+  // sample is more than a cell's width from any point of the cell.
+  int neighbourhood_begin(std::size_t cell) const { return near_start_[cell]; }
+  int neighbourhood_end(std::size_t cell) const { return near_start_[cell + 1]; }
+  const PointArrays& neighbourhood() const { return near_; }
+  const std::vector<int>& neighbourhood_members() const { return near_members_; }
 
   // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
   // closer one can remain.
   template <class Accept>
   int nearest(glm::vec3 x, const Accept& accept) const {
-    // Rings 0 and 1 first, from the cell's neighbourhood list (the same samples in the order the
-    // rings visit them). Every other sample is at least a cell away, so a sample found within a
-    // cell's distance is the rings' answer too; otherwise the rings from the start.
-    const glm::ivec3 centre = coordinates(x);
+    const glm::ivec3 centre = grid_.coordinates(x), dims = grid_.dims();
+    const float cell = grid_.cell();
     float best = std::numeric_limits<float>::max();
     int found = -1;
-    // The candidates [begin, end) of a run of positions and their sample indices.
-    auto scan = [&](const std::vector<glm::vec3>& at, const std::vector<int>& sample, int begin, int end) {
-      for (int k = begin; k < end; ++k) {
-        const glm::vec3 d = at[k] - x;
-        const float d2 = glm::dot(d, d);
-        if (d2 < best && accept(sample[k])) best = d2, found = sample[k];
-      }
-    };
-    const std::size_t c = index(centre);
-    scan(near_positions_, near_members_, near_start_[c], near_start_[c + 1]);
-    if (found >= 0 && best <= cell_ * cell_) return found;
-    best = std::numeric_limits<float>::max();
-    found = -1;
-    const int rings = std::max({dims_.x, dims_.y, dims_.z});
+    const int rings = std::max({dims.x, dims.y, dims.z});
     for (int ring = 0; ring <= rings; ++ring) {
       // Every sample in ring r is at least (r - 1) cells away (x may lie anywhere in its cell).
-      const float reach = std::max(ring - 1, 0) * cell_;
+      const float reach = std::max(ring - 1, 0) * cell;
       if (found >= 0 && reach * reach > best) break;
       auto visit = [&](int x0, int y, int z) {
-        const std::size_t i = index({x0, y, z});
-        scan(cell_positions_, members_, start_[i], start_[i + 1]);
+        const std::size_t i = grid_.index({x0, y, z});
+        for (int k = start_[i]; k < start_[i + 1]; ++k) {
+          const glm::vec3 d = cell_positions_[k] - x;
+          const float d2 = glm::dot(d, d);
+          if (d2 < best && accept(members_[k])) best = d2, found = members_[k];
+        }
       };
       // The cells of the ring's shell that lie in the grid, in z, y, x order: a whole row where
       // the row lies on a face of the shell, its two ends otherwise.
-      const glm::ivec3 lo = glm::max(centre - ring, glm::ivec3(0)), hi = glm::min(centre + ring, dims_ - 1);
+      const glm::ivec3 lo = glm::max(centre - ring, glm::ivec3(0)), hi = glm::min(centre + ring, dims - 1);
       for (int z = lo.z; z <= hi.z; ++z)
         for (int y = lo.y; y <= hi.y; ++y) {
           if (std::abs(z - centre.z) == ring || std::abs(y - centre.y) == ring) {
             for (int x0 = lo.x; x0 <= hi.x; ++x0) visit(x0, y, z);
           } else {
             if (centre.x - ring >= 0) visit(centre.x - ring, y, z);
-            if (ring > 0 && centre.x + ring < dims_.x) visit(centre.x + ring, y, z);
+            if (ring > 0 && centre.x + ring < dims.x) visit(centre.x + ring, y, z);
           }
         }
     }
@@ -180,16 +222,17 @@ class SampleGrid {
   }
 
  private:
-  // For every cell, the samples of rings 0 and 1 around it in the order nearest() visits them:
-  // the cell's own, then its 26 neighbours' in z, y, x order, each cell's in member order. Built
-  // by scattering each cell's samples to the 27 cells whose neighbourhood holds it.
-  void build_neighbourhoods(const std::vector<glm::vec3>& positions) {
+  // For every cell, the samples of rings 0 and 1 around it: the cell's own, then its 26
+  // neighbours' in z, y, x order, each cell's in member order. Built by scattering each cell's
+  // samples to the 27 cells whose neighbourhood holds it.
+  void build_neighbourhoods(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals) {
     std::vector<glm::ivec3> offsets = {glm::ivec3(0)};
     for (int dz = -1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
           if (dx || dy || dz) offsets.push_back({dx, dy, dz});
-    const std::size_t cells = start_.size() - 1;
+    const std::size_t cells = grid_.cells();
+    const glm::ivec3 dims = grid_.dims();
     std::vector<std::size_t> occupied;
     for (std::size_t cell = 0; cell < cells; ++cell)
       if (start_[cell] < start_[cell + 1]) occupied.push_back(cell);
@@ -198,48 +241,79 @@ class SampleGrid {
       for (const glm::ivec3 offset : offsets)
         for (std::size_t source : occupied) {
           // The cell whose neighbour at `offset` is `source`.
-          const glm::ivec3 target = cell_of(source) - offset;
-          if (glm::any(glm::lessThan(target, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(target, dims_))) continue;
-          place(index(target), source);
+          const glm::ivec3 target = grid_.cell_of(source) - offset;
+          if (glm::any(glm::lessThan(target, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(target, dims))) continue;
+          place(grid_.index(target), source);
         }
     };
     for_each_placement([&](std::size_t target, std::size_t source) { near_start_[target + 1] += start_[source + 1] - start_[source]; });
     for (std::size_t i = 1; i < near_start_.size(); ++i) near_start_[i] += near_start_[i - 1];
-    near_positions_.resize(near_start_.back());
-    near_members_.resize(near_start_.back());
+    const std::size_t total = near_start_.back();
+    for (std::vector<float>* v : {&near_.x, &near_.y, &near_.z, &near_.nx, &near_.ny, &near_.nz}) v->resize(total);
+    near_members_.resize(total);
     std::vector<int> fill(near_start_.begin(), near_start_.end() - 1);
     for_each_placement([&](std::size_t target, std::size_t source) {
       for (int k = start_[source]; k < start_[source + 1]; ++k) {
-        near_positions_[fill[target]] = positions[members_[k]];
-        near_members_[fill[target]++] = members_[k];
+        const int s = members_[k], at = fill[target]++;
+        near_.x[at] = positions[s].x, near_.y[at] = positions[s].y, near_.z[at] = positions[s].z;
+        near_.nx[at] = normals[s].x, near_.ny[at] = normals[s].y, near_.nz[at] = normals[s].z;
+        near_members_[at] = s;
       }
     });
   }
-  glm::ivec3 cell_of(std::size_t i) const {
-    return {static_cast<int>(i % dims_.x), static_cast<int>(i / dims_.x % dims_.y), static_cast<int>(i / dims_.x / dims_.y)};
-  }
-  glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
-  std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
-  glm::vec3 lo_;
-  float cell_;
-  glm::ivec3 dims_;
+  const CellGrid& grid_;
   std::vector<int> start_, members_;
   std::vector<glm::vec3> cell_positions_;
   std::vector<int> near_start_, near_members_;
-  std::vector<glm::vec3> near_positions_;
+  PointArrays near_;
 };
 
 // Each element's sample: the nearest whose normal is within 90 degrees of the element's (so that
-// area does not leak through a thin wall), or the nearest one at all.
-std::vector<int> nearest_samples(const AreaElements& elements, const std::vector<glm::vec3>& positions,
-                                 const std::vector<glm::vec3>& normals, double spacing) {
+// area does not leak through a thin wall), or the nearest one at all. A cell's elements are
+// compared with the samples of its neighbourhood together; an element whose nearest agreeing
+// sample there is farther than a cell's width (a few in 10^4) searches the rings of cells instead.
+std::vector<int> nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
+                                 const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals) {
   std::vector<int> owner(elements.positions.size(), 0);
-  const SampleGrid grid(positions, static_cast<float>(spacing));
-  parallel_for(elements.positions.size(), 1024, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t e = begin; e < end; ++e) {
-      const glm::vec3 normal = elements.normals[e];
-      const int agreeing = grid.nearest(elements.positions[e], [&](int s) { return glm::dot(normals[s], normal) > 0.0f; });
-      owner[e] = agreeing >= 0 ? agreeing : grid.nearest(elements.positions[e], [](int) { return true; });
+  const SampleCells samples(grid, positions, normals);
+  const float reach2 = grid.cell() * grid.cell();
+  parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
+    std::vector<float> best;
+    std::vector<int> found;
+    for (std::size_t o = begin; o < end; ++o) {
+      const std::size_t cell = element_cells.occupied[o];
+      const int first = element_cells.start[cell], count = element_cells.start[cell + 1] - first;
+      best.assign(count, std::numeric_limits<float>::max());
+      found.assign(count, -1);
+      const PointArrays& e = element_cells.points;
+      const float *__restrict ex = e.x.data() + first, *__restrict ey = e.y.data() + first, *__restrict ez = e.z.data() + first;
+      const float *__restrict enx = e.nx.data() + first, *__restrict eny = e.ny.data() + first, *__restrict enz = e.nz.data() + first;
+      float* __restrict best_d2 = best.data();
+      int* __restrict best_sample = found.data();
+      const PointArrays& s = samples.neighbourhood();
+      for (int k = samples.neighbourhood_begin(cell); k < samples.neighbourhood_end(cell); ++k) {
+        const float sx = s.x[k], sy = s.y[k], sz = s.z[k], snx = s.nx[k], sny = s.ny[k], snz = s.nz[k];
+        const int sample = samples.neighbourhood_members()[k];
+        // The same sums as glm::dot in the ring search, so both give the same nearest sample;
+        // `&`, not `&&`, so that the loop has no branch and runs on vector lanes.
+        for (int i = 0; i < count; ++i) {
+          const float dx = sx - ex[i], dy = sy - ey[i], dz = sz - ez[i];
+          const float d2 = dx * dx + dy * dy + dz * dz;
+          const bool closer = (d2 < best_d2[i]) & (snx * enx[i] + sny * eny[i] + snz * enz[i] > 0.0f);
+          best_d2[i] = closer ? d2 : best_d2[i];
+          best_sample[i] = closer ? sample : best_sample[i];
+        }
+      }
+      for (int i = 0; i < count; ++i) {
+        const int element = element_cells.element[first + i];
+        if (found[i] >= 0 && best[i] <= reach2) {
+          owner[element] = found[i];
+          continue;
+        }
+        const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
+        const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > 0.0f; });
+        owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
+      }
     }
   });
   return owner;
@@ -256,7 +330,9 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
   constexpr int kElementsPerSample = 64;
   const double spacing = std::sqrt(surface_area(mesh) / std::max<std::size_t>(positions.size(), 1));
   const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
-  std::vector<int> owner = nearest_samples(elements, positions, normals, spacing);
+  const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
+  const ElementCells element_cells(elements, grid);
+  std::vector<int> owner = nearest_samples(elements, element_cells, grid, positions, normals);
   for (int step = 0; step < relaxation_steps; ++step) {
     std::vector<glm::dvec3> weighted(positions.size(), glm::dvec3(0.0));
     std::vector<double> area(positions.size(), 0.0);
@@ -274,7 +350,7 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
     }
     positions = std::move(moved);
     normals = std::move(moved_normals);
-    owner = nearest_samples(elements, positions, normals, spacing);
+    owner = nearest_samples(elements, element_cells, grid, positions, normals);
   }
   std::vector<double> areas(positions.size(), 0.0);
   std::vector<glm::dvec3> vector_area(positions.size(), glm::dvec3(0.0));
