@@ -341,6 +341,8 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   result.table_size = setup.rd_evaluation == RdEvaluation::Table ? params.table_size : 0;
   result.table_range_mm = table.r_max_mm;
   result.footprint_sigma_mm = table.footprint_sigma_mm;
+  // The analytic Rd of float-analytic mode is the whole of Rd, without a near field.
+  result.near_field_radius_mm = setup.rd_evaluation == RdEvaluation::Table ? table.near_field_radius_mm : 0.0;
   result.mean_sample_spacing_mm = mean_sample_spacing_mm(scene, surface.samples);
   return result;
 }

@@ -1,7 +1,8 @@
 // sss accuracy: the yardstick and the paper's modes measured against closed forms and the
 // converged reference (README "Accuracy"): the lit slab per pixel, and float mode's per-pixel SSS
 // error on a coarsely sampled slab, the marble sphere, the default scene and the bunny, for each
-// way of representing a sample (point or footprint, relaxed or not, more samples).
+// way of representing a sample (point or footprint, relaxed or not, the near field from the
+// samples or the pixel, more samples).
 #include "host/cli/cli.h"
 #include "host/support/errors.h"
 #include "host/support/files.h"
@@ -137,6 +138,7 @@ int accuracy_command(const std::vector<std::string>& args) {
       {"point, as picked", [](nlohmann::json& r) { r["algorithm"]["footprint"] = "point"; r["algorithm"]["relaxation_steps"] = 0; }},
       {"point, relaxed", [](nlohmann::json& r) { r["algorithm"]["footprint"] = "point"; }},
       {"footprint, as picked", [](nlohmann::json& r) { r["algorithm"]["relaxation_steps"] = 0; }},
+      {"footprint, relaxed, near field from the samples", [](nlohmann::json& r) { r["algorithm"]["near_field"] = "samples"; }},
       {"footprint, relaxed (default)", [](nlohmann::json&) {}},
       {"footprint, relaxed, random pick", [](nlohmann::json& r) { r["algorithm"]["sampling"] = "random"; }},
       {"point, 4x samples (STL 8192)", [](nlohmann::json& r) {

@@ -81,7 +81,7 @@ MeasuredRow measure_row(const Scene& scene, bool subsurface, bool rd_table) {
     row.stl = frame.sss.stl_count, row.asl = frame.sss.asl_count;
     row.pass1_ms = frame.sss.pass1_ms, row.pass2_ms = frame.sss.pass2_ms;
   } else {
-    surface_radiance(inputs.pixels, inputs.scene, *inputs.rays);
+    shade_pixels(inputs.pixels, inputs.scene, *inputs.rays);
   }
   row.frame_ms = elapsed_ms(start);
   row.peak_mib = peak_resident_mib();

@@ -26,6 +26,7 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
       {"relax", "N", "Lloyd steps centring each STL sample on its area when the mesh is subsampled (default 3)"},
       {"footprint", "NAME", "what a sample's Rd stands for: gaussian (its area, default) | point (the paper's)"},
+      {"near-field", "NAME", "Rd within the footprint's sigma from: pixel (the pixel's own irradiance, default) | samples (the paper's)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
       {"sss-stride", "N", "pass 2 evaluates every N-th pixel of every N-th row, the rest interpolated (default 1: all)"},
       {"reference-tolerance", "T", "reference mode: bound on its error relative to the SSS term (default 0.01)"},
@@ -82,6 +83,7 @@ Scene scene_from_options(const CommandLine& cli) {
   if (cli.has("interpolate")) root["algorithm"]["table_interpolation"] = true;
   if (cli.has("relax")) root["algorithm"]["relaxation_steps"] = cli.get_int("relax", 0);
   if (const auto footprint = cli.get("footprint")) root["algorithm"]["footprint"] = *footprint;
+  if (const auto near_field = cli.get("near-field")) root["algorithm"]["near_field"] = *near_field;
   if (cli.has("threshold")) root["algorithm"]["threshold"] = cli.get_double("threshold", 0.0);
   if (cli.has("sss-stride")) root["algorithm"]["output_stride"] = cli.get_int("sss-stride", 1);
   if (cli.has("reference-tolerance"))
@@ -101,7 +103,7 @@ std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
       for (const char* approximation : {"table_size", "table_range_mm", "table_mapping", "table_interpolation",
                                         "table_log_mantissa_bits", "threshold", "asl_capacity", "sampling", "grid_cells",
                                         "normal_bins", "stl_capacity", "seed", "virtual_points", "footprint",
-                                        "relaxation_steps", "output_stride"})
+                                        "near_field", "relaxation_steps", "output_stride"})
         a.erase(approximation);
       if (a.empty()) root.erase("algorithm");  // as if none of them had been given
     }

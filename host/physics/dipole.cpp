@@ -123,11 +123,12 @@ double point_ripple(const DipoleChannel& channel, double spacing_mm) {
   return 4.0 * dipole_transfer(channel, 2.0 * std::numbers::pi / spacing_mm) / dipole_transfer(channel, 0.0);
 }
 
-// Integral of 2 pi r Rd(r) (or Rd_sigma) over [r0, r1].
-double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double r0, double r1) {
+// Integral of 2 pi r Rd(r) (or Rd_sigma; of the far field beyond a near radius) over [r0, r1].
+double annulus_reflectance(const DipoleChannel& channel, double sigma_mm, double near_radius_mm, double r0, double r1) {
   auto length = [&](double r) { return resolving_piece(channel, sigma_mm, r); };
   return integrate_pieces<double>(r0, r1, length, [&](double r) {
-    return 2.0 * std::numbers::pi * r * (sigma_mm > 0.0 ? footprint_rd(channel, sigma_mm, r) : dipole_rd(channel, r));
+    return 2.0 * std::numbers::pi * r *
+           (sigma_mm > 0.0 ? footprint_rd(channel, sigma_mm, r, near_radius_mm) : far_field_rd(channel, near_radius_mm, r));
   });
 }
 
@@ -140,7 +141,7 @@ bool channels_share_pieces(const std::array<DipoleChannel, 3>& channels, double 
   return true;
 }
 
-// Rd of the three channels at the 8 Gauss-Legendre nodes of each piece [j h, (j + 1) h] of a
+// Rd (its far field) of the three channels at the 8 Gauss-Legendre nodes of each piece [j h, (j + 1) h] of a
 // lattice of pieces h = sigma / 2 long (what resolving_piece gives when channels_share_pieces),
 // from r = 0 to beyond `r_max_mm` + 8 sigma: the footprint's inner integrals all take their nodes
 // from it, so that Rd is evaluated once per node rather than once per node and table bin.
@@ -148,7 +149,7 @@ struct RdLattice {
   double piece = 0.0;
   std::vector<std::array<Channels, kMaxGaussNodes>> rd;  // [piece][node], rho * Rd / sigma^2
 };
-RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double r_max_mm) {
+RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double near_radius_mm, double r_max_mm) {
   RdLattice lattice;
   lattice.piece = 0.5 * sigma_mm;
   const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
@@ -157,7 +158,7 @@ RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_
   for (std::size_t j = 0; j < pieces; ++j)
     for (int k = 0; k < kMaxGaussNodes; ++k) {
       const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * lattice.piece;
-      for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = dipole_rd(channels[c], rho) * rho / (sigma_mm * sigma_mm);
+      for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = far_field_rd(channels[c], near_radius_mm, rho) * rho / (sigma_mm * sigma_mm);
     }
   return lattice;
 }
@@ -211,13 +212,28 @@ double scaled_bessel_i0(double x) {
   return sum / std::sqrt(2.0 * std::numbers::pi * x);
 }
 
-double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm) {
+double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm, double near_radius_mm) {
   // The Gaussian kernel is below e^-32 of its peak beyond 8 sigma.
   const double s2 = sigma_mm * sigma_mm;
   auto length = [&](double rho) { return resolving_piece(channel, sigma_mm, rho); };
   return integrate_pieces<double>(std::max(0.0, r_mm - 8.0 * sigma_mm), r_mm + 8.0 * sigma_mm, length, [&](double rho) {
-    return dipole_rd(channel, rho) * rho / s2 * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
+    return far_field_rd(channel, near_radius_mm, rho) * rho / s2 * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
            scaled_bessel_i0(r_mm * rho / s2);
+  });
+}
+
+double far_field_rd(const DipoleChannel& channel, double near_radius_mm, double r_mm) {
+  const double rd = dipole_rd(channel, r_mm);
+  if (!(near_radius_mm > 0.0)) return rd;
+  return rd * -std::expm1(-r_mm * r_mm / (2.0 * near_radius_mm * near_radius_mm));  // 1 - w, exact near r = 0
+}
+
+double near_field_reflectance(const DipoleChannel& channel, double near_radius_mm) {
+  if (!(near_radius_mm > 0.0)) return 0.0;
+  // w is below e^-50 of its peak beyond 10 R.
+  auto length = [&](double r) { return std::min(resolving_piece(channel, 0.0, r), 0.25 * near_radius_mm); };
+  return integrate_pieces<double>(0.0, 10.0 * near_radius_mm, length, [&](double r) {
+    return 2.0 * std::numbers::pi * r * dipole_rd(channel, r) * std::exp(-r * r / (2.0 * near_radius_mm * near_radius_mm));
   });
 }
 
@@ -304,7 +320,7 @@ std::vector<double> bin_edges(int size, double r_max_mm, hls::TableMapping mappi
 }  // namespace
 
 RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
-                       int log_mantissa_bits, double footprint_sigma_mm) {
+                       int log_mantissa_bits, double footprint_sigma_mm, double near_field_radius_mm) {
   if (size < 1) throw InputError("Rd table size must be at least 1, got " + std::to_string(size));
   if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
     throw InputError("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
@@ -320,14 +336,18 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
   table.interpolate = interpolate;
   table.log_mantissa_bits = log_mantissa_bits;
   table.footprint_sigma_mm = footprint_sigma_mm;
+  table.near_field_radius_mm = near_field_radius_mm;
   if (!(footprint_sigma_mm >= 0.0) || !std::isfinite(footprint_sigma_mm))
     throw InputError("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
+  if (!(near_field_radius_mm >= 0.0) || !std::isfinite(near_field_radius_mm))
+    throw InputError("Rd table near-field radius must be finite and >= 0 mm, got " + std::to_string(near_field_radius_mm));
+  const double near = near_field_radius_mm;
   table.edges_mm = bin_edges(size, r_max_mm, mapping, log_mantissa_bits);
   table.entries.resize(size);
   const std::array<DipoleChannel, 3> channels = dipole_channels(material);
   const double sigma = footprint_sigma_mm;
   const bool shared = !interpolate && channels_share_pieces(channels, sigma);
-  const RdLattice lattice = shared ? rd_lattice(channels, sigma, r_max_mm) : RdLattice{};
+  const RdLattice lattice = shared ? rd_lattice(channels, sigma, near, r_max_mm) : RdLattice{};
   parallel_for(static_cast<std::size_t>(size), 16, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
       const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
@@ -338,8 +358,8 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
         continue;
       }
       for (int c = 0; c < 3; ++c)
-        table.entries[i][c] = interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0) : dipole_rd(channels[c], r0))
-                                          : annulus_reflectance(channels[c], sigma, r0, r1) / annulus_area;
+        table.entries[i][c] = interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0, near) : far_field_rd(channels[c], near, r0))
+                                          : annulus_reflectance(channels[c], sigma, near, r0, r1) / annulus_area;
     }
   });
   return table;

@@ -61,7 +61,20 @@ double dipole_energy_radius(const Material& material, double fraction);
 // Rd's energy (the Gaussian has unit mass) and, with sigma = half the sample spacing, the
 // footprints of a square grid nearly sum to one, so a uniformly lit plane sampled at a spacing
 // coarser than the mean free path comes out flat instead of a dot per sample.
-double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm);
+// With `near_radius_mm` > 0, of the far field only (far_field_rd).
+double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm, double near_radius_mm = 0.0);
+
+// Rd split in two at a radius R: Rd = Rd w + Rd (1 - w), w(r) = e^(-r^2 / (2 R^2)). The near field
+// Rd w is the part that detail of the irradiance finer than the samples' spacing shows through;
+// the render takes it from each pixel's own irradiance, E(x_out) times its integral
+// (near_field_reflectance), and the samples carry the far field Rd (1 - w), which is zero at
+// r = 0 and smooth over R, through the table. With R = the footprint's sigma, the detail the
+// footprint blurs away is what the pixel's own irradiance gives back (host/physics/near_field.h).
+double far_field_rd(const DipoleChannel& channel, double near_radius_mm, double r_mm);
+
+// Integral of 2 pi r Rd(r) w(r) over the plane: the near field's share of the total diffuse
+// reflectance (0 for R = 0).
+double near_field_reflectance(const DipoleChannel& channel, double near_radius_mm);
 
 // e^-x I0(x) for x >= 0 (I0: the modified Bessel function of the first kind, order 0), the
 // angular mean of the footprint's Gaussian over a circle; to about 1e-15, and finite where I0
@@ -92,13 +105,15 @@ double needed_sample_spacing_mm(const Material& material, double ripple);
 // per channel, the mean of Rd over its annulus weighted by area (2 pi r dr), computed by
 // Gauss-Legendre quadrature of dipole_rd (or of footprint_rd when footprint_sigma_mm > 0), so the
 // table conserves the reflected energy inside r_max whatever its size; with interpolation it is
-// instead Rd at the bin's lower edge. r >= r_max reads as zero.
+// instead Rd at the bin's lower edge. r >= r_max reads as zero. With near_field_radius_mm > 0 the
+// table holds the far field only (far_field_rd).
 struct RdTable {
   double r_max_mm = 0.0;
   hls::TableMapping mapping = hls::TableMapping::Radius;
   bool interpolate = false;
   int log_mantissa_bits = 6;
   double footprint_sigma_mm = 0.0;  // 0: point samples (the paper's Rd)
+  double near_field_radius_mm = 0.0;  // 0: the whole of Rd (the paper's); else its far field
   std::vector<double> edges_mm;  // size + 1 bin edges, from 0 to r_max
   std::vector<std::array<double, 3>> entries;
 
@@ -108,6 +123,6 @@ struct RdTable {
 
 RdTable build_rd_table(const Material& material, int size, double r_max_mm,
                        hls::TableMapping mapping = hls::TableMapping::Radius, bool interpolate = false,
-                       int log_mantissa_bits = 6, double footprint_sigma_mm = 0.0);
+                       int log_mantissa_bits = 6, double footprint_sigma_mm = 0.0, double near_field_radius_mm = 0.0);
 
 }  // namespace sss

@@ -2,18 +2,32 @@
 
 #include "host/support/parallel.h"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
 namespace sss {
 
-std::vector<glm::vec3> surface_radiance(const std::vector<PixelHit>& pixels, const Scene& scene, const RayScene& rays) {
-  const float eta = static_cast<float>(scene.material.eta);
-  const float f0 = ((eta - 1.0f) / (eta + 1.0f)) * ((eta - 1.0f) / (eta + 1.0f));
+namespace {
+
+// Schlick's approximation of the Fresnel reflectance, F0 + (1 - F0)(1 - cos)^5.
+float schlick(float f0, float cos_theta) { return f0 + (1.0f - f0) * std::pow(1.0f - std::max(cos_theta, 0.0f), 5.0f); }
+
+float normal_incidence_reflectance(double eta) {
+  const float ratio = static_cast<float>((eta - 1.0) / (eta + 1.0));
+  return ratio * ratio;
+}
+
+}  // namespace
+
+PixelShading shade_pixels(const std::vector<PixelHit>& pixels, const Scene& scene, const RayScene& rays) {
+  const float f0 = normal_incidence_reflectance(scene.material.eta);
   const float inv_pi = std::numbers::inv_pi_v<float>;
   const float specular_norm = (scene.surface.shininess + 2.0f) * 0.5f * inv_pi;  // normalised Blinn-Phong
   const float per_mm2 = static_cast<float>(1.0 / (scene.mm_per_unit * scene.mm_per_unit));
-  std::vector<glm::vec3> radiance(pixels.size(), glm::vec3(0.0f));
+  PixelShading shading;
+  shading.surface.assign(pixels.size(), glm::vec3(0.0f));
+  shading.transmitted_irradiance.assign(pixels.size(), glm::vec3(0.0f));
   parallel_for(pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
     for (std::size_t p = begin; p < end; ++p) {
       const PixelHit& hit = pixels[p];
@@ -31,12 +45,27 @@ std::vector<glm::vec3> surface_radiance(const std::vector<PixelHit>& pixels, con
         if (!(cos_light > 0.0f) || !rays.light_visible(hit.position, hit.normal, light)) continue;
         const glm::vec3 half = glm::normalize(towards + hit.view);
         const float cos_half = std::max(glm::dot(hit.normal, half), 0.0f);
-        const float fresnel = f0 + (1.0f - f0) * std::pow(1.0f - std::max(glm::dot(half, hit.view), 0.0f), 5.0f);
+        const float fresnel = schlick(f0, glm::dot(half, hit.view));
         const float specular = scene.surface.specular * fresnel * specular_norm * std::pow(cos_half, scene.surface.shininess);
-        radiance[p] += irradiance * cos_light * (scene.surface.diffuse * inv_pi + glm::vec3(specular));
+        shading.surface[p] += irradiance * cos_light * (scene.surface.diffuse * inv_pi + glm::vec3(specular));
+        shading.transmitted_irradiance[p] += irradiance * (cos_light * (1.0f - schlick(f0, cos_light)));
       }
     }
   });
+  return shading;
+}
+
+std::vector<glm::vec3> near_field_radiance(const std::vector<PixelHit>& pixels, const std::vector<glm::vec3>& transmitted_irradiance,
+                                           const Scene& scene, const std::array<double, 3>& near_reflectance) {
+  const float f0 = normal_incidence_reflectance(scene.material.eta);
+  const glm::vec3 reflectance(static_cast<float>(near_reflectance[0]), static_cast<float>(near_reflectance[1]),
+                              static_cast<float>(near_reflectance[2]));
+  std::vector<glm::vec3> radiance(pixels.size(), glm::vec3(0.0f));
+  for (std::size_t p = 0; p < pixels.size(); ++p) {
+    const float cos_view = glm::dot(pixels[p].normal, pixels[p].view);
+    if (!(cos_view > 0.0f)) continue;
+    radiance[p] = (1.0f - schlick(f0, cos_view)) * std::numbers::inv_pi_v<float> * transmitted_irradiance[p] * reflectance;
+  }
   return radiance;
 }
 

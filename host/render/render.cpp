@@ -116,7 +116,17 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
                                                        : "; expect a dot per sample");
   }
   const auto shade_start = clock::now();
-  const std::vector<glm::vec3> surface = surface_radiance(inputs.pixels, inputs.scene, *inputs.rays);
+  const PixelShading shading = shade_pixels(inputs.pixels, inputs.scene, *inputs.rays);
+  const std::vector<glm::vec3>& surface = shading.surface;
+  if (frame.sss.near_field_radius_mm > 0.0) {
+    // The near field of Rd, which the table leaves out, from each pixel's own irradiance (at full
+    // resolution, also where pass 2 evaluated only the output points).
+    for (int c = 0; c < 3; ++c)
+      frame.near_field_reflectance[c] = near_field_reflectance(dipole_channels(inputs.scene.material)[c], frame.sss.near_field_radius_mm);
+    const std::vector<glm::vec3> near =
+        near_field_radiance(inputs.pixels, shading.transmitted_irradiance, inputs.scene, frame.near_field_reflectance);
+    for (std::size_t p = 0; p < near.size(); ++p) frame.sss.radiance[p] += near[p];
+  }
   const Camera& camera = inputs.scene.camera;
   frame.beauty = Image(camera.width, camera.height, inputs.scene.background);
   frame.subsurface = Image(camera.width, camera.height);
@@ -177,7 +187,10 @@ nlohmann::json frame_report(const PreparedFrame& inputs, const RenderedFrame& fr
                        ? nlohmann::json{{"analytic", true}}
                        : nlohmann::json{{"size", frame.sss.table_size}, {"range_mm", frame.sss.table_range_mm},
                                         {"footprint", {{"shape", footprint_name(scene.algorithm.footprint)},
-                                                       {"sigma_mm", frame.sss.footprint_sigma_mm}}}}},
+                                                       {"sigma_mm", frame.sss.footprint_sigma_mm}}},
+                                        {"near_field", {{"from", frame.sss.near_field_radius_mm > 0.0 ? "pixel" : "samples"},
+                                                        {"radius_mm", frame.sss.near_field_radius_mm},
+                                                        {"reflectance", frame.near_field_reflectance}}}}},
       {"visible_pixels", inputs.pixels.size()},
       {"output_points", frame.output_points},
       {"time_ms", {{"load", inputs.load_ms}, {"bvh", inputs.bvh_ms}, {"primary_rays", inputs.primary_ms},

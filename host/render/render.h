@@ -9,6 +9,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <array>
 #include <string>
 
 namespace sss {
@@ -31,6 +32,7 @@ struct RenderedFrame {
   nlohmann::json rtl;  // rtl mode: the whole-pipeline co-simulation of the frame
   nlohmann::json sample_spacing;  // the kernel modes: sample_spacing_report of the frame
   nlohmann::json output_points;   // the kernel modes: {stride, evaluated, visible} (host/render/output_points.h)
+  std::array<double, 3> near_field_reflectance{};  // R_near per channel, when the pixels give the near field
   double shade_ms = 0.0, total_ms = 0.0;
 };
 

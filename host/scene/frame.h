@@ -41,6 +41,7 @@ struct SubsurfaceResult {
   int table_size = 0;
   double table_range_mm = 0.0;
   double footprint_sigma_mm = 0.0;  // of the table's footprint (0: point samples)
+  double near_field_radius_mm = 0.0;  // the table holds Rd's far field beyond it (0: all of Rd)
   double mean_sample_spacing_mm = 0.0;  // sqrt of the STL's mean area
   double pass1_ms = 0.0, pass2_ms = 0.0;
   // The kernel modes' pass 1 in parts: building the STL (per mesh), the Rd table (per material),

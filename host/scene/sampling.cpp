@@ -148,9 +148,12 @@ class CellGrid {
 // candidate samples by vector instructions.
 struct PointArrays {
   std::vector<float> x, y, z, nx, ny, nz;
-  void push_back(glm::vec3 p, glm::vec3 n) {
-    x.push_back(p.x), y.push_back(p.y), z.push_back(p.z);
-    nx.push_back(n.x), ny.push_back(n.y), nz.push_back(n.z);
+  void resize(std::size_t n) {
+    for (std::vector<float>* v : {&x, &y, &z, &nx, &ny, &nz}) v->resize(n);
+  }
+  void set(std::size_t i, glm::vec3 p, glm::vec3 n) {
+    x[i] = p.x, y[i] = p.y, z[i] = p.z;
+    nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
   }
 };
 
@@ -158,7 +161,8 @@ struct PointArrays {
 struct ElementCells {
   ElementCells(const AreaElements& elements, const CellGrid& grid) {
     grid.bucket(elements.positions, start, element);
-    for (int e : element) points.push_back(elements.positions[e], elements.normals[e]);
+    points.resize(element.size());
+    for (std::size_t i = 0; i < element.size(); ++i) points.set(i, elements.positions[element[i]], elements.normals[element[i]]);
     for (std::size_t c = 0; c + 1 < start.size(); ++c)
       if (start[c] < start[c + 1]) occupied.push_back(static_cast<int>(c));
   }
@@ -248,15 +252,13 @@ class SampleCells {
     };
     for_each_placement([&](std::size_t target, std::size_t source) { near_start_[target + 1] += start_[source + 1] - start_[source]; });
     for (std::size_t i = 1; i < near_start_.size(); ++i) near_start_[i] += near_start_[i - 1];
-    const std::size_t total = near_start_.back();
-    for (std::vector<float>* v : {&near_.x, &near_.y, &near_.z, &near_.nx, &near_.ny, &near_.nz}) v->resize(total);
-    near_members_.resize(total);
+    near_.resize(near_start_.back());
+    near_members_.resize(near_start_.back());
     std::vector<int> fill(near_start_.begin(), near_start_.end() - 1);
     for_each_placement([&](std::size_t target, std::size_t source) {
       for (int k = start_[source]; k < start_[source + 1]; ++k) {
         const int s = members_[k], at = fill[target]++;
-        near_.x[at] = positions[s].x, near_.y[at] = positions[s].y, near_.z[at] = positions[s].z;
-        near_.nx[at] = normals[s].x, near_.ny[at] = normals[s].y, near_.nz[at] = normals[s].z;
+        near_.set(at, positions[s], normals[s]);
         near_members_[at] = s;
       }
     });
@@ -379,31 +381,37 @@ struct Grid {
   }
 };
 
-Grid make_grid(const Mesh& mesh, int cells) {
-  const BoundingBox box = bounding_box(mesh.positions);
+Grid make_grid(const BoundingBox& box, int cells) {
   const glm::vec3 extent = glm::max(box.hi - box.lo, glm::vec3(1e-30f));
   return {box.lo, extent / static_cast<float>(cells), cells};
 }
 
-int occupied_cells(const Mesh& mesh, int cells) {
-  const Grid grid = make_grid(mesh, cells);
-  std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
-  int count = 0;
-  for (glm::vec3 p : mesh.positions) {
-    const std::size_t i = static_cast<std::size_t>(grid.index(p));
-    const uint64_t bit = uint64_t{1} << (i % 64);
-    if (!(occupied[i / 64] & bit)) occupied[i / 64] |= bit, ++count;
-  }
-  return count;
-}
-
-// The largest N (cells per axis) whose occupied cells fit in `capacity`.
+// The largest N (cells per axis) whose occupied cells fit in `capacity`. The vertices' offsets
+// from the box's corner are computed once (the same floats Grid::index computes from them).
 int largest_fitting_grid(const Mesh& mesh, int capacity) {
+  const BoundingBox box = bounding_box(mesh.positions);
+  std::vector<glm::vec3> offsets;
+  offsets.reserve(mesh.positions.size());
+  for (glm::vec3 p : mesh.positions) offsets.push_back(p - box.lo);
+  std::vector<uint64_t> occupied;
+  auto occupied_cells = [&](int cells) {
+    const glm::vec3 cell = make_grid(box, cells).cell;
+    occupied.assign((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
+    int count = 0;
+    for (glm::vec3 d : offsets) {
+      const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor(d / cell)), glm::ivec3(0), glm::ivec3(cells - 1));
+      const std::size_t i = static_cast<std::size_t>((c.z * cells + c.y) * cells + c.x);
+      const uint64_t bit = uint64_t{1} << (i % 64);
+      if (!(occupied[i / 64] & bit)) occupied[i / 64] |= bit, ++count;
+    }
+    return count;
+  };
   int best = 1;
   for (int n = 1; n <= 512; ++n) {
-    const int occupied = occupied_cells(mesh, n);
-    if (occupied <= capacity) best = n;
-    if (occupied > 2 * capacity) break;
+    // No more cells than N^3 can be occupied: those N fit without counting.
+    const int occupied_count = static_cast<long long>(n) * n * n <= capacity ? n * n * n : occupied_cells(n);
+    if (occupied_count <= capacity) best = n;
+    if (occupied_count > 2 * capacity) break;
   }
   return best;
 }
@@ -509,7 +517,7 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
     const int k = by_normal ? normal_k(params.normal_bins) : 1;
     if (by_position) {
       set.grid_cells = params.grid_cells > 0 ? params.grid_cells : largest_fitting_grid(mesh, capacity);
-      const Grid grid = make_grid(mesh, set.grid_cells);
+      const Grid grid = make_grid(bounding_box(mesh.positions), set.grid_cells);
       for (int i = 0; i < count; ++i) group_of[i] = grid.index(mesh.positions[candidates[i]]);
     }
     if (by_normal)

@@ -36,6 +36,11 @@ enum class SamplingStrategy { Auto, Linear, Random, Grid, Normal, GridNormal };
 // Rd (host/physics/dipole.h footprint_sigma_for_spacing, footprint_rd).
 enum class SampleFootprint { Point, Gaussian };
 
+// Where the part of Rd within the footprint's sigma of x_out comes from: the samples, as the rest
+// (the paper's), or the pixel's own irradiance, which holds the detail finer than the samples'
+// spacing that the footprint blurs (host/physics/dipole.h far_field_rd, host/physics/near_field.h).
+enum class NearField { Samples, Pixel };
+
 struct AlgorithmParams {
   int stl_capacity = 2048;
   SamplingStrategy strategy = SamplingStrategy::Auto;
@@ -52,6 +57,7 @@ struct AlgorithmParams {
   bool table_interpolation = false;
   int table_log_mantissa_bits = -1;  // log_r2: 2^m bins per octave; -1: automatic (16 octaves)
   SampleFootprint footprint = SampleFootprint::Gaussian;
+  NearField near_field = NearField::Pixel;
   double reference_tolerance = 0.01;  // the reference's bound on its quadrature error, relative to B
   int output_stride = 1;  // pass 2 evaluates every output_stride-th pixel and row; the host interpolates
 };
@@ -111,5 +117,7 @@ std::string table_mapping_name(hls::TableMapping mapping);
 std::string strategy_name(SamplingStrategy strategy);
 SampleFootprint parse_footprint(const std::string& name);
 std::string footprint_name(SampleFootprint footprint);
+NearField parse_near_field(const std::string& name);
+std::string near_field_name(NearField near_field);
 
 }  // namespace sss

@@ -4,6 +4,7 @@
 // out flat with the footprint and dotted without it.
 #include "host/physics/dipole.h"
 #include "jensen_closed_forms.h"
+#include "simpson.h"
 
 #include <catch2/catch.hpp>
 
@@ -11,19 +12,7 @@
 #include <numbers>
 
 using namespace sss;
-
-namespace {
-
-// Integral of f over [a, b] by the composite Simpson rule with n (even) intervals.
-template <class F>
-double simpson(const F& f, double a, double b, int n) {
-  const double h = (b - a) / n;
-  double sum = f(a) + f(b);
-  for (int i = 1; i < n; ++i) sum += f(a + i * h) * (i % 2 ? 4.0 : 2.0);
-  return sum * h / 3.0;
-}
-
-}  // namespace
+using sss::test::simpson;
 
 TEST_CASE("footprint: Rd convolved with the Gaussian keeps the total diffuse reflectance", "[footprint]") {
   for (const char* name : {"marble", "skin1", "skimmilk"}) {
@@ -72,39 +61,46 @@ TEST_CASE("footprint: the dipole's transfer function equals a numerical Hankel t
 }
 
 TEST_CASE("footprint: a uniformly lit plane sampled on a square grid 4x coarser than the mean free path comes out "
-          "flat with the footprint, dotted without",
+          "flat with the footprint (and with the near field from the pixel), dotted without",
           "[footprint]") {
   const Material m = material_preset("marble");
   const double spacing = 4.0 / (m.sigma_s_prime[0] + m.sigma_a[0]);
   const double sigma = footprint_sigma_for_spacing(m, spacing, 0.01);
   REQUIRE(sigma > 0.0);
+  enum class Kind { Point, Footprint, NearField };
   for (int c = 0; c < 3; ++c) {
     const DipoleChannel channel = dipole_channel(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
     const double total = sss::test::jensen_total_reflectance(m.sigma_s_prime[c], m.sigma_a[c], m.eta);
-    // B(x) = sum over the grid of E * area * Rd(|x - x_ij|), E = 1, area = spacing^2, out to 60 mm.
+    // B(x) = sum over the grid of E * area * Rd(|x - x_ij|), E = 1, area = spacing^2, out to 60 mm;
+    // with the near field, E R_near plus the grid's sum of the far field through the footprint.
     const int reach = static_cast<int>(60.0 / spacing);
-    auto b = [&](double x, double y, bool footprint) {
-      double sum = 0.0;
+    auto b = [&](double x, double y, Kind kind) {
+      double sum = kind == Kind::NearField ? near_field_reflectance(channel, sigma) : 0.0;
       for (int i = -reach; i <= reach; ++i)
         for (int j = -reach; j <= reach; ++j) {
           const double r = std::hypot(x - i * spacing, y - j * spacing);
-          sum += spacing * spacing * (footprint ? footprint_rd(channel, sigma, r) : dipole_rd(channel, r));
+          sum += spacing * spacing *
+                 (kind == Kind::Point ? dipole_rd(channel, r) : footprint_rd(channel, sigma, r, kind == Kind::NearField ? sigma : 0.0));
         }
       return sum;
     };
-    double point_lo = INFINITY, point_hi = 0.0, footprint_lo = INFINITY, footprint_hi = 0.0;
-    for (double fx : {0.0, 0.25, 0.5})
-      for (double fy : {0.0, 0.25, 0.5}) {  // on a sample, between two, at a cell's centre
-        const double point = b(fx * spacing, fy * spacing, false) / total, smooth = b(fx * spacing, fy * spacing, true) / total;
-        point_lo = std::min(point_lo, point), point_hi = std::max(point_hi, point);
-        footprint_lo = std::min(footprint_lo, smooth), footprint_hi = std::max(footprint_hi, smooth);
+    for (Kind kind : {Kind::Point, Kind::Footprint, Kind::NearField}) {
+      double lo = INFINITY, hi = 0.0;
+      for (double fx : {0.0, 0.25, 0.5})
+        for (double fy : {0.0, 0.25, 0.5}) {  // on a sample, between two, at a cell's centre
+          const double value = b(fx * spacing, fy * spacing, kind) / total;
+          lo = std::min(lo, value), hi = std::max(hi, value);
+        }
+      INFO("channel " << c << " kind " << static_cast<int>(kind) << ": " << lo << ".." << hi);
+      if (kind == Kind::Point) {
+        CHECK(hi - lo > 0.2);  // a dot per sample
+      } else {
+        // The sigma was chosen for a 1 % ripple from the first ring of the grid's reciprocal
+        // lattice; the next rings add a little.
+        CHECK(lo > 0.985);
+        CHECK(hi < 1.015);
       }
-    INFO("channel " << c << ": point " << point_lo << ".." << point_hi << ", footprint " << footprint_lo << ".." << footprint_hi);
-    CHECK(point_hi - point_lo > 0.2);  // a dot per sample
-    // The sigma was chosen for a 1 % ripple from the first ring of the grid's reciprocal lattice;
-    // the next rings add a little.
-    CHECK(footprint_lo > 0.985);
-    CHECK(footprint_hi < 1.015);
+    }
   }
 }
 
