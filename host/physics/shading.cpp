@@ -13,9 +13,10 @@ namespace {
 // Schlick's approximation of the Fresnel reflectance, F0 + (1 - F0)(1 - cos)^5.
 float schlick(float f0, float cos_theta) { return f0 + (1.0f - f0) * std::pow(1.0f - std::max(cos_theta, 0.0f), 5.0f); }
 
-float normal_incidence_reflectance(double eta) {
-  const float ratio = static_cast<float>((eta - 1.0) / (eta + 1.0));
-  return ratio * ratio;
+// F0 = ((eta - 1) / (eta + 1))^2, in float as the surface shading has always computed it.
+float normal_incidence_reflectance(double eta_double) {
+  const float eta = static_cast<float>(eta_double);
+  return ((eta - 1.0f) / (eta + 1.0f)) * ((eta - 1.0f) / (eta + 1.0f));
 }
 
 }  // namespace

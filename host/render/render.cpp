@@ -121,8 +121,8 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   if (frame.sss.near_field_radius_mm > 0.0) {
     // The near field of Rd, which the table leaves out, from each pixel's own irradiance (at full
     // resolution, also where pass 2 evaluated only the output points).
-    for (int c = 0; c < 3; ++c)
-      frame.near_field_reflectance[c] = near_field_reflectance(dipole_channels(inputs.scene.material)[c], frame.sss.near_field_radius_mm);
+    const std::array<DipoleChannel, 3> channels = dipole_channels(inputs.scene.material);
+    for (int c = 0; c < 3; ++c) frame.near_field_reflectance[c] = near_field_reflectance(channels[c], frame.sss.near_field_radius_mm);
     const std::vector<glm::vec3> near =
         near_field_radiance(inputs.pixels, shading.transmitted_irradiance, inputs.scene, frame.near_field_reflectance);
     for (std::size_t p = 0; p < near.size(); ++p) frame.sss.radiance[p] += near[p];
