@@ -87,8 +87,8 @@ PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelForm
   prepared.surface = sample_surface(frame, samples);
   t0 = clock::now();
   const double sigma = footprint_sigma_mm(frame.scene, prepared.surface.samples);
-  // The near field's radius is the footprint's sigma: the detail below it is the pixel's own.
-  const double near_radius = params.near_field == NearField::Pixel ? sigma : 0.0;
+  // The detail below the near field's radius is the pixels' own (host/physics/near_field.h).
+  const double near_radius = params.near_field == NearField::Pixel ? kNearRadiusPerSigma * sigma : 0.0;
   prepared.table = build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
                                   params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma,
                                   near_radius);

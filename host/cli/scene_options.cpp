@@ -26,7 +26,7 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
       {"relax", "N", "Lloyd steps centring each STL sample on its area when the mesh is subsampled (default 3)"},
       {"footprint", "NAME", "what a sample's Rd stands for: gaussian (its area, default) | point (the paper's)"},
-      {"near-field", "NAME", "Rd within the footprint's sigma from: pixel (the pixel's own irradiance, default) | samples (the paper's)"},
+      {"near-field", "NAME", "Rd near x_out from: pixel (the irradiance of the pixels around it, default) | samples (the paper's)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
       {"sss-stride", "N", "pass 2 evaluates every N-th pixel of every N-th row, the rest interpolated (default 1: all)"},
       {"reference-tolerance", "T", "reference mode: bound on its error relative to the SSS term (default 0.01)"},

@@ -66,10 +66,10 @@ double footprint_rd(const DipoleChannel& channel, double sigma_mm, double r_mm, 
 
 // Rd split in two at a radius R: Rd = Rd w + Rd (1 - w), w(r) = e^(-r^2 / (2 R^2)). The near field
 // Rd w is the part that detail of the irradiance finer than the samples' spacing shows through;
-// the render takes it from each pixel's own irradiance, E(x_out) times its integral
-// (near_field_reflectance), and the samples carry the far field Rd (1 - w), which is zero at
-// r = 0 and smooth over R, through the table. With R = the footprint's sigma, the detail the
-// footprint blurs away is what the pixel's own irradiance gives back (host/physics/near_field.h).
+// the render takes it from the pixels' own irradiance around x_out, weighted by Rd w and scaled
+// to its integral (near_field_reflectance; host/physics/near_field.h), and the samples carry the
+// far field Rd (1 - w), which is zero at r = 0 and smooth over R, through the table. With R a
+// few footprint sigmas, the detail the footprint blurs away is what the pixels give back.
 double far_field_rd(const DipoleChannel& channel, double near_radius_mm, double r_mm);
 
 // Integral of 2 pi r Rd(r) w(r) over the plane: the near field's share of the total diffuse

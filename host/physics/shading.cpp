@@ -1,5 +1,6 @@
 #include "host/physics/shading.h"
 
+#include "host/physics/fresnel.h"
 #include "host/support/parallel.h"
 
 #include <algorithm>
@@ -7,19 +8,6 @@
 #include <numbers>
 
 namespace sss {
-
-namespace {
-
-// Schlick's approximation of the Fresnel reflectance, F0 + (1 - F0)(1 - cos)^5.
-float schlick(float f0, float cos_theta) { return f0 + (1.0f - f0) * std::pow(1.0f - std::max(cos_theta, 0.0f), 5.0f); }
-
-// F0 = ((eta - 1) / (eta + 1))^2, in float as the surface shading has always computed it.
-float normal_incidence_reflectance(double eta_double) {
-  const float eta = static_cast<float>(eta_double);
-  return ((eta - 1.0f) / (eta + 1.0f)) * ((eta - 1.0f) / (eta + 1.0f));
-}
-
-}  // namespace
 
 PixelShading shade_pixels(const std::vector<PixelHit>& pixels, const Scene& scene, const RayScene& rays) {
   const float f0 = normal_incidence_reflectance(scene.material.eta);
@@ -54,20 +42,6 @@ PixelShading shade_pixels(const std::vector<PixelHit>& pixels, const Scene& scen
     }
   });
   return shading;
-}
-
-std::vector<glm::vec3> near_field_radiance(const std::vector<PixelHit>& pixels, const std::vector<glm::vec3>& transmitted_irradiance,
-                                           const Scene& scene, const std::array<double, 3>& near_reflectance) {
-  const float f0 = normal_incidence_reflectance(scene.material.eta);
-  const glm::vec3 reflectance(static_cast<float>(near_reflectance[0]), static_cast<float>(near_reflectance[1]),
-                              static_cast<float>(near_reflectance[2]));
-  std::vector<glm::vec3> radiance(pixels.size(), glm::vec3(0.0f));
-  for (std::size_t p = 0; p < pixels.size(); ++p) {
-    const float cos_view = glm::dot(pixels[p].normal, pixels[p].view);
-    if (!(cos_view > 0.0f)) continue;
-    radiance[p] = (1.0f - schlick(f0, cos_view)) * std::numbers::inv_pi_v<float> * transmitted_irradiance[p] * reflectance;
-  }
-  return radiance;
 }
 
 }  // namespace sss

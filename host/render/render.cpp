@@ -4,6 +4,7 @@
 
 #include "host/flow/hls_flow.h"
 #include "host/accel/kernel_pipeline.h"
+#include "host/physics/near_field.h"
 #include "host/physics/reference.h"
 #include "host/physics/shading.h"
 #include "host/render/output_points.h"
@@ -119,12 +120,13 @@ RenderedFrame render_frame(const PreparedFrame& inputs, Mode mode, Profile* prof
   const PixelShading shading = shade_pixels(inputs.pixels, inputs.scene, *inputs.rays);
   const std::vector<glm::vec3>& surface = shading.surface;
   if (frame.sss.near_field_radius_mm > 0.0) {
-    // The near field of Rd, which the table leaves out, from each pixel's own irradiance (at full
+    // The near field of Rd, which the table leaves out, from the pixels' own irradiance (at full
     // resolution, also where pass 2 evaluated only the output points).
     const std::array<DipoleChannel, 3> channels = dipole_channels(inputs.scene.material);
     for (int c = 0; c < 3; ++c) frame.near_field_reflectance[c] = near_field_reflectance(channels[c], frame.sss.near_field_radius_mm);
     const std::vector<glm::vec3> near =
-        near_field_radiance(inputs.pixels, shading.transmitted_irradiance, inputs.scene, frame.near_field_reflectance);
+        near_field_radiance(inputs.pixels, shading.transmitted_irradiance, inputs.scene, frame.sss.near_field_radius_mm,
+                            frame.near_field_reflectance);
     for (std::size_t p = 0; p < near.size(); ++p) frame.sss.radiance[p] += near[p];
   }
   const Camera& camera = inputs.scene.camera;

@@ -30,4 +30,17 @@ inline double jensen_reflectance_within(double sigma_s_prime, double sigma_a, do
   return 0.5 * alpha * (pole(z_r) + pole(z_v));
 }
 
+// The dipole's diffuse reflectance at distance r (eq. 4 of Jensen et al. 2001):
+// alpha'/(4 pi) [z_r (s d_r + 1) e^(-s d_r) / d_r^3 + z_v (s d_v + 1) e^(-s d_v) / d_v^3].
+inline double jensen_rd(double sigma_s_prime, double sigma_a, double eta, double r) {
+  const double sigma_t = sigma_s_prime + sigma_a, alpha = sigma_s_prime / sigma_t;
+  const double sigma_tr = std::sqrt(3.0 * sigma_a * sigma_t), z_r = 1.0 / sigma_t;
+  const double z_v = z_r * (1.0 + 4.0 / 3.0 * jensen_boundary_a(eta));
+  auto pole = [&](double z) {
+    const double d = std::hypot(r, z);
+    return z * (sigma_tr * d + 1.0) * std::exp(-sigma_tr * d) / (d * d * d);
+  };
+  return alpha / (4.0 * 3.14159265358979323846) * (pole(z_r) + pole(z_v));
+}
+
 }  // namespace sss::test

@@ -1,10 +1,13 @@
-// Rd's near field taken from the pixel's own irradiance (host/physics/dipole.h far_field_rd,
-// near_field_reflectance; host/physics/shading.h near_field_radiance) against closed forms:
-// near and far together keep Jensen's total diffuse reflectance, the near field's limits, and
-// float mode on lit slabs whose samples are 4x coarser than the mean free path (on a grid, and
-// picked from a fine mesh) against the slab's closed form. (A uniformly lit plane sampled on a
-// coarse grid: test_footprint.cpp.)
+// Rd's near field taken from the pixels' own irradiance (host/physics/dipole.h far_field_rd,
+// near_field_reflectance; host/physics/near_field.h near_field_radiance) against closed forms:
+// near and far together keep Jensen's total diffuse reflectance, the near field's limits, its
+// screen-space integral across a shadow's edge against a quadrature of the dipole, and float mode
+// on lit slabs whose samples are 4x coarser than the mean free path (on a grid, and picked from a
+// fine mesh) against the slab's closed form. (A uniformly lit plane sampled on a coarse grid:
+// test_footprint.cpp.)
 #include "host/physics/dipole.h"
+#include "host/physics/fresnel.h"
+#include "host/physics/near_field.h"
 #include "jensen_closed_forms.h"
 #include "simpson.h"
 #include "test_support.h"
@@ -56,6 +59,54 @@ TEST_CASE("near field: its reflectance and the far field's integral add up to Je
         CHECK(near + far == Approx(total).epsilon(2e-4));
         CHECK(near + far_footprint == Approx(total).epsilon(2e-4));
       }
+    }
+  }
+}
+
+TEST_CASE("near field: across a shadow's edge on a plane, the pixels' integral follows the half-plane's quadrature",
+          "[near_field]") {
+  // A plane z = 0 seen head-on from 10 mm in 0.03 mm pixels, lit (E = 1) where x < 0: at x_out the
+  // near field is E times the integral of K = Rd w over the lit half-plane, from R_near / 2 at the
+  // edge to R_near deep in the light and 0 deep in the shadow. E(x_out) alone would be wrong by
+  // R_near / 2 at the edge, point taps of the subsampled window (3 pixels apart here) by 5 %.
+  Scene scene;
+  scene.material = material_preset("skimmilk");
+  scene.mm_per_unit = 1.0;
+  const int size = 128;
+  const double pixel_mm = 0.03, radius = 0.3;
+  scene.camera.eye = {0.0f, 0.0f, 10.0f};
+  scene.camera.width = scene.camera.height = size;
+  scene.camera.fov_y_degrees = static_cast<float>(2.0 * std::atan(0.5 * size * pixel_mm / 10.0) * 180.0 / std::numbers::pi);
+  std::vector<PixelHit> pixels;
+  std::vector<glm::vec3> irradiance;
+  for (int y = 0; y < size; ++y)
+    for (int x = 0; x < size; ++x) {
+      const glm::vec3 position(static_cast<float>((x + 0.5 - 0.5 * size) * pixel_mm), static_cast<float>((0.5 * size - y - 0.5) * pixel_mm), 0.0f);
+      pixels.push_back({static_cast<uint32_t>(y * size + x), position, glm::vec3(0, 0, 1), glm::normalize(scene.camera.eye - position)});
+      irradiance.push_back(glm::vec3(position.x < 0.0f ? 1.0f : 0.0f));
+    }
+  const Material& m = scene.material;
+  const double reach = 6.0 * radius;
+  auto kernel_over = [&](int c, double x0, double x_end) {  // K over x in [-reach, x_end] around (x0, 0)
+    return simpson([&](double x) {
+      return simpson([&](double yy) {
+        const double r = std::hypot(x - x0, yy);
+        return jensen_rd(m.sigma_s_prime[c], m.sigma_a[c], m.eta, r) * std::exp(-r * r / (2.0 * radius * radius));
+      }, -reach, reach, 400);
+    }, x0 - reach, x_end, 400);
+  };
+  std::array<double, 3> plane{};
+  for (int c = 0; c < 3; ++c) plane[c] = kernel_over(c, 0.0, reach);
+  const std::vector<glm::vec3> radiance = near_field_radiance(pixels, irradiance, scene, radius, plane);
+  const float f0 = normal_incidence_reflectance(m.eta);
+  for (int x : {44, 54, 60, 63, 64, 67, 74, 84}) {
+    const std::size_t p = static_cast<std::size_t>(size / 2) * size + x;
+    const double x0 = pixels[p].position.x;
+    const double transmit = (1.0 - schlick(f0, glm::dot(pixels[p].normal, pixels[p].view))) / std::numbers::pi;
+    for (int c = 0; c < 3; ++c) {
+      const double expected = transmit * kernel_over(c, x0, std::min(0.0, x0 + reach));
+      INFO("x_out " << x0 << " mm, channel " << c << ": expected " << expected << ", got " << radiance[p][c]);
+      CHECK(std::abs(radiance[p][c] - expected) < 0.01 * transmit * plane[c]);
     }
   }
 }
