@@ -74,9 +74,9 @@ double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples);
 constexpr double kFootprintRipple = 0.01;
 // The near field's radius over the footprint's sigma, measured (docs/accuracy.md): bunny p99 of
 // the SSS term 6.9 % at 1 (7.2 % with E(x_out) alone for the whole near field), 6.2 % at 1.5,
-// 6.1 % at 2, 7.6 % at 2.5, where surface the camera does not see (the back of the ear) counts; a
-// slab's edges, where the surface ends within R and the window counts it as present, 14 % at 1.5
-// and 19 % at 2.
+// 6.1 % at 2, 7.6 % at 2.5, where surface the camera does not see (the back of the ear) counts;
+// the slabs' edges, where the surface ends within R and the window counts it as present, p99
+// 15 % at 1.5 and 20 % at 2.
 constexpr double kNearRadiusPerSigma = 1.5;
 
 // The footprint's sigma for a frame's samples at their mean spacing, in mm; 0 for point samples.
