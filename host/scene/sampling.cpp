@@ -270,12 +270,13 @@ class SampleCells {
   PointArrays near_;
 };
 
-// Each element's sample: the nearest whose normal is within 90 degrees of the element's (so that
-// area does not leak through a thin wall), or the nearest one at all. A cell's elements are
-// compared with the samples of its neighbourhood together; an element whose nearest agreeing
-// sample there is farther than a cell's width (a few in 10^4) searches the rings of cells instead.
+// Each element's sample: the nearest whose normal is within a cone of the element's (cos above
+// `min_cosine`), or the nearest one at all. A cell's elements are compared with the samples of its
+// neighbourhood together; an element whose nearest agreeing sample there is farther than a cell's
+// width (a few in 10^4) searches the rings of cells instead.
 std::vector<int> nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
-                                 const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals) {
+                                 const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
+                                 float min_cosine) {
   std::vector<int> owner(elements.positions.size(), 0);
   const SampleCells samples(grid, positions, normals);
   const float reach2 = grid.cell() * grid.cell();
@@ -301,7 +302,7 @@ std::vector<int> nearest_samples(const AreaElements& elements, const ElementCell
         for (int i = 0; i < count; ++i) {
           const float dx = sx - ex[i], dy = sy - ey[i], dz = sz - ez[i];
           const float d2 = dx * dx + dy * dy + dz * dz;
-          const bool closer = (d2 < best_d2[i]) & (snx * enx[i] + sny * eny[i] + snz * enz[i] > 0.0f);
+          const bool closer = (d2 < best_d2[i]) & (snx * enx[i] + sny * eny[i] + snz * enz[i] > min_cosine);
           best_d2[i] = closer ? d2 : best_d2[i];
           best_sample[i] = closer ? sample : best_sample[i];
         }
@@ -313,12 +314,33 @@ std::vector<int> nearest_samples(const AreaElements& elements, const ElementCell
           continue;
         }
         const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
-        const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > 0.0f; });
+        const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
         owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
       }
     }
   });
   return owner;
+}
+
+// The cones of nearest_samples. A picked vertex's own normal carries the bumps of a scanned
+// surface, so the first assignment only keeps thin walls apart (90 degrees); once each sample has
+// its area's mean normal, an element joins a sample within 37 degrees of it, so that a sample's
+// area stays on one side of a crease or a fold too, where the sampler lights all of it through
+// one normal. Measured on the bunny at 512x512 (p99 of the SSS term): 6.26 % with 90 degrees
+// throughout; 5.96 % at 60 degrees, 5.75 % at 45, 5.55 % at 37, 5.64 % at 30.
+constexpr float kThinWallCosine = 0.0f;
+constexpr float kSameSideCosine = 0.8f;  // 37 degrees
+
+// A movable sample's normal becomes the mean direction of its area's normals: the sampler lights
+// the whole area through it, and one point's normal on a scanned surface carries the bumps of its
+// triangles (on the bunny at STL 2048 the per-pixel p99 fell from 10.7 % to 9.3 %, the median from
+// 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse: docs/accuracy.md).
+void take_mean_normals(const AreaElements& elements, const std::vector<int>& owner, std::size_t first_movable,
+                       std::vector<glm::vec3>& normals) {
+  std::vector<glm::dvec3> vector_area(normals.size(), glm::dvec3(0.0));
+  for (std::size_t e = 0; e < owner.size(); ++e) vector_area[owner[e]] += elements.areas[e] * glm::dvec3(elements.normals[e]);
+  for (std::size_t s = first_movable; s < normals.size(); ++s)
+    if (glm::length(vector_area[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area[s]));
 }
 
 // The areas of a set of samples of the mesh: dense subdivided elements, each to its nearest
@@ -334,7 +356,10 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
   const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells element_cells(elements, grid);
-  std::vector<int> owner = nearest_samples(elements, element_cells, grid, positions, normals);
+  std::vector<int> owner = nearest_samples(elements, element_cells, grid, positions, normals, kThinWallCosine);
+  take_mean_normals(elements, owner, first_movable, normals);
+  owner = nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine);
+  take_mean_normals(elements, owner, first_movable, normals);
   for (int step = 0; step < relaxation_steps; ++step) {
     std::vector<glm::dvec3> weighted(positions.size(), glm::dvec3(0.0));
     std::vector<double> area(positions.size(), 0.0);
@@ -343,30 +368,19 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
       area[owner[e]] += elements.areas[e];
     }
     std::vector<float> closest(positions.size(), std::numeric_limits<float>::max());
-    std::vector<glm::vec3> moved = positions, moved_normals = normals;
+    std::vector<glm::vec3> moved = positions;
     for (std::size_t e = 0; e < owner.size(); ++e) {
       const int s = owner[e];
       if (static_cast<std::size_t>(s) < first_movable) continue;
       const glm::vec3 d = elements.positions[e] - glm::vec3(weighted[s] / area[s]);
-      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), moved[s] = elements.positions[e], moved_normals[s] = elements.normals[e];
+      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), moved[s] = elements.positions[e];
     }
     positions = std::move(moved);
-    normals = std::move(moved_normals);
-    owner = nearest_samples(elements, element_cells, grid, positions, normals);
+    owner = nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine);
+    take_mean_normals(elements, owner, first_movable, normals);
   }
   std::vector<double> areas(positions.size(), 0.0);
-  std::vector<glm::dvec3> vector_area(positions.size(), glm::dvec3(0.0));
-  for (std::size_t e = 0; e < owner.size(); ++e) {
-    areas[owner[e]] += elements.areas[e];
-    vector_area[owner[e]] += elements.areas[e] * glm::dvec3(elements.normals[e]);
-  }
-  // A movable sample's normal becomes the mean direction of its area's normals (relaxed or not):
-  // the sampler lights the whole area through it, and one point's normal on a scanned surface
-  // carries the bumps of its triangles (on the bunny at STL 2048 the per-pixel p99 fell from
-  // 10.7 % to 9.3 %, the median from 1.09 % to 0.99 %; the mean normal's shorter length, kept,
-  // made both worse: docs/accuracy.md).
-  for (std::size_t s = first_movable; s < positions.size(); ++s)
-    if (glm::length(vector_area[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area[s]));
+  for (std::size_t e = 0; e < owner.size(); ++e) areas[owner[e]] += elements.areas[e];
   return areas;
 }
 

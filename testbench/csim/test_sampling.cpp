@@ -125,3 +125,36 @@ TEST_CASE("sampling: a subsampled sample takes the mean normal direction of its 
     CHECK(upright >= static_cast<int>(0.95 * set.normals.size()));
   }
 }
+
+TEST_CASE("sampling: a sample's area stays on one side of a fold, so its normal is that side's", "[sampling]") {
+  // Two faces meeting at a 70 degree fold (a crease of a scanned statue, or the bunny's neck): an
+  // area that took elements from both would be lit through a normal between them, 35 degrees off
+  // either. The mesh's own normals blend over one triangle at the fold, a fifth of a sample's
+  // width here, so a sample beside it may lean a few degrees, not tens.
+  const int n = 64;
+  const float step = 0.25f, fold = glm::radians(70.0f);
+  const glm::vec3 flat(0.0f, 0.0f, 1.0f), rising(-std::sin(fold), 0.0f, std::cos(fold));
+  Mesh mesh;
+  for (int j = 0; j <= n; ++j)
+    for (int i = 0; i <= 2 * n; ++i) {
+      const float u = static_cast<float>(i - n) * step, y = static_cast<float>(j) * step;
+      mesh.positions.push_back(i <= n ? glm::vec3(u, y, 0.0f) : glm::vec3(u * std::cos(fold), y, u * std::sin(fold)));
+      mesh.normals.push_back(i < n ? flat : i > n ? rising : glm::normalize(flat + rising));
+    }
+  const unsigned row = 2 * n + 1;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < 2 * n; ++i) {
+      const unsigned v = static_cast<unsigned>(j) * row + static_cast<unsigned>(i);
+      mesh.triangles.push_back({v, v + 1, v + row + 1});
+      mesh.triangles.push_back({v, v + row + 1, v + row});
+    }
+  AlgorithmParams params;
+  params.stl_capacity = 256;
+  const SampleSet set = build_sample_set(mesh, params);
+  REQUIRE(set.positions.size() > 100);
+  int between = 0;
+  for (const glm::vec3& normal : set.normals)
+    between += std::max(glm::dot(normal, flat), glm::dot(normal, rising)) < std::cos(glm::radians(12.0f));
+  INFO(between << " of " << set.normals.size() << " samples lean more than 12 degrees from both faces");
+  CHECK(between == 0);
+}
