@@ -7,7 +7,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdint>
+#include <limits>
 #include <numbers>
+
+#include <xsimd/xsimd.hpp>
 
 namespace sss {
 
@@ -21,63 +24,90 @@ constexpr double kReachInRadii = 3.0;
 constexpr int kMaxTapsPerSide = 6;
 constexpr int kKernelBins = 256;
 
-// K(r) = Rd(r) w(r) per channel, tabulated in t = r^2 / R^2 over [0, kReachInRadii^2] and read
-// with linear interpolation.
+// K(r) = Rd(r) w(r) per channel, tabulated in t = r^2 / R^2 over [0, kReachInRadii^2] (one array
+// per channel, for the vector gathers) and read with linear interpolation.
 class NearKernel {
  public:
+  using Batch = xsimd::batch<float>;
+  using Index = xsimd::batch<int32_t>;
+
   NearKernel(const Material& material, double radius_mm) {
     const std::array<DipoleChannel, 3> channels = dipole_channels(material);
     for (int i = 0; i <= kKernelBins; ++i) {
       const double t = kReachInRadii * kReachInRadii * i / kKernelBins;
       const double r = std::sqrt(t) * radius_mm;
-      for (int c = 0; c < 3; ++c) bins_[i][c] = static_cast<float>(dipole_rd(channels[c], r) * std::exp(-0.5 * t));
+      for (int c = 0; c < 3; ++c) bins_[c][i] = static_cast<float>(dipole_rd(channels[c], r) * std::exp(-0.5 * t));
     }
   }
-  // r2_over_radius2 < kReachInRadii^2
-  glm::vec3 operator()(float r2_over_radius2) const {
-    const float x = r2_over_radius2 * static_cast<float>(kKernelBins / (kReachInRadii * kReachInRadii));
-    const int i = std::min(static_cast<int>(x), kKernelBins - 1);
-    const float f = x - static_cast<float>(i);
-    return bins_[i] * (1.0f - f) + bins_[i + 1] * f;
+  // K on each lane's t = r^2 / R^2, zero where t >= kReachInRadii^2.
+  std::array<Batch, 3> operator()(Batch t) const {
+    const auto inside = t < Batch(static_cast<float>(kReachInRadii * kReachInRadii));
+    const Batch x = xsimd::min(t, Batch(static_cast<float>(kReachInRadii * kReachInRadii))) *
+                    Batch(static_cast<float>(kKernelBins / (kReachInRadii * kReachInRadii)));
+    const Index i = xsimd::min(xsimd::batch_cast<int32_t>(x), Index(kKernelBins - 1));  // truncation: x >= 0
+    const Batch f = x - xsimd::batch_cast<float>(i);
+    std::array<Batch, 3> k;
+    for (int c = 0; c < 3; ++c) {
+      const Batch lo = Batch::gather(bins_[c].data(), i), hi = Batch::gather(bins_[c].data(), i + 1);
+      k[c] = xsimd::select(inside, lo * (Batch(1.0f) - f) + hi * f, Batch(0.0f));
+    }
+    return k;
   }
 
  private:
-  std::array<glm::vec3, kKernelBins + 1> bins_;
+  std::array<std::array<float, kKernelBins + 1>, 3> bins_;
 };
 
-// One pixel of the image as a tap of the window: its position, and (E A, A), or their sums over
-// the block around it (sum_over_blocks); A = 0 where no surface was hit.
-struct ScreenTap {
-  glm::vec3 position{0.0f};
-  glm::vec4 sums{0.0f};
+// The image as planes (structure of arrays), with a border of `pad` empty pixels on every side so
+// that no tap of a window leaves it: each pixel's position (far away where no surface was hit, so
+// that its kernel weight is zero), and (E A, A), or their sums over the block around it.
+struct ScreenPlanes {
+  int width, height, pad, stride;
+  std::vector<float> x, y, z;
+  std::array<std::vector<float>, 4> sums;  // E A per channel, A
+
+  ScreenPlanes(int w, int h, int border) : width(w), height(h), pad(border), stride(w + 2 * border) {
+    const std::size_t count = static_cast<std::size_t>(stride) * (h + 2 * border);
+    for (std::vector<float>* plane : {&x, &y, &z}) plane->assign(count, std::numeric_limits<float>::max());
+    for (std::vector<float>& plane : sums) plane.assign(count, 0.0f);
+  }
+  std::size_t at(int px, int py) const { return static_cast<std::size_t>(py + pad) * stride + (px + pad); }
 };
 
-// Replaces each pixel's (E A, A) by their sums over the block of odd side s centred on it:
-// sliding sums along the rows and then down the columns (in double, so that nothing drifts).
-void sum_over_blocks(std::vector<ScreenTap>& image, int width, int height, int s) {
-  const int half = s / 2;
-  auto at = [&](int x, int y) { return static_cast<std::size_t>(y) * width + x; };
-  std::vector<glm::vec4> rows(image.size());
-  parallel_for(static_cast<std::size_t>(height), 16, [&](std::size_t begin, std::size_t end) {
-    for (int y = static_cast<int>(begin); y < static_cast<int>(end); ++y) {
-      glm::dvec4 sum(0.0);
-      for (int k = 0; k < std::min(width, half); ++k) sum += glm::dvec4(image[at(k, y)].sums);
-      for (int x = 0; x < width; ++x) {
-        if (x + half < width) sum += glm::dvec4(image[at(x + half, y)].sums);
-        rows[at(x, y)] = glm::vec4(sum);
-        if (x - half >= 0) sum -= glm::dvec4(image[at(x - half, y)].sums);
+// Replaces each pixel's sums by their sums over the block of odd side s centred on it: sliding
+// sums along the rows and then down the columns (in double, so that nothing drifts); the border
+// is at least s / 2 wide and empty, so the windows need no bounds.
+void sum_over_blocks(ScreenPlanes& image, int s) {
+  const int half = s / 2, rows = image.height + 2 * image.pad;
+  std::vector<float> along(image.sums[0].size(), 0.0f);
+  for (std::vector<float>& plane : image.sums) {
+    parallel_for(static_cast<std::size_t>(rows), 16, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t row = begin; row < end; ++row) {
+        const float* in = plane.data() + row * image.stride;
+        float* out = along.data() + row * image.stride;
+        double sum = 0.0;
+        for (int k = 0; k < s - 1; ++k) sum += in[k];
+        for (int x = half; x + half < image.stride; ++x) {
+          sum += in[x + half];
+          out[x] = static_cast<float>(sum);
+          sum -= in[x - half];
+        }
+      }
+    });
+    std::vector<double> sum(static_cast<std::size_t>(image.stride), 0.0);
+    for (int k = 0; k < s - 1; ++k)
+      for (int x = 0; x < image.stride; ++x) sum[x] += along[static_cast<std::size_t>(k) * image.stride + x];
+    for (int row = half; row + half < rows; ++row) {
+      const float* enter = along.data() + static_cast<std::size_t>(row + half) * image.stride;
+      const float* leave = along.data() + static_cast<std::size_t>(row - half) * image.stride;
+      float* out = plane.data() + static_cast<std::size_t>(row) * image.stride;
+      for (int x = 0; x < image.stride; ++x) {
+        sum[x] += enter[x];
+        out[x] = static_cast<float>(sum[x]);
+        sum[x] -= leave[x];
       }
     }
-  });
-  std::vector<glm::dvec4> sums(static_cast<std::size_t>(width), glm::dvec4(0.0));
-  for (int k = 0; k < std::min(height, half); ++k)
-    for (int x = 0; x < width; ++x) sums[x] += glm::dvec4(rows[at(x, k)]);
-  for (int y = 0; y < height; ++y)
-    for (int x = 0; x < width; ++x) {
-      if (y + half < height) sums[x] += glm::dvec4(rows[at(x, y + half)]);
-      image[at(x, y)].sums = glm::vec4(sums[x]);
-      if (y - half >= 0) sums[x] -= glm::dvec4(rows[at(x, y - half)]);
-    }
+  }
 }
 
 }  // namespace
@@ -85,6 +115,8 @@ void sum_over_blocks(std::vector<ScreenTap>& image, int width, int height, int s
 std::vector<glm::vec3> near_field_radiance(const std::vector<PixelHit>& pixels,
                                            const std::vector<glm::vec3>& transmitted_irradiance, const Scene& scene,
                                            double near_radius_mm, const std::array<double, 3>& near_reflectance) {
+  using Batch = NearKernel::Batch;
+  constexpr int kLanes = static_cast<int>(Batch::size);
   const Camera& camera = scene.camera;
   const int width = camera.width, height = camera.height;
   const float f0 = normal_incidence_reflectance(scene.material.eta);
@@ -93,53 +125,75 @@ std::vector<glm::vec3> near_field_radiance(const std::vector<PixelHit>& pixels,
   const NearKernel kernel(scene.material, near_radius_mm);
   const float radius = static_cast<float>(near_radius_mm / scene.mm_per_unit);  // in scene units
   const float inv_radius2 = 1.0f / (radius * radius);
-  const float reach2 = static_cast<float>(kReachInRadii * kReachInRadii);
   // A pixel's side at distance d from the eye is d * this (scene units).
   const float pixel_per_distance = 2.0f * std::tan(0.5f * glm::radians(camera.fov_y_degrees)) / static_cast<float>(height);
 
-  // The image's pixels: position, and (E A, A) with A the surface area the pixel covers, its
-  // distance from the eye squared over the cosine of its view angle (bounded at grazing angles).
-  const std::size_t count = static_cast<std::size_t>(width) * height;
-  std::vector<ScreenTap> image(count);
-  std::vector<int> reach(pixels.size());
+  // A pixel's reach in pixels: kReachInRadii R at its distance from the eye.
+  const float reach_times_distance = static_cast<float>(kReachInRadii) * radius / pixel_per_distance;
+  std::vector<int32_t> index(static_cast<std::size_t>(width) * height, -1);
   int widest = 1;
   for (std::size_t p = 0; p < pixels.size(); ++p) {
-    const PixelHit& hit = pixels[p];
-    const glm::vec3 d = hit.position - camera.eye;
-    const float area = glm::dot(d, d) / std::max(glm::dot(hit.normal, hit.view), 0.1f);
-    image[hit.pixel] = {hit.position, glm::vec4(transmitted_irradiance[p] * area, area)};
-    reach[p] = static_cast<int>(std::ceil(static_cast<float>(kReachInRadii) * radius / (std::sqrt(glm::dot(d, d)) * pixel_per_distance)));
-    widest = std::max(widest, reach[p]);
+    index[pixels[p].pixel] = static_cast<int32_t>(p);
+    widest = std::max(widest, static_cast<int>(std::ceil(reach_times_distance / glm::length(pixels[p].position - camera.eye))));
   }
   // One step for the frame, odd so that each tap's block is centred on it: a tap stands for the
   // s x s block of pixels around it, so that a subsampled window still covers the surface once
   // (point taps would place a shadow's edge to within s pixels).
   const int s = std::max(1, (widest + kMaxTapsPerSide - 1) / kMaxTapsPerSide) | 1;
-  if (s > 1) sum_over_blocks(image, width, height, s);
+  // A pixel's A is the surface area it covers: its distance from the eye squared over the cosine
+  // of its view angle (bounded at grazing angles).
+  ScreenPlanes image(width, height, widest + s + kLanes);
+  for (std::size_t p = 0; p < pixels.size(); ++p) {
+    const PixelHit& hit = pixels[p];
+    const glm::vec3 d = hit.position - camera.eye;
+    const float area = glm::dot(d, d) / std::max(glm::dot(hit.normal, hit.view), 0.1f);
+    const std::size_t q = image.at(static_cast<int>(hit.pixel % width), static_cast<int>(hit.pixel / width));
+    image.x[q] = hit.position.x, image.y[q] = hit.position.y, image.z[q] = hit.position.z;
+    for (int c = 0; c < 3; ++c) image.sums[c][q] = transmitted_irradiance[p][c] * area;
+    image.sums[3][q] = area;
+  }
+  if (s > 1) sum_over_blocks(image, s);
 
+  // kLanes neighbouring pixels of a row at a time: their taps at the same offset are neighbours
+  // in the planes too, so every tap is a vector load and only the kernel's table is gathered.
   std::vector<glm::vec3> radiance(pixels.size(), glm::vec3(0.0f));
-  parallel_for(pixels.size(), 256, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t p = begin; p < end; ++p) {
-      const PixelHit& hit = pixels[p];
-      const float cos_view = glm::dot(hit.normal, hit.view);
-      if (!(cos_view > 0.0f)) continue;
-      const int taps = reach[p] / s;
-      const int x0 = static_cast<int>(hit.pixel % width), y0 = static_cast<int>(hit.pixel / width);
-      const int x_lo = x0 - std::min(taps, x0 / s) * s, x_hi = x0 + std::min(taps, (width - 1 - x0) / s) * s;
-      glm::vec3 weighted(0.0f), weights(0.0f);
-      for (int y = y0 - std::min(taps, y0 / s) * s; y <= y0 + std::min(taps, (height - 1 - y0) / s) * s; y += s)
-        for (int x = x_lo; x <= x_hi; x += s) {
-          const ScreenTap& tap = image[static_cast<std::size_t>(y) * width + x];
-          if (!(tap.sums.w > 0.0f)) continue;
-          const glm::vec3 d = tap.position - hit.position;
-          const float t = glm::dot(d, d) * inv_radius2;
-          if (!(t < reach2)) continue;
-          const glm::vec3 k = kernel(t);
-          weighted += k * glm::vec3(tap.sums);
-          weights += k * tap.sums.w;
+  parallel_for(static_cast<std::size_t>(height), 4, [&](std::size_t begin, std::size_t end) {
+    for (int y0 = static_cast<int>(begin); y0 < static_cast<int>(end); ++y0)
+      for (int x0 = 0; x0 < width; x0 += kLanes) {
+        const std::size_t centre = image.at(x0, y0);
+        const Batch cx = Batch::load_unaligned(image.x.data() + centre), cy = Batch::load_unaligned(image.y.data() + centre),
+                    cz = Batch::load_unaligned(image.z.data() + centre);
+        // The group's widest reach (0 where no lane hit a surface: its distance is infinite).
+        const Batch ex = cx - Batch(camera.eye.x), ey = cy - Batch(camera.eye.y), ez = cz - Batch(camera.eye.z);
+        std::array<float, kLanes> lane_reach;
+        xsimd::ceil(Batch(reach_times_distance) / xsimd::sqrt(ex * ex + ey * ey + ez * ez)).store_unaligned(lane_reach.data());
+        const float group_reach = *std::max_element(lane_reach.begin(), lane_reach.end());
+        if (!(group_reach > 0.0f)) continue;
+        const int taps = static_cast<int>(group_reach) / s;
+        std::array<Batch, 3> weighted{Batch(0.0f), Batch(0.0f), Batch(0.0f)}, weights = weighted;
+        for (int ky = -taps; ky <= taps; ++ky)
+          for (int kx = -taps; kx <= taps; ++kx) {
+            const std::size_t q = image.at(x0 + kx * s, y0 + ky * s);
+            const Batch dx = Batch::load_unaligned(image.x.data() + q) - cx, dy = Batch::load_unaligned(image.y.data() + q) - cy,
+                        dz = Batch::load_unaligned(image.z.data() + q) - cz;
+            const std::array<Batch, 3> k = kernel((dx * dx + dy * dy + dz * dz) * Batch(inv_radius2));
+            const Batch area = Batch::load_unaligned(image.sums[3].data() + q);
+            for (int c = 0; c < 3; ++c) {
+              weighted[c] += k[c] * Batch::load_unaligned(image.sums[c].data() + q);
+              weights[c] += k[c] * area;
+            }
+          }
+        std::array<std::array<float, kLanes>, 3> num, den;
+        for (int c = 0; c < 3; ++c) weighted[c].store_unaligned(num[c].data()), weights[c].store_unaligned(den[c].data());
+        for (int j = 0; j < kLanes && x0 + j < width; ++j) {
+          const int32_t p = index[static_cast<std::size_t>(y0) * width + x0 + j];
+          if (p < 0) continue;
+          const float cos_view = glm::dot(pixels[p].normal, pixels[p].view);
+          if (!(cos_view > 0.0f)) continue;
+          const glm::vec3 mean(num[0][j] / den[0][j], num[1][j] / den[1][j], num[2][j] / den[2][j]);
+          radiance[p] = (1.0f - schlick(f0, cos_view)) * std::numbers::inv_pi_v<float> * reflectance * mean;
         }
-      radiance[p] = (1.0f - schlick(f0, cos_view)) * std::numbers::inv_pi_v<float> * reflectance * weighted / weights;
-    }
+      }
   });
   return radiance;
 }
