@@ -22,10 +22,12 @@ constexpr double kReachInRadii = 3.0;
 // standing for its block of pixels (sum_over_blocks), which leaves the bunny's error as it is
 // with 12 (p99 6.11 % against 6.18 %, docs/accuracy.md) at a ninth of the taps.
 constexpr int kMaxTapsPerSide = 6;
-constexpr int kKernelBins = 256;
+constexpr int kKernelBins = 1024;
 
-// K(r) = Rd(r) w(r) per channel, tabulated in t = r^2 / R^2 over [0, kReachInRadii^2] (one array
-// per channel, for the vector gathers) and read with linear interpolation.
+// K(r) = Rd(r) w(r) per channel, tabulated in u = r / R over [0, kReachInRadii] (one array per
+// channel, for the vector gathers) and read at the nearest bin, one gather a channel where
+// interpolation took two: bins of R / 341, so that even a core of Rd much narrower than R (z_r
+// of a tenth of R) spans tens of them.
 class NearKernel {
  public:
   using Batch = xsimd::batch<float>;
@@ -33,29 +35,24 @@ class NearKernel {
 
   NearKernel(const Material& material, double radius_mm) {
     const std::array<DipoleChannel, 3> channels = dipole_channels(material);
-    for (int i = 0; i <= kKernelBins; ++i) {
-      const double t = kReachInRadii * kReachInRadii * i / kKernelBins;
-      const double r = std::sqrt(t) * radius_mm;
-      for (int c = 0; c < 3; ++c) bins_[c][i] = static_cast<float>(dipole_rd(channels[c], r) * std::exp(-0.5 * t));
+    for (int i = 0; i < kKernelBins; ++i) {
+      const double u = kReachInRadii * i / (kKernelBins - 1);
+      for (int c = 0; c < 3; ++c) bins_[c][i] = static_cast<float>(dipole_rd(channels[c], u * radius_mm) * std::exp(-0.5 * u * u));
     }
   }
   // K on each lane's t = r^2 / R^2, zero where t >= kReachInRadii^2.
   std::array<Batch, 3> operator()(Batch t) const {
-    const auto inside = t < Batch(static_cast<float>(kReachInRadii * kReachInRadii));
-    const Batch x = xsimd::min(t, Batch(static_cast<float>(kReachInRadii * kReachInRadii))) *
-                    Batch(static_cast<float>(kKernelBins / (kReachInRadii * kReachInRadii)));
-    const Index i = xsimd::min(xsimd::batch_cast<int32_t>(x), Index(kKernelBins - 1));  // truncation: x >= 0
-    const Batch f = x - xsimd::batch_cast<float>(i);
+    const float reach2 = static_cast<float>(kReachInRadii * kReachInRadii);
+    const auto inside = t < Batch(reach2);
+    const Batch u = xsimd::sqrt(xsimd::min(t, Batch(reach2)));
+    const Index i = xsimd::batch_cast<int32_t>(u * Batch(static_cast<float>((kKernelBins - 1) / kReachInRadii)) + Batch(0.5f));
     std::array<Batch, 3> k;
-    for (int c = 0; c < 3; ++c) {
-      const Batch lo = Batch::gather(bins_[c].data(), i), hi = Batch::gather(bins_[c].data(), i + 1);
-      k[c] = xsimd::select(inside, lo * (Batch(1.0f) - f) + hi * f, Batch(0.0f));
-    }
+    for (int c = 0; c < 3; ++c) k[c] = xsimd::select(inside, Batch::gather(bins_[c].data(), i), Batch(0.0f));
     return k;
   }
 
  private:
-  std::array<std::array<float, kKernelBins + 1>, 3> bins_;
+  std::array<std::array<float, kKernelBins>, 3> bins_;
 };
 
 // The image as planes (structure of arrays), with a border of `pad` empty pixels on every side so
