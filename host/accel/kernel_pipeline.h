@@ -72,11 +72,12 @@ double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples);
 
 // The ripple a footprint may leave (host/physics/dipole.h footprint_sigma_for_spacing).
 constexpr double kFootprintRipple = 0.01;
-// The near field's radius over the footprint's sigma, measured (docs/accuracy.md): bunny p99 of
-// the SSS term 6.9 % at 1 (7.2 % with E(x_out) alone for the whole near field), 6.2 % at 1.5,
-// 6.1 % at 2, 7.6 % at 2.5, where surface the camera does not see (the back of the ear) counts;
-// the slabs' edges, where the surface ends within R and the window counts it as present, p99
-// 15 % at 1.5 and 20 % at 2.
+// The near field's radius over the footprint's sigma, measured (docs/accuracy.md, before the STL
+// areas kept to one side of a fold): bunny p99 of the SSS term 6.9 % at 1 (7.2 % with E(x_out)
+// alone for the whole near field), 6.2 % at 1.5, 6.1 % at 2, 7.6 % at 2.5, where surface the
+// camera does not see (the back of the ear) counts; the slabs' edges, where the surface ends within
+// R and the window counts it as present, p99 15 % at 1.5 and 20 % at 2. On the default scene at
+// STL 256 (sigma a large part of the object) 1 is better (docs/tradeoffs.md).
 constexpr double kNearRadiusPerSigma = 1.5;
 
 // The footprint's sigma for a frame's samples at their mean spacing, in mm; 0 for point samples.

@@ -12,7 +12,8 @@
 namespace sss {
 
 // L_near(x_out) = Ft(eta, cos phi) / pi * R_near * sum_p E_p K(|x_out - x_p|) A_p / sum_p K A_p,
-// per channel, over the pixels p of x_out's screen neighbourhood within 3 R of it in space:
+// per channel, over the pixels p of x_out's screen neighbourhood within 3 R of it in space (past
+// 6 pixels a side subsampled, each tap standing for its block of pixels):
 // K = Rd w is the near field's kernel, A_p the surface area pixel p covers (its distance squared
 // over the cosine of its view angle), E_p its transmitted irradiance, R_near = the integral of K
 // over a plane (near_field_reflectance). Normalised by sum_p K A_p, it is exact where E is

@@ -36,9 +36,10 @@ enum class SamplingStrategy { Auto, Linear, Random, Grid, Normal, GridNormal };
 // Rd (host/physics/dipole.h footprint_sigma_for_spacing, footprint_rd).
 enum class SampleFootprint { Point, Gaussian };
 
-// Where the part of Rd near x_out (within twice the footprint's sigma) comes from: the samples, as
-// the rest (the paper's), or the pixels' own irradiance around x_out, which holds the detail finer
-// than the samples' spacing that the footprint blurs (host/physics/dipole.h far_field_rd, host/physics/near_field.h).
+// Where the part of Rd near x_out (within a radius of a few footprint sigmas, host/accel
+// kNearRadiusPerSigma) comes from: the samples, as the rest (the paper's), or the pixels' own
+// irradiance around x_out, which holds the detail finer than the samples' spacing that the
+// footprint blurs (host/physics/dipole.h far_field_rd, host/physics/near_field.h).
 enum class NearField { Samples, Pixel };
 
 struct AlgorithmParams {
