@@ -34,7 +34,6 @@ enum class TraceOp : uint8_t {
   LogAddress,       // log2_address(x, aux[0] = mantissa bits, aux[1] = first exponent, aux[2] = octaves)
   IndexAdd,         // index + literal (aux[0])
   RomRead,          // operands: index; `rom` = node ids of the words, the last one read beyond the end
-  Bit,              // bit aux[0] of an input word; 1-bit result
 };
 
 struct TraceNode {
@@ -44,7 +43,7 @@ struct TraceNode {
   Format format = {};       // Input, Quantize, Sqrt, Fraction: the target format
   int64_t literal = 0;      // Literal: raw value
   uint32_t limit = 0;       // LinearAddress: one past the last address
-  std::vector<int> aux = {};  // LogAddress, IndexAdd, Bit parameters
+  std::vector<int> aux = {};  // LogAddress, IndexAdd parameters
   std::vector<int> rom = {};  // RomRead: the words (node ids), then the beyond-the-end word
   std::string name = {};      // Input: the input's name
 };
@@ -147,23 +146,6 @@ class TracedIndex {
   int width_;
 };
 
-// One word of traced input bits (such as the visibility bits of the lights).
-class TracedWord {
- public:
-  TracedWord() = default;
-  explicit TracedWord(int node) : node_(node) {}
-  static TracedWord input(const std::string& name, int width) {
-    TraceNode n{TraceOp::Input, {}, {width, 0, false}};
-    n.format.width = width, n.format.frac = 0, n.format.is_signed = false;
-    n.name = name;
-    return TracedWord(trace_detail::graph().add(n));
-  }
-  int node() const { return node_; }
-
- private:
-  int node_ = -1;
-};
-
 namespace trace_detail {
 inline Traced record(TraceOp op, std::vector<int> operands, Shape shape, const Format& format = {}) {
   return {graph().add({op, std::move(operands), shape, format}), shape};
@@ -250,11 +232,6 @@ inline TracedIndex operator+(const TracedIndex& index, int offset) {
   n.aux = {offset};
   return {trace_detail::graph().add(n), index.width() + 1};
 }
-inline TracedBool bit(const TracedWord& word, int index) {
-  TraceNode n{TraceOp::Bit, {word.node()}, {1, 0, false}};
-  n.aux = {index};
-  return TracedBool(trace_detail::graph().add(n));
-}
 
 // Rom<T>::read with a traced address (found by argument-dependent lookup from hls/rom.h): the
 // words, then the one read beyond them.
@@ -322,7 +299,6 @@ inline std::vector<Fixed> evaluate_trace(const TraceGraph& graph, const std::map
         value[i] = exact(value[n.rom[address < words ? address : words]], n.shape);
         break;
       }
-      case TraceOp::Bit: value[i] = Fixed((in(0).raw() >> n.aux[0]) & 1, n.shape); break;
     }
   }
   std::vector<Fixed> outputs;

@@ -176,7 +176,6 @@ class TraceProgram {
           break;
         case TraceOp::IndexAdd: for (int i = 0; i < active; ++i) out[i] = a[i] + s.aux[0]; break;
         case TraceOp::RomRead: run_read(s, base, a, active); break;
-        case TraceOp::Bit: for (int i = 0; i < active; ++i) out[i] = (a[i] >> s.aux[0]) & 1; break;
       }
     }
   }

@@ -324,9 +324,6 @@ class XlsFunctionEmitter {
         names_[id] = rom_lines(n, values, rom_word(n, id, n.rom.back()), words);
         return;
       }
-      case TraceOp::Bit:
-        names_[id] = line(1, "bit_slice(" + names_[n.operands[0]] + ", start=" + std::to_string(n.aux[0]) + ", width=1)");
-        return;
     }
     throw std::invalid_argument("xls front end: node " + std::to_string(id) + " has an operation it cannot lower");
   }

@@ -44,6 +44,7 @@ struct SamplerFormats {
   Format weight;          // Ft * cos
   Format light_term;      // intensity * falloff
   Format irradiance;      // E per channel
+  Format coverage;        // the fraction of an STL entry's area that sees a light, from the host
   RsqrtConfig rsqrt;
 };
 

@@ -39,16 +39,4 @@ struct PixelRecord {
   Num cos_phi;
 };
 
-// Per-light visibility of one STL entry from the host's occlusion rays, 32 lights a word:
-// bit (l % 32) of word (l / 32) is set when light l is unoccluded.
-using VisibilityWord = uint32_t;
-constexpr int kLightsPerVisibilityWord = 32;
-
-// Bit `index` of a word of input bits.
-inline bool bit(VisibilityWord word, int index) { return (word >> index) & 1u; }
-
-inline int visibility_words(int light_count) {
-  return (light_count + kLightsPerVisibilityWord - 1) / kLightsPerVisibilityWord;
-}
-
 }  // namespace hls

@@ -1,6 +1,8 @@
 // Sampler kernel (pass 1 of the paper, eq. (3)): for each STL entry, the irradiance
 //   E(x_in) = sum over lights l of  V_l * L_l * falloff_l * Ft(eta, w_l) * max(N_in . w_l, 0)
-// with V_l the host's visibility bit. Directional lights have falloff 1; point lights 1/d^2,
+// with V_l the fraction of the entry's area that sees light l, from the host's occlusion rays
+// (the paper's V is one bit, the sample point's own ray: where a shadow's edge crosses the area
+// the whole area then takes the one point's light or darkness). Directional lights have falloff 1; point lights 1/d^2,
 // and their direction w = (p_l - x_in) / d needs 1/d = rsqrt(d^2) (hls/math.h: ROM seed and
 // Newton steps), from which both w and 1/d^2 follow without a divider.
 // Everything is in the host's normalised units (hls/kernels/formats.h).
@@ -33,15 +35,14 @@ struct SamplerConfig {
   Rom<Num> rsqrt_seeds;
 };
 
-// `Bits` is the type of the visibility words: VisibilityWord, or a traced word (hls/trace.h).
-template <class Num, class Bits>
-Rgb<Num> irradiance_at(const StlEntry<Num>& entry, const Bits* visibility, const SamplerConfig<Num>& config) {
+// `coverage` holds V_l for every light, in formats.coverage.
+template <class Num>
+Rgb<Num> irradiance_at(const StlEntry<Num>& entry, const Num* coverage, const SamplerConfig<Num>& config) {
   const SamplerFormats& f = config.formats;
   const Num zero = constant<Num>(0.0, f.irradiance);
   Rgb<Num> irradiance{zero, zero, zero};
   for (std::size_t l = 0; l < config.lights.size(); ++l) {
     const SamplerLight<Num>& light = config.lights[l];
-    const auto visible = bit(visibility[l / kLightsPerVisibilityWord], static_cast<int>(l % kLightsPerVisibilityWord));
     Vec3<Num> towards = light.direction_or_position;
     Num falloff = constant<Num>(1.0, f.falloff);
     if (light.is_point) {
@@ -56,25 +57,26 @@ Rgb<Num> irradiance_at(const StlEntry<Num>& entry, const Bits* visibility, const
     }
     const Num cos_theta = quantize(dot(entry.normal, towards), f.cos);
     const Num ft = schlick_transmittance(cos_theta, config.one_minus_f0, f.fresnel);
-    const Num weight = quantize(ft * max(cos_theta, constant<Num>(0.0, f.cos)), f.weight);
+    const Num lit_weight = quantize(ft * max(cos_theta, constant<Num>(0.0, f.cos)), f.weight);
+    const Num weight = quantize(lit_weight * coverage[l], f.weight);
     for (int c = 0; c < 3; ++c) {
       const Num term = quantize(quantize(light.intensity[c] * falloff, f.light_term) * weight, f.irradiance);
-      irradiance[c] = quantize(irradiance[c] + select(visible, term, zero), f.irradiance);
+      irradiance[c] = quantize(irradiance[c] + term, f.irradiance);
     }
   }
   return irradiance;
 }
 
-// Streams `count` STL entries (and their visibility words) to irradiance samples.
+// Streams `count` STL entries (each followed on `coverage` by its V_l of every light) to
+// irradiance samples.
 template <class Num>
-void sampler(Stream<StlEntry<Num>>& stl, Stream<VisibilityWord>& visibility, Stream<IrradianceSample<Num>>& out,
-             std::size_t count, const SamplerConfig<Num>& config) {
-  const int words = visibility_words(static_cast<int>(config.lights.size()));
-  std::vector<VisibilityWord> entry_visibility(words > 0 ? words : 1, 0u);
+void sampler(Stream<StlEntry<Num>>& stl, Stream<Num>& coverage, Stream<IrradianceSample<Num>>& out, std::size_t count,
+             const SamplerConfig<Num>& config) {
+  std::vector<Num> entry_coverage(config.lights.size());
   for (std::size_t i = 0; i < count; ++i) {
     const StlEntry<Num> entry = stl.read();
-    for (int w = 0; w < words; ++w) entry_visibility[w] = visibility.read();
-    out.write({entry.position, irradiance_at(entry, entry_visibility.data(), config), entry.area});
+    for (Num& v : entry_coverage) v = coverage.read();
+    out.write({entry.position, irradiance_at(entry, entry_coverage.data(), config), entry.area});
   }
 }
 

@@ -49,8 +49,8 @@ struct Unit {
   std::vector<Field> outputs;
 };
 
-// What the description depends on besides the formats: the frame's light count (the visibility
-// words) and the Rd table's size and interpolation (the address widths).
+// What the description depends on besides the formats: the frame's light count (the coverage
+// fields) and the Rd table's size and interpolation (the address widths).
 struct PipelineShape {
   int lights = 1;
   std::size_t table_entries = 1024;
@@ -139,9 +139,10 @@ inline std::vector<Field> computed_by(const Record& record, const std::string& u
 
 }  // namespace detail
 
-inline std::vector<std::string> visibility_fields(int lights) {
+// V_l of every light (hls/kernels/sampler.h), one field each.
+inline std::vector<std::string> coverage_fields(int lights) {
   std::vector<std::string> names;
-  for (int w = 0; w < visibility_words(lights); ++w) names.push_back("visibility" + std::to_string(w));
+  for (int l = 0; l < lights; ++l) names.push_back("coverage" + std::to_string(l));
   return names;
 }
 
@@ -150,8 +151,9 @@ inline Description describe_pipeline(const KernelFormats& f, const PipelineShape
   const AccumulatorFormats& af = f.accumulator;
   Description d;
 
-  Record stl{"stl", "an STL entry (x_in, N_in, area) and its visibility words, from the host", layout_fields<StlEntry>(f)};
-  for (const std::string& v : visibility_fields(shape.lights)) stl.fields.push_back({v, word_format(32), "host"});
+  Record stl{"stl", "an STL entry (x_in, N_in, area) and the fraction of its area each light reaches, from the host",
+             layout_fields<StlEntry>(f)};
+  for (const std::string& v : coverage_fields(shape.lights)) stl.fields.push_back({v, f.sampler.coverage, "host"});
   const Record irradiance{"irradiance", "the sampler's sample: x_in, E(x_in) (eq. 3) and area",
                           layout_fields<IrradianceSample>(f)};
   const Record asl{"asl", "an ASL word: x_in and its flux E * area, written by pass 1, read by pass 2", layout_fields<AslEntry>(f)};
@@ -161,7 +163,7 @@ inline Description describe_pipeline(const KernelFormats& f, const PipelineShape
   d.records = {stl, irradiance, asl, pixel, sum, l_sss};
 
   std::vector<std::string> sampler_in = {"x", "y", "z", "nx", "ny", "nz"};
-  for (const std::string& v : visibility_fields(shape.lights)) sampler_in.push_back(v);
+  for (const std::string& v : coverage_fields(shape.lights)) sampler_in.push_back(v);
   const Unit sampler{"sampler", "sampler", Stage::Pass1, "irradiance E of one STL entry from every light (eq. 3)",
                      taken_from(stl, sampler_in), computed_by(irradiance, "sampler")};
   std::vector<Field> compactor_out = {{"keep", word_format(1), ""}};

@@ -26,7 +26,7 @@ inline constexpr bool is_record<Record<Num>, Record> = true;
 template <class T, template <class> class Record>
 concept RecordOf = is_record<std::remove_const_t<T>, Record>;
 
-// Sampling Target List entry: what the host streams into pass 1 (besides the visibility words).
+// Sampling Target List entry: what the host streams into pass 1 (besides the coverage of the lights).
 template <RecordOf<StlEntry> Entry, class Visit>
 void visit_fields(Entry& e, const KernelFormats& f, Visit&& visit) {
   visit("x", e.position.x, f.sampler.position, "host");

@@ -120,11 +120,11 @@ void dump_golden_vectors(const std::string& dir, const FixedPointStreams<hls::Fi
     for (const auto& c : colours) out.push_back({c.r, c.g, c.b});
     return out;
   };
-  // The STL record as the top level takes it: the entry's fields, then its visibility words.
+  // The STL record as the top level takes it: the entry's fields, then the coverage of every light.
   std::vector<std::vector<Fixed>> stl = rows(s.stl);
-  const std::size_t words = s.stl.empty() ? 0 : s.visibility.size() / s.stl.size();
+  const std::size_t lights = static_cast<std::size_t>(s.lights);
   for (std::size_t i = 0; i < stl.size(); ++i)
-    for (std::size_t w = 0; w < words; ++w) stl[i].push_back(Fixed(s.visibility[i * words + w], 32, 0, false));
+    for (std::size_t l = 0; l < lights; ++l) stl[i].push_back(s.coverage[i * lights + l]);
   write("sampler_in", d.record("stl").fields, stl);
   write("sampler_out", d.record("irradiance").fields, rows(s.irradiance));
   write("compactor_out", d.record("asl").fields, rows(s.asl));

@@ -1,5 +1,5 @@
 // Drives the HLS kernels over a frame: the host side of the hardware pipeline.
-//   pass 1: STL entries + visibility -> sampler -> compactor -> ASL (a RAM)
+//   pass 1: STL entries + light coverage -> sampler -> compactor -> ASL (a RAM)
 //   pass 2: pixel records -> accumulator lanes (ASL, Rd ROM) -> L_sss
 // Templated over the kernels' number type: float ("float" mode) or hls::Fixed ("fixed" mode).
 // The host normalises what it sends (PipelineRegisters) so that the kernels' ranges do not depend on
@@ -46,7 +46,7 @@ float radiance_from_kernel(const Num& kernel_value, double radiance_scale) {
 PipelineRegisters pipeline_registers(const PreparedFrame& frame, const SampleSet& samples, const RdTable& table,
                            const hls::Format& entry_format);
 
-// Everything the host prepares for pass 1 and pass 2 of a frame: the STL with its visibility
+// Everything the host prepares for pass 1 and pass 2 of a frame: the STL with its light coverage
 // words, the Rd table's words and the registers.
 struct PipelineInputs {
   SampledSurface surface;
@@ -116,7 +116,7 @@ struct PipelineSetup {
 template <class Num>
 struct FixedPointStreams {
   const std::vector<hls::StlEntry<Num>>& stl;
-  const std::vector<uint32_t>& visibility;
+  const std::vector<Num>& coverage;  // entry-major, every light
   int lights;
   const std::vector<hls::IrradianceSample<Num>>& irradiance;
   const std::vector<hls::AslEntry<Num>>& asl;
@@ -224,6 +224,14 @@ std::vector<hls::StlEntry<Num>> stl_entries(const Scene& scene, const PipelineIn
   return entries;
 }
 
+// The STL entries' coverage V of every light (entry-major), in formats.sampler.coverage.
+template <class Num>
+std::vector<Num> stl_coverage(const PipelineInputs& prepared, const hls::KernelFormats& formats) {
+  std::vector<Num> coverage;
+  for (float v : prepared.surface.coverage) coverage.push_back(hls::constant<Num>(v, formats.sampler.coverage));
+  return coverage;
+}
+
 // The pixel records of a frame in the kernels' normalised units.
 template <class Num>
 std::vector<hls::PixelRecord<Num>> pixel_records(const std::vector<PixelHit>& hits, const PipelineRegisters& k,
@@ -235,10 +243,11 @@ std::vector<hls::PixelRecord<Num>> pixel_records(const std::vector<PixelHit>& hi
   return records;
 }
 
-// Pass 1 of a frame: the STL entries and visibility words through the sampler and the compactor.
+// Pass 1 of a frame: the STL entries and their coverage through the sampler and the compactor.
 template <class Num>
 struct Pass1 {
   std::vector<hls::StlEntry<Num>> stl;
+  std::vector<Num> coverage;                        // V of every light, entry-major
   std::vector<hls::IrradianceSample<Num>> samples;  // the sampler's output (for the golden vectors)
   std::vector<hls::AslEntry<Num>> asl;
   hls::CompactorCounts counts;
@@ -247,13 +256,14 @@ template <class Num>
 Pass1<Num> run_pass1(const Scene& scene, const PipelineInputs& prepared, const hls::KernelFormats& formats) {
   Pass1<Num> result;
   result.stl = stl_entries<Num>(scene, prepared, formats);
+  result.coverage = stl_coverage<Num>(prepared, formats);
   const std::size_t n = result.stl.size();
   hls::Stream<hls::StlEntry<Num>> stl("stl");
-  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  hls::Stream<Num> coverage("coverage");
   for (const auto& entry : result.stl) stl.write(entry);
-  for (uint32_t word : prepared.surface.visibility) visibility.write(word);
+  for (const Num& v : result.coverage) coverage.write(v);
   hls::Stream<hls::IrradianceSample<Num>> irradiance("irradiance");
-  hls::sampler(stl, visibility, irradiance, n, sampler_config<Num>(scene, prepared.registers, formats.sampler));
+  hls::sampler(stl, coverage, irradiance, n, sampler_config<Num>(scene, prepared.registers, formats.sampler));
   while (!irradiance.empty()) result.samples.push_back(irradiance.read());
   for (const auto& sample : result.samples) irradiance.write(sample);
   const Num threshold = hls::constant<Num>(scene.algorithm.threshold / prepared.registers.irradiance_scale,
@@ -334,7 +344,7 @@ SubsurfaceResult kernel_subsurface(const PreparedFrame& frame, const PipelineSet
   if constexpr (std::is_same_v<Num, hls::Fixed>) {
     if (!setup.golden_vectors_dir.empty())
       dump_golden_vectors(setup.golden_vectors_dir,
-                          {pass1.stl, surface.visibility, static_cast<int>(scene.lights.size()), pass1.samples, asl, rom, records, kernel_out, formats},
+                          {pass1.stl, pass1.coverage, static_cast<int>(scene.lights.size()), pass1.samples, asl, rom, records, kernel_out, formats},
                           {{"radiance_scale", k.radiance_scale}, {"asl_count", counts.kept},
                            {"asl_overflow", counts.overflow}, {"lanes", setup.lanes}});
   }

@@ -25,6 +25,7 @@ std::vector<OptionSpec> with_scene_options(std::vector<OptionSpec> specs) {
       {"table-mapping", "NAME", "Rd table address: r (paper) | r2 | log_r2"},
       {"interpolate", "", "interpolate between Rd table words (r and r2 mappings)"},
       {"relax", "N", "Lloyd steps centring each STL sample on its area when the mesh is subsampled (default 3)"},
+      {"coverage-rays", "N", "occlusion rays per light over each STL sample's area, V = the fraction that reach the light (default 8; 1: the sample's own, the paper's)"},
       {"footprint", "NAME", "what a sample's Rd stands for: gaussian (its area, default) | point (the paper's)"},
       {"near-field", "NAME", "Rd near x_out from: pixel (the irradiance of the pixels around it, default) | samples (the paper's)"},
       {"threshold", "E", "ASL irradiance threshold (default 0: every lit sample)"},
@@ -82,6 +83,7 @@ Scene scene_from_options(const CommandLine& cli) {
   if (const auto mapping = cli.get("table-mapping")) root["algorithm"]["table_mapping"] = *mapping;
   if (cli.has("interpolate")) root["algorithm"]["table_interpolation"] = true;
   if (cli.has("relax")) root["algorithm"]["relaxation_steps"] = cli.get_int("relax", 0);
+  if (cli.has("coverage-rays")) root["algorithm"]["coverage_rays"] = cli.get_int("coverage-rays", 0);
   if (const auto footprint = cli.get("footprint")) root["algorithm"]["footprint"] = *footprint;
   if (const auto near_field = cli.get("near-field")) root["algorithm"]["near_field"] = *near_field;
   if (cli.has("threshold")) root["algorithm"]["threshold"] = cli.get_double("threshold", 0.0);
@@ -103,7 +105,7 @@ std::string scene_key(const Scene& scene, Mode mode, const Profile* profile) {
       for (const char* approximation : {"table_size", "table_range_mm", "table_mapping", "table_interpolation",
                                         "table_log_mantissa_bits", "threshold", "asl_capacity", "sampling", "grid_cells",
                                         "normal_bins", "stl_capacity", "seed", "virtual_points", "footprint",
-                                        "near_field", "relaxation_steps", "output_stride"})
+                                        "near_field", "relaxation_steps", "coverage_rays", "output_stride"})
         a.erase(approximation);
       if (a.empty()) root.erase("algorithm");  // as if none of them had been given
     }

@@ -75,10 +75,6 @@ std::vector<Num> in_port_order(const Unit& unit, const std::vector<Field>& ports
   return ordered;
 }
 
-// The visibility word of a port value: a plain word in C-simulation, a traced one when recording.
-uint32_t visibility_word(const Fixed& v) { return static_cast<uint32_t>(v.raw()); }
-hls::TracedWord visibility_word(const Traced& v) { return hls::TracedWord(v.node()); }
-
 // A unit call: its outputs by name from its ports, for both number types.
 struct UnitCall {
   std::function<Named<Fixed>(const Ports<Fixed>&)> fixed;
@@ -151,7 +147,9 @@ std::vector<TracedUnit> trace_units(const hls::pipeline::Description& descriptio
   const hls::AccumulatorFormats& af = f.accumulator;
   const PipelineInputs prepared = pipeline_inputs(frame, f);
   const PipelineRegisters& k = prepared.registers;
-  const int words = hls::visibility_words(static_cast<int>(scene.lights.size()));
+  const std::size_t lights = scene.lights.size();
+  const std::vector<std::string> coverage_names = hls::pipeline::coverage_fields(static_cast<int>(lights));
+  const auto coverage = stl_coverage<Fixed>(prepared, f);
   const auto entries = stl_entries<Fixed>(scene, prepared, f);
   const auto records = pixel_records<Fixed>(frame.pixels, k, af);
   const auto fixed_rom = rd_rom<Fixed>(prepared.table, k, f.rd_rom);
@@ -159,15 +157,14 @@ std::vector<TracedUnit> trace_units(const hls::pipeline::Description& descriptio
   std::map<std::string, UnitCall> calls;
   std::map<std::string, std::vector<Named<Fixed>>> frame_inputs;
 
-  // Sampler: one STL entry and its visibility words to E.
+  // Sampler: one STL entry and the coverage of every light to E.
   auto sampler = [&](const auto& in, const auto& config) {
     using Num = std::decay_t<decltype(in["x"])>;
     const auto entry = record_from<hls::StlEntry<Num>>(in, f);
-    std::vector<decltype(visibility_word(in["x"]))> bits;
-    for (const std::string& name : hls::pipeline::visibility_fields(static_cast<int>(scene.lights.size())))
-      bits.push_back(visibility_word(in[name]));
+    std::vector<Num> entry_coverage;
+    for (const std::string& name : coverage_names) entry_coverage.push_back(in[name]);
     Named<Num> out;
-    add_rgb(out, "e", hls::irradiance_at(entry, bits.data(), config));
+    add_rgb(out, "e", hls::irradiance_at(entry, entry_coverage.data(), config));
     return out;
   };
   calls["sampler"] = {[&](const Ports<Fixed>& in) { return sampler(in, fixed_sampler); },
@@ -175,8 +172,7 @@ std::vector<TracedUnit> trace_units(const hls::pipeline::Description& descriptio
   for (std::size_t i = 0; i < entries.size(); ++i) {
     Named<Fixed> in;
     add_fields(in, entries[i], f);
-    const auto names = hls::pipeline::visibility_fields(static_cast<int>(scene.lights.size()));
-    for (int w = 0; w < words; ++w) in.emplace(names[w], Fixed(prepared.surface.visibility[i * words + w], 32, 0, false));
+    for (std::size_t l = 0; l < lights; ++l) in.emplace(coverage_names[l], coverage[i * lights + l]);
     frame_inputs["sampler"].push_back(in);
   }
 
@@ -195,7 +191,7 @@ std::vector<TracedUnit> trace_units(const hls::pipeline::Description& descriptio
   };
   calls["compactor"] = {compactor, compactor};
   for (std::size_t i = 0; i < entries.size(); ++i) {
-    const hls::Rgb<Fixed> e = hls::irradiance_at(entries[i], &prepared.surface.visibility[i * words], fixed_sampler);
+    const hls::Rgb<Fixed> e = hls::irradiance_at(entries[i], &coverage[i * lights], fixed_sampler);
     Named<Fixed> in;
     add_fields(in, hls::IrradianceSample<Fixed>{entries[i].position, e, entries[i].area}, f);
     frame_inputs["compactor"].push_back(in);

@@ -1,6 +1,5 @@
 #include "host/physics/reference.h"
 
-#include "hls/kernels/records.h"
 #include "host/physics/flux_tree.h"
 #include "host/support/metrics.h"
 #include "host/support/parallel.h"
@@ -23,13 +22,13 @@ double reference_fresnel_transmittance(double eta, double cos_theta) {
 
 std::vector<glm::dvec3> reference_irradiance(const Scene& scene, const SampledSurface& surface) {
   const std::size_t n = surface.samples.positions.size();
-  const int words = hls::visibility_words(static_cast<int>(scene.lights.size()));
+  const std::size_t lights = scene.lights.size();
   std::vector<glm::dvec3> irradiance(n, glm::dvec3(0.0));
   for (std::size_t i = 0; i < n; ++i)
-    for (std::size_t l = 0; l < scene.lights.size(); ++l)
-      if ((surface.visibility[i * words + l / 32] >> (l % 32)) & 1u)
-        irradiance[i] += unoccluded_irradiance(scene, scene.lights[l], glm::dvec3(surface.samples.positions[i]),
-                                               glm::dvec3(surface.samples.normals[i]));
+    for (std::size_t l = 0; l < lights; ++l)
+      irradiance[i] += static_cast<double>(surface.coverage[i * lights + l]) *
+                       unoccluded_irradiance(scene, scene.lights[l], glm::dvec3(surface.samples.positions[i]),
+                                             glm::dvec3(surface.samples.normals[i]));
   return irradiance;
 }
 

@@ -14,8 +14,8 @@ namespace sss {
 // (its resolution, work and estimated error, for report.json).
 SubsurfaceResult reference_subsurface(const PreparedFrame& frame);
 
-// Eq. (3): the irradiance E entering at each STL sample from the lights its visibility bits say
-// it sees (per mm^2).
+// Eq. (3): the irradiance E entering at each STL sample, each light's weighted by the fraction
+// of the sample's area it reaches (per mm^2).
 std::vector<glm::dvec3> reference_irradiance(const Scene& scene, const SampledSurface& surface);
 
 // Schlick transmittance 1 - F(cos), F = F0 + (1 - F0)(1 - cos)^5, F0 = ((eta-1)/(eta+1))^2;

@@ -25,7 +25,7 @@ PreparedFrame prepare_frame(const Scene& scene) {
 }
 
 SampledSurface sample_surface(const PreparedFrame& frame, const SampleSet& samples) {
-  return {samples, frame.rays->visibility(samples.positions, samples.normals, frame.scene.lights)};
+  return {samples, frame.rays->coverage(samples, frame.scene.lights)};
 }
 
 }  // namespace sss

@@ -49,10 +49,11 @@ struct SubsurfaceResult {
   double stl_ms = 0.0, rd_table_ms = 0.0, pass1_per_frame_ms = 0.0;
 };
 
-// Samples (x_in, N_in, area) with the visibility words of every light.
+// Samples (x_in, N_in, area) with the coverage V of every light: coverage[i * lights + l] is the
+// fraction of sample i's coverage points that light l reaches.
 struct SampledSurface {
   SampleSet samples;
-  std::vector<uint32_t> visibility;
+  std::vector<float> coverage;
 };
 SampledSurface sample_surface(const PreparedFrame& frame, const SampleSet& samples);
 

@@ -1,6 +1,5 @@
 #include "host/scene/ray_scene.h"
 
-#include "hls/kernels/records.h"
 #include "host/support/parallel.h"
 
 #include <cmath>
@@ -115,25 +114,26 @@ bool RayScene::light_visible(glm::vec3 origin, glm::vec3 normal, const Light& li
   return ray.tfar >= 0.0f;  // Embree sets tfar to -inf on a hit
 }
 
-std::vector<uint32_t> RayScene::visibility(const std::vector<glm::vec3>& positions,
-                                           const std::vector<glm::vec3>& normals,
-                                           const std::vector<Light>& lights) const {
-  const int words = hls::visibility_words(static_cast<int>(lights.size()));
-  std::vector<uint32_t> bits(positions.size() * words, 0u);
-  Progress progress("occlusion rays", positions.size());
-  parallel_for(positions.size(), 64, [&](std::size_t begin, std::size_t end) {
+std::vector<float> RayScene::coverage(const SampleSet& samples, const std::vector<Light>& lights) const {
+  const std::size_t n = samples.positions.size();
+  std::vector<float> fractions(n * lights.size(), 0.0f);
+  Progress progress("occlusion rays", n);
+  parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
     for (std::size_t i = begin; i < end; ++i) {
+      const int first = samples.coverage_offsets[i], last = samples.coverage_offsets[i + 1];
       for (std::size_t l = 0; l < lights.size(); ++l) {
-        const glm::vec3 towards = lights[l].type == Light::Type::Directional
-                                      ? -lights[l].direction
-                                      : lights[l].position - positions[i];
-        if (!(glm::dot(normals[i], towards) > 0.0f)) continue;
-        if (light_visible(positions[i], normals[i], lights[l]))
-          bits[i * words + l / hls::kLightsPerVisibilityWord] |= 1u << (l % hls::kLightsPerVisibilityWord);
+        int reached = 0;
+        for (int p = first; p < last; ++p) {
+          const glm::vec3 position = samples.coverage_positions[p], normal = samples.coverage_normals[p];
+          const glm::vec3 towards = lights[l].type == Light::Type::Directional ? -lights[l].direction
+                                                                               : lights[l].position - position;
+          if (glm::dot(normal, towards) > 0.0f && light_visible(position, normal, lights[l])) ++reached;
+        }
+        fractions[i * lights.size() + l] = static_cast<float>(reached) / static_cast<float>(last - first);
       }
     }
   }, &progress);
-  return bits;
+  return fractions;
 }
 
 }  // namespace sss

@@ -1,9 +1,10 @@
 // The Embree 3 scene of one mesh: primary rays from a pinhole camera give the pixel records
-// (x_out, N_out, w_out) that pass 2 consumes; occlusion rays give the per-light visibility
-// bits that pass 1 consumes.
+// (x_out, N_out, w_out) that pass 2 consumes; occlusion rays give the fraction of each STL
+// sample's area every light reaches, which pass 1 consumes.
 #pragma once
 
 #include "host/scene/mesh.h"
+#include "host/scene/sampling.h"
 #include "host/scene/scene.h"
 
 #include <embree3/rtcore.h>
@@ -35,10 +36,9 @@ class RayScene {
   // light is unblocked.
   bool light_visible(glm::vec3 origin, glm::vec3 normal, const Light& light) const;
 
-  // Visibility words (hls::VisibilityWord layout) for each point against every light; a point
-  // whose normal faces away from a light gets 0 for it (its own surface occludes it).
-  std::vector<uint32_t> visibility(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
-                                   const std::vector<Light>& lights) const;
+  // For each sample and light (sample-major), the fraction of the sample's coverage points that
+  // see the light; a point whose normal faces away from it does not (its own surface occludes it).
+  std::vector<float> coverage(const SampleSet& samples, const std::vector<Light>& lights) const;
 
  private:
   const Mesh& mesh_;

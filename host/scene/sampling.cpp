@@ -349,8 +349,41 @@ void take_mean_normals(const AreaElements& elements, const std::vector<int>& own
 // off the centre of the area it stands for puts that area's light off by as much, which shows as
 // a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
 // the samples from `first_movable` on move, and they take their area's mean normal direction.
-std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& positions, std::vector<glm::vec3>& normals,
-                                 int relaxation_steps, std::size_t first_movable = 0) {
+// Each sample's own point for its coverage: the paper's single ray (also a vertex's, whose
+// one-third area is the mesh's finest).
+void take_own_coverage_points(SampleSet& set) {
+  set.coverage_positions = set.positions;
+  set.coverage_normals = set.normals;
+  set.coverage_offsets.resize(set.positions.size() + 1);
+  for (std::size_t i = 0; i < set.coverage_offsets.size(); ++i) set.coverage_offsets[i] = static_cast<int>(i);
+}
+
+// Of each sample's elements, `per_sample` spread over them in their order (which follows the
+// mesh's faces, so that they fall apart over the area), or all of them where there are fewer.
+void take_coverage_points(const AreaElements& elements, const std::vector<int>& owner, int per_sample, SampleSet& set) {
+  const std::size_t n = set.positions.size();
+  std::vector<std::vector<int>> members(n);
+  for (std::size_t e = 0; e < owner.size(); ++e) members[owner[e]].push_back(static_cast<int>(e));
+  set.coverage_offsets.assign(1, 0);
+  for (std::size_t s = 0; s < n; ++s) {
+    const std::vector<int>& m = members[s];
+    const std::size_t count = std::min<std::size_t>(m.size(), static_cast<std::size_t>(per_sample));
+    for (std::size_t j = 0; j < count; ++j) {
+      const int e = m[(2 * j + 1) * m.size() / (2 * count)];
+      set.coverage_positions.push_back(elements.positions[e]);
+      set.coverage_normals.push_back(elements.normals[e]);
+    }
+    if (count == 0) {  // an area too small for an element of its own: the sample's own point
+      set.coverage_positions.push_back(set.positions[s]);
+      set.coverage_normals.push_back(set.normals[s]);
+    }
+    set.coverage_offsets.push_back(static_cast<int>(set.coverage_positions.size()));
+  }
+}
+
+void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int coverage_rays, std::size_t first_movable = 0) {
+  std::vector<glm::vec3>& positions = set.positions;
+  std::vector<glm::vec3>& normals = set.normals;
   constexpr int kElementsPerSample = 64;
   const double spacing = std::sqrt(surface_area(mesh) / std::max<std::size_t>(positions.size(), 1));
   const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
@@ -379,10 +412,12 @@ std::vector<double> sample_areas(const Mesh& mesh, std::vector<glm::vec3>& posit
     owner = nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine);
     take_mean_normals(elements, owner, first_movable, normals);
   }
-  std::vector<double> areas(positions.size(), 0.0);
-  for (std::size_t e = 0; e < owner.size(); ++e) areas[owner[e]] += elements.areas[e];
-  return areas;
+  set.areas.assign(positions.size(), 0.0);
+  for (std::size_t e = 0; e < owner.size(); ++e) set.areas[owner[e]] += elements.areas[e];
+  if (coverage_rays == 1) take_own_coverage_points(set);
+  else take_coverage_points(elements, owner, coverage_rays, set);
 }
+
 
 struct Grid {
   glm::vec3 lo;
@@ -472,7 +507,7 @@ int normal_bin(glm::vec3 normal, int k) {
   return i * 2 * k + j;
 }
 
-SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps) {
+SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps, int coverage_rays) {
   SampleSet set;
   set.strategy = "all";
   set.positions = mesh.positions;
@@ -480,6 +515,7 @@ SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int 
   const int missing = minimum_points - static_cast<int>(mesh.positions.size());
   if (missing <= 0) {
     set.areas = vertex_areas(mesh);
+    take_own_coverage_points(set);
     return set;
   }
   const AreaElements virtual_points = surface_points(mesh, missing, seed);
@@ -489,7 +525,7 @@ SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int 
   // The vertices' own one-thirds are lumps too coarse for a sparse mesh: measure the areas with a
   // dense set of elements instead. The virtual points, placed at random, are relaxed into the
   // gaps between the vertices (which stay where they are).
-  set.areas = sample_areas(mesh, set.positions, set.normals, relaxation_steps, mesh.positions.size());
+  sample_areas(mesh, set, relaxation_steps, coverage_rays, mesh.positions.size());
   return set;
 }
 
@@ -500,7 +536,8 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
     // Virtual points only where they at least double the samples: a few dropped among the vertices
     // break their regular spacing and show as spots (docs/accuracy.md).
     const bool sparse = 2 * vertex_count <= capacity;
-    SampleSet set = all_vertices(mesh, params.virtual_points && sparse ? capacity : 0, params.seed, params.relaxation_steps);
+    SampleSet set = all_vertices(mesh, params.virtual_points && sparse ? capacity : 0, params.seed, params.relaxation_steps,
+                                 params.coverage_rays);
     set.strategy = set.virtual_points > 0 ? "all+virtual" : "all";
     return set;
   }
@@ -542,7 +579,7 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
     set.positions.push_back(mesh.positions[v]);
     set.normals.push_back(mesh.normals[v]);
   }
-  set.areas = sample_areas(mesh, set.positions, set.normals, params.relaxation_steps);
+  sample_areas(mesh, set, params.relaxation_steps, params.coverage_rays);
   return set;
 }
 

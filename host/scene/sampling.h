@@ -14,6 +14,11 @@ struct SampleSet {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;
   std::vector<double> areas;  // scene units^2; they sum to the mesh's surface area
+  // Points spread over each sample's area (sample i's from coverage_offsets[i] up to
+  // coverage_offsets[i + 1]), from which the host's occlusion rays measure the fraction of the
+  // area each light reaches (hls/kernels/sampler.h).
+  std::vector<glm::vec3> coverage_positions, coverage_normals;
+  std::vector<int> coverage_offsets;
   int virtual_points = 0;     // how many of them are not mesh vertices
   std::string strategy;       // the strategy actually used (auto resolves to linear or grid)
   int grid_cells = 0;         // cells per axis, for the grid strategies
@@ -34,11 +39,12 @@ struct SampleSet {
 // Areas: every element of a dense deterministic subdivision of the surface (about 64 per sample)
 // goes to the nearest chosen point whose normal agrees, so the areas sum to the surface area
 // whatever the count, without the noise of a few random or vertex elements per sample.
+// Coverage points: params.coverage_rays of each sample's elements, or a vertex's own point.
 SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params);
 
 // Every vertex with its own one-third area; for meshes with fewer vertices than `minimum_points`,
 // virtual points fill up to it (relaxed into the gaps between the vertices) as in build_sample_set.
-SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps);
+SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps, int coverage_rays);
 
 // Latitude-longitude bin of a unit normal among 2 k^2 bins (k polar, 2k azimuthal).
 int normal_bin(glm::vec3 normal, int k);

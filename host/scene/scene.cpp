@@ -150,7 +150,7 @@ Camera parse_camera(const json& value, const std::string& where) {
 AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
   require_known_keys(value, {"stl_capacity", "sampling", "grid_cells", "normal_bins", "seed", "virtual_points",
                              "asl_capacity", "threshold", "table_size", "table_range_mm", "table_mapping",
-                             "table_interpolation", "table_log_mantissa_bits", "footprint", "near_field", "reference_tolerance", "relaxation_steps", "output_stride"},
+                             "table_interpolation", "table_log_mantissa_bits", "footprint", "near_field", "reference_tolerance", "relaxation_steps", "coverage_rays", "output_stride"},
                      where);
   AlgorithmParams a;
   if (value.contains("stl_capacity")) a.stl_capacity = integer(value["stl_capacity"], where + ".stl_capacity", 1, 1 << 24);
@@ -169,6 +169,7 @@ AlgorithmParams parse_algorithm(const json& value, const std::string& where) {
     a.table_log_mantissa_bits = integer(value["table_log_mantissa_bits"], where + ".table_log_mantissa_bits", 0, 16);
   if (value.contains("relaxation_steps"))
     a.relaxation_steps = integer(value["relaxation_steps"], where + ".relaxation_steps", 0, 64);
+  if (value.contains("coverage_rays")) a.coverage_rays = integer(value["coverage_rays"], where + ".coverage_rays", 1, 64);
   if (value.contains("footprint")) a.footprint = parse_footprint(value["footprint"].get<std::string>());
   if (value.contains("near_field")) a.near_field = parse_near_field(value["near_field"].get<std::string>());
   if (value.contains("output_stride")) a.output_stride = integer(value["output_stride"], where + ".output_stride", 1, 16);

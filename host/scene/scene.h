@@ -50,6 +50,7 @@ struct AlgorithmParams {
   uint64_t seed = 1;     // Random and the in-group choices
   bool virtual_points = true;  // fill the STL with area-distributed surface points on sparse meshes
   int relaxation_steps = 3;    // Lloyd steps centring each subsampled or virtual sample on its area
+  int coverage_rays = 8;       // occlusion rays per light over each sample's area (1: its own point, the paper's)
   int asl_capacity = 2048;
   double threshold = 0.0;     // ASL keeps samples whose irradiance exceeds this (any channel)
   int table_size = 1024;

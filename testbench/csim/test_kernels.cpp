@@ -55,12 +55,13 @@ TEST_CASE("kernels: fixed sampler within the bound its widths imply (directional
   //        |d(N.w)| <= 2 sqrt(3) h_n (+ the product of both, negligible), then rounded: + h_cos;
   //   Ft = (1 - F0)(1 - (1 - c)^5): slope at most 5, and 5 roundings of the fresnel format each
   //        amplified by at most 5 (the fifth power's slope), plus the rounded constant: 26 h_f;
-  //   weight = Ft * max(cos, 0): dFt + dcos, rounded: + h_w;
+  //   weight = Ft * max(cos, 0): dFt + dcos, rounded: + h_w; times the coverage V <= 1 (eighths,
+  //        exact in its format), rounded again: + h_w;
   //   term = I * weight: I <= 1 so I dweight + weight dI (dI = h_I), rounded twice: + h_t + h_E;
   //   E: the sum of terms, one rounding per light: + h_E.
   const double d_cos = 2.0 * std::sqrt(3.0) * half_lsb(f.normal) + half_lsb(f.cos);
   const double d_ft = 5.0 * d_cos + 26.0 * half_lsb(f.fresnel);
-  const double d_weight = d_ft + d_cos + half_lsb(f.weight);
+  const double d_weight = d_ft + d_cos + 2.0 * half_lsb(f.weight);
   const double d_term = d_weight + half_lsb(f.intensity) + half_lsb(f.light_term) + 2.0 * half_lsb(f.irradiance);
   std::mt19937_64 rng(5);
   std::uniform_real_distribution<double> unit(-1.0, 1.0), share(0.0, 1.0);
@@ -76,13 +77,19 @@ TEST_CASE("kernels: fixed sampler within the bound its widths imply (directional
     }
     for (double& i : intensity) i /= std::max(total, 1.0);  // the host's normalisation: E <= 1
     const glm::dvec3 x(unit(rng), unit(rng), unit(rng)), n = random_unit(rng);
-    const hls::VisibilityWord visible = static_cast<hls::VisibilityWord>(rng() & 7u);
+    std::vector<Fixed> fixed_coverage;
+    std::vector<float> float_coverage;
+    for (int l = 0; l < lights; ++l) {
+      const float v = static_cast<float>(rng() % 9) / 8.0f;
+      fixed_coverage.push_back(hls::constant<Fixed>(v, f.coverage));
+      float_coverage.push_back(v);
+    }
     const auto fixed_config = directional_config<Fixed>(towards, intensity, f);
     const auto float_config = directional_config<float>(towards, intensity, f);
     const hls::Rgb<Fixed> e_fixed = hls::irradiance_at<Fixed>(
-        {to_kernel<Fixed>(x, f.position), to_kernel<Fixed>(n, f.normal), Fixed()}, &visible, fixed_config);
+        {to_kernel<Fixed>(x, f.position), to_kernel<Fixed>(n, f.normal), Fixed()}, fixed_coverage.data(), fixed_config);
     const hls::Rgb<float> e_float = hls::irradiance_at<float>(
-        {to_kernel<float>(x, f.position), to_kernel<float>(n, f.normal), 0.0f}, &visible, float_config);
+        {to_kernel<float>(x, f.position), to_kernel<float>(n, f.normal), 0.0f}, float_coverage.data(), float_config);
     INFO("trial " << trial);
     REQUIRE(std::abs(e_fixed.g.to_double() - e_float.g) <= lights * d_term + 1e-6);
   }
@@ -204,10 +211,10 @@ TEST_CASE("kernels: irradiance beyond the format saturates, is counted, and neve
   std::vector<glm::dvec3> towards(16, glm::dvec3(0, 0, 1));
   std::vector<double> intensity(16, 0.9);
   const auto config = directional_config<Fixed>(towards, intensity, f);
-  const hls::VisibilityWord visible = 0xFFFFu;
+  const std::vector<Fixed> coverage(16, hls::constant<Fixed>(1.0, f.coverage));
   const hls::Rgb<Fixed> e = hls::irradiance_at<Fixed>(
-      {to_kernel<Fixed>(glm::dvec3(0.0), f.position), to_kernel<Fixed>(glm::dvec3(0, 0, 1), f.normal), Fixed()}, &visible,
-      config);
+      {to_kernel<Fixed>(glm::dvec3(0.0), f.position), to_kernel<Fixed>(glm::dvec3(0, 0, 1), f.normal), Fixed()},
+      coverage.data(), config);
   CHECK(e.r.to_double() == f.irradiance.max_value());  // saturated at the top, not wrapped to a small value
   const nlohmann::json report = profile->saturation_report();
   CHECK(report["sampler"]["signals"]["irradiance"].get<int>() > 0);

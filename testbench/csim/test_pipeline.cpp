@@ -60,8 +60,8 @@ TEST_CASE("pipeline: every unit input and record field comes from a field of the
                            f->format.frac == 0 && source->format.width < f->format.width;
       CHECK((same || widened));
     }
-    // 40 lights take two visibility words; the ASL's write enable is an output of one bit.
-    CHECK(d.unit("sampler").inputs.size() == 8);
+    // 40 lights take 40 coverage fields; the ASL's write enable is an output of one bit.
+    CHECK(d.unit("sampler").inputs.size() == 6 + 40);
     CHECK(origin_field(d, d.asl_write_enable)->format.width == 1);
   }
 }

@@ -130,19 +130,21 @@ TEST_CASE("render: a fully occluded light gives zero irradiance", "[render]") {
   const RayScene rays(mesh);
   Light light;
   light.direction = {0, 0, -1};
-  const std::vector<uint32_t> bits = rays.visibility(mesh.positions, mesh.normals, {light});
-  for (int v = 0; v < 4; ++v) CHECK(bits[v] == 0u);
-  for (int v = 4; v < 8; ++v) CHECK(bits[v] == 1u);
+  // Every vertex a sample with its own point as its only coverage point.
+  const SampleSet samples = all_vertices(mesh, 0, 1, 0, 1);
+  const std::vector<float> coverage = rays.coverage(samples, {light});
+  for (int v = 0; v < 4; ++v) CHECK(coverage[v] == 0.0f);
+  for (int v = 4; v < 8; ++v) CHECK(coverage[v] == 1.0f);
 
   hls::Stream<hls::StlEntry<float>> stl("stl");
-  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  hls::Stream<float> coverage_stream("coverage");
   for (int v = 0; v < 8; ++v) {
     stl.write({{mesh.positions[v].x, mesh.positions[v].y, mesh.positions[v].z}, {0, 0, 1}, 1.0f});
-    visibility.write(bits[v]);
+    coverage_stream.write(coverage[v]);
   }
   const hls::SamplerConfig<float> config = sampler_with({{false, {0, 0, 1}, 1.0f, {1, 1, 1}}}, 0.04f);
   hls::Stream<hls::IrradianceSample<float>> out("irradiance");
-  hls::sampler(stl, visibility, out, 8, config);
+  hls::sampler(stl, coverage_stream, out, 8, config);
   for (int v = 0; v < 8; ++v) {
     const hls::IrradianceSample<float> s = out.read();
     if (v < 4) CHECK(hls::max_channel(s.irradiance) == 0.0f);
@@ -165,25 +167,25 @@ TEST_CASE("render: the compactor keeps irradiance above the threshold and counts
 
 TEST_CASE("render: light from behind a surface does not enter it", "[render]") {
   hls::Stream<hls::StlEntry<float>> stl("stl");
-  hls::Stream<hls::VisibilityWord> visibility("visibility");
+  hls::Stream<float> coverage("coverage");
   stl.write({{0, 0, 0}, {0, 0, 1}, 1.0f});
-  visibility.write(1u);
+  coverage.write(1.0f);
   const hls::SamplerConfig<float> config = sampler_with({{false, {0, 0, -1}, 1.0f, {1, 1, 1}}}, 0.04f);
   hls::Stream<hls::IrradianceSample<float>> out("irradiance");
-  hls::sampler(stl, visibility, out, 1, config);
+  hls::sampler(stl, coverage, out, 1, config);
   CHECK(hls::max_channel(out.read().irradiance) == 0.0f);
 }
 
 TEST_CASE("render: a point light's irradiance falls off as 1/d^2", "[render]") {
   auto irradiance_at_distance = [](float d) {
     hls::Stream<hls::StlEntry<float>> stl("stl");
-    hls::Stream<hls::VisibilityWord> visibility("visibility");
+    hls::Stream<float> coverage("coverage");
     stl.write({{0, 0, 0}, {0, 0, 1}, 1.0f});
-    visibility.write(1u);
+    coverage.write(1.0f);
     // Reference distance 1: the intensity is the irradiance at unit distance.
     const hls::SamplerConfig<float> config = sampler_with({{true, {0, 0, d}, 1.0f, {1, 1, 1}}}, 0.0f);
     hls::Stream<hls::IrradianceSample<float>> out("irradiance");
-    hls::sampler(stl, visibility, out, 1, config);
+    hls::sampler(stl, coverage, out, 1, config);
     return out.read().irradiance.r;
   };
   CHECK(irradiance_at_distance(2.0f) == Approx(0.25f));

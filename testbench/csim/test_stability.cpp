@@ -92,7 +92,7 @@ TEST_CASE("stability: zero irradiance (no lights, black lights) gives a black SS
   }
 }
 
-TEST_CASE("stability: many lights (two visibility words) in float; beyond the profile refused in fixed", "[stability]") {
+TEST_CASE("stability: many lights (40 coverage fields) in float; beyond the profile refused in fixed", "[stability]") {
   const Scene scene = edited_scene("default", [](nlohmann::json& r) {
     small(r);
     nlohmann::json lights = nlohmann::json::array();

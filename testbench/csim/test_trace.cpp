@@ -120,8 +120,8 @@ TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) rep
     const StlEntry<Traced> entry{{Traced::input("x", f.position), Traced::input("y", f.position), Traced::input("z", f.position)},
                                  {Traced::input("nx", f.normal), Traced::input("ny", f.normal), Traced::input("nz", f.normal)},
                                  Traced()};
-    const TracedWord visibility = TracedWord::input("visibility", 32);
-    const Rgb<Traced> e = irradiance_at(entry, &visibility, config);
+    const Traced coverage[2] = {Traced::input("coverage0", f.coverage), Traced::input("coverage1", f.coverage)};
+    const Rgb<Traced> e = irradiance_at(entry, coverage, config);
     e.r.output("e_r"), e.g.output("e_g"), e.b.output("e_b");
   }
   const SamplerConfig<Fixed> config = configure(Fixed());
@@ -145,10 +145,11 @@ TEST_CASE("trace: the recorded sampler (directional and point lights, rsqrt) rep
     in["nx"] = fixed_from_double(n[0] / length, f.normal);
     in["ny"] = fixed_from_double(n[1] / length, f.normal);
     in["nz"] = fixed_from_double(n[2] / length, f.normal);
-    const VisibilityWord visible = static_cast<VisibilityWord>(rng() & 3u);
-    in["visibility"] = Fixed(visible, 32, 0, false);
+    const Fixed coverage[2] = {constant<Fixed>(static_cast<double>(rng() % 9) / 8.0, f.coverage),
+                               constant<Fixed>(static_cast<double>(rng() % 9) / 8.0, f.coverage)};
+    in["coverage0"] = coverage[0], in["coverage1"] = coverage[1];
     const Rgb<Fixed> e = irradiance_at<Fixed>({{in["x"], in["y"], in["z"]}, {in["nx"], in["ny"], in["nz"]}, Fixed()},
-                                              &visible, config);
+                                              coverage, config);
     const std::vector<Fixed> replay = evaluate_trace(graph, in);
     INFO("trial " << trial);
     REQUIRE(replay[0].raw() == e.r.raw());
