@@ -139,6 +139,7 @@ int accuracy_command(const std::vector<std::string>& args) {
       {"point, relaxed", [](nlohmann::json& r) { r["algorithm"]["footprint"] = "point"; }},
       {"footprint, as picked", [](nlohmann::json& r) { r["algorithm"]["relaxation_steps"] = 0; }},
       {"footprint, relaxed, near field from the samples", [](nlohmann::json& r) { r["algorithm"]["near_field"] = "samples"; }},
+      {"footprint, relaxed, one occlusion ray a sample", [](nlohmann::json& r) { r["algorithm"]["coverage_rays"] = 1; }},
       {"footprint, relaxed (default)", [](nlohmann::json&) {}},
       {"footprint, relaxed, random pick", [](nlohmann::json& r) { r["algorithm"]["sampling"] = "random"; }},
       {"point, 4x samples (STL 8192)", [](nlohmann::json& r) {

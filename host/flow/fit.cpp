@@ -229,6 +229,7 @@ nlohmann::json fitted_profile(const nlohmann::json& generic, const SceneBounds& 
       printf_string("L' and B * scale up to %.3g (kept at twice that), typically %.3g", b.radiance_max, b.radiance_typical));
   log.push_back("sampler.light_position, distance2, inv_distance, distance_ratio, falloff, rsqrt.*: kept (the point-light "
                 "chain's ranges follow the 1/sqrt seed ROM's octave layout)");
+  log.push_back("sampler.coverage: kept (V in [0, 1] from the host; the generic eighths hold the default 8 rays exactly)");
 
   profile["hardware"] = {{"stl_depth", b.stl_count}, {"asl_depth", sizes.asl_depth}, {"table_depth", sizes.table_size},
                          {"max_lights", std::max(b.lights, 1)}, {"lanes", sizes.lanes}};

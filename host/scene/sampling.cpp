@@ -358,22 +358,63 @@ void take_own_coverage_points(SampleSet& set) {
   for (std::size_t i = 0; i < set.coverage_offsets.size(); ++i) set.coverage_offsets[i] = static_cast<int>(i);
 }
 
-// Of each sample's elements, `per_sample` spread over them in their order (which follows the
-// mesh's faces, so that they fall apart over the area), or all of them where there are fewer.
+// `count` of a sample's elements that split its area into parts of about equal size: k-means
+// (Lloyd's algorithm over the elements, seeded by elements spread through their order, which
+// follows the mesh's faces), each part represented by its element nearest to its centroid.
+std::vector<int> spread_elements(const AreaElements& elements, const std::vector<int>& members, std::size_t count) {
+  constexpr int kSteps = 4;
+  std::vector<glm::vec3> centres;
+  for (std::size_t j = 0; j < count; ++j) centres.push_back(elements.positions[members[(2 * j + 1) * members.size() / (2 * count)]]);
+  auto nearest_centre = [&](glm::vec3 p) {
+    std::size_t best = 0;
+    float best_distance2 = std::numeric_limits<float>::max();
+    for (std::size_t c = 0; c < count; ++c) {
+      const float distance2 = glm::dot(p - centres[c], p - centres[c]);
+      if (distance2 < best_distance2) best_distance2 = distance2, best = c;
+    }
+    return best;
+  };
+  for (int step = 0; step < kSteps; ++step) {
+    std::vector<glm::dvec3> sum(count, glm::dvec3(0.0));
+    std::vector<double> weight(count, 0.0);
+    for (int e : members) {
+      const std::size_t c = nearest_centre(elements.positions[e]);
+      sum[c] += elements.areas[e] * glm::dvec3(elements.positions[e]);
+      weight[c] += elements.areas[e];
+    }
+    for (std::size_t c = 0; c < count; ++c)
+      if (weight[c] > 0.0) centres[c] = glm::vec3(sum[c] / weight[c]);
+  }
+  std::vector<int> picked(count, members.front());
+  std::vector<float> closest(count, std::numeric_limits<float>::max());
+  for (int e : members) {
+    const std::size_t c = nearest_centre(elements.positions[e]);
+    const glm::vec3 d = elements.positions[e] - centres[c];
+    if (glm::dot(d, d) < closest[c]) closest[c] = glm::dot(d, d), picked[c] = e;
+  }
+  return picked;
+}
+
+// Of each sample's elements, `per_sample` spread over its area, or all of them where there are
+// fewer.
 void take_coverage_points(const AreaElements& elements, const std::vector<int>& owner, int per_sample, SampleSet& set) {
   const std::size_t n = set.positions.size();
   std::vector<std::vector<int>> members(n);
   for (std::size_t e = 0; e < owner.size(); ++e) members[owner[e]].push_back(static_cast<int>(e));
+  std::vector<std::vector<int>> picked(n);
+  parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t s = begin; s < end; ++s) {
+      const std::size_t count = std::min<std::size_t>(members[s].size(), static_cast<std::size_t>(per_sample));
+      picked[s] = count < members[s].size() ? spread_elements(elements, members[s], count) : members[s];
+    }
+  });
   set.coverage_offsets.assign(1, 0);
   for (std::size_t s = 0; s < n; ++s) {
-    const std::vector<int>& m = members[s];
-    const std::size_t count = std::min<std::size_t>(m.size(), static_cast<std::size_t>(per_sample));
-    for (std::size_t j = 0; j < count; ++j) {
-      const int e = m[(2 * j + 1) * m.size() / (2 * count)];
+    for (int e : picked[s]) {
       set.coverage_positions.push_back(elements.positions[e]);
       set.coverage_normals.push_back(elements.normals[e]);
     }
-    if (count == 0) {  // an area too small for an element of its own: the sample's own point
+    if (picked[s].empty()) {  // an area too small for an element of its own: the sample's own point
       set.coverage_positions.push_back(set.positions[s]);
       set.coverage_normals.push_back(set.normals[s]);
     }

@@ -152,6 +152,80 @@ TEST_CASE("render: a fully occluded light gives zero irradiance", "[render]") {
   }
 }
 
+TEST_CASE("render: a sample's coverage is the fraction of its area that sees the light, across a shadow's edge", "[render]") {
+  // A unit square at z = 0 (a 48 x 48 grid of quads) under a blocker at z = 0.5 whose edge runs
+  // along x + 0.3 y = 0.6, lit straight down: the lit part of the square is x + 0.3 y > 0.6.
+  constexpr int kCells = 48;
+  Mesh receiver;
+  for (int j = 0; j <= kCells; ++j)
+    for (int i = 0; i <= kCells; ++i) receiver.positions.push_back({float(i) / kCells, float(j) / kCells, 0.0f});
+  for (int j = 0; j < kCells; ++j)
+    for (int i = 0; i < kCells; ++i) {
+      const unsigned a = j * (kCells + 1) + i, b = a + 1, c = a + kCells + 1, d = c + 1;
+      receiver.triangles.push_back({a, b, d});
+      receiver.triangles.push_back({a, d, c});
+    }
+  receiver.normals.assign(receiver.positions.size(), glm::vec3(0, 0, 1));
+  Mesh scene = receiver;
+  const unsigned first = static_cast<unsigned>(scene.positions.size());
+  for (glm::vec3 p : {glm::vec3(-1, -1, 0.5f), glm::vec3(0.9f, -1, 0.5f), glm::vec3(0, 2, 0.5f), glm::vec3(-1, 2, 0.5f)}) {
+    scene.positions.push_back(p);
+    scene.normals.push_back({0, 0, 1});
+  }
+  scene.triangles.push_back({first, first + 1, first + 2});
+  scene.triangles.push_back({first, first + 2, first + 3});
+  const RayScene rays(scene);
+  Light light;
+  light.direction = {0, 0, -1};
+  auto lit = [](double x, double y) { return x + 0.3 * y > 0.6; };
+
+  // The independent measure: a sample's area on a plane is its Voronoi cell (build_sample_set
+  // gives each element to its nearest sample); its lit fraction by a fine grid of points.
+  auto coverage_error = [&](int rays_per_sample, double& mean_error, double& lit_area) {
+    AlgorithmParams params;
+    params.stl_capacity = 144;
+    params.coverage_rays = rays_per_sample;
+    const SampleSet set = build_sample_set(receiver, params);
+    const std::vector<float> coverage = rays.coverage(set, {light});
+    const std::size_t n = set.positions.size();
+    std::vector<double> points(n, 0.0), lit_points(n, 0.0);
+    constexpr int kProbe = 400;
+    for (int j = 0; j < kProbe; ++j)
+      for (int i = 0; i < kProbe; ++i) {
+        const double x = (i + 0.5) / kProbe, y = (j + 0.5) / kProbe;
+        std::size_t nearest = 0;
+        double best = 1e30;
+        for (std::size_t s = 0; s < n; ++s) {
+          const double dx = set.positions[s].x - x, dy = set.positions[s].y - y;
+          if (dx * dx + dy * dy < best) best = dx * dx + dy * dy, nearest = s;
+        }
+        points[nearest] += 1.0;
+        if (lit(x, y)) lit_points[nearest] += 1.0;
+      }
+    int straddling = 0;
+    mean_error = 0.0, lit_area = 0.0;
+    for (std::size_t s = 0; s < n; ++s) {
+      lit_area += coverage[s] * set.areas[s];
+      const double fraction = lit_points[s] / points[s];
+      if (fraction > 0.05 && fraction < 0.95) ++straddling, mean_error += std::abs(coverage[s] - fraction);
+    }
+    mean_error /= std::max(straddling, 1);
+    return straddling;
+  };
+  double mean_error = 0.0, lit_area = 0.0;
+  const int straddling = coverage_error(8, mean_error, lit_area);
+  INFO("straddling samples " << straddling << ", mean |V - lit fraction| " << mean_error << ", lit area " << lit_area);
+  CHECK(straddling >= 8);
+  // Eight rays resolve a fraction to an eighth, and their placement adds about as much.
+  CHECK(mean_error < 0.125);
+  CHECK(lit_area == Approx(0.55).epsilon(0.01));  // the closed form: the integral of 0.4 + 0.3 y over [0, 1]
+  // The paper's single ray gives a straddling sample all or nothing.
+  double single_error = 0.0, single_area = 0.0;
+  coverage_error(1, single_error, single_area);
+  INFO("one ray: mean |V - lit fraction| " << single_error);
+  CHECK(single_error > 2.0 * mean_error);
+}
+
 TEST_CASE("render: the compactor keeps irradiance above the threshold and counts ASL overflow", "[render]") {
   hls::Stream<hls::IrradianceSample<float>> in("irradiance");
   for (int i = 0; i < 10; ++i) in.write({{float(i), 0, 0}, {float(i), 0.0f, 0.0f}, 2.0f});
