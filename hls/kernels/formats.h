@@ -33,7 +33,7 @@ struct RsqrtConfig {
 struct SamplerFormats {
   Format position;        // x_in, normalised
   Format normal;          // N_in and directional-light directions (unit vectors)
-  Format light_position;  // point lights, normalised (may lie outside the object)
+  Format light_position;  // point lights and their offsets p_light - x_in, normalised (may lie outside the object)
   Format intensity;       // light intensity, normalised so that E <= 1
   Format distance2;       // |p_light - x_in|^2
   Format inv_distance;    // 1 / |p_light - x_in|

@@ -46,7 +46,11 @@ Rgb<Num> irradiance_at(const StlEntry<Num>& entry, const Num* coverage, const Sa
     Vec3<Num> towards = light.direction_or_position;
     Num falloff = constant<Num>(1.0, f.falloff);
     if (light.is_point) {
-      const Vec3<Num> d = light.direction_or_position - entry.position;
+      // d in the lights' format: only as wide as its range and the precision 1/d needs, so that
+      // its square is few partial products (x_in carries the accumulator's position bits).
+      const Vec3<Num> d = {quantize(light.direction_or_position.x - entry.position.x, f.light_position),
+                           quantize(light.direction_or_position.y - entry.position.y, f.light_position),
+                           quantize(light.direction_or_position.z - entry.position.z, f.light_position)};
       const Num inv_distance = rsqrt(quantize(dot(d, d), f.distance2), f.rsqrt, config.rsqrt_seeds);
       towards = {quantize(d.x * inv_distance, f.normal), quantize(d.y * inv_distance, f.normal),
                  quantize(d.z * inv_distance, f.normal)};

@@ -98,6 +98,24 @@ SceneBounds scene_bounds(const PreparedFrame& inputs, const std::vector<glm::vec
     for (int c = 0; c < 3; ++c)
       if (l.intensity[c] > 0.0f) b.intensity_min = std::min(b.intensity_min, static_cast<double>(l.intensity[c]));
 
+  // The point lights' chain (hls/kernels/sampler.h): d = p_light - x_in over every sample.
+  b.point_distance_min = b.distance_ratio_min = std::numeric_limits<double>::max();
+  for (const Light& light : scene.lights) {
+    if (light.type != Light::Type::Point) continue;
+    b.point_lights = true;
+    const glm::dvec3 position = (glm::dvec3(light.position) - k.center) / k.half_extent;
+    const double reference = std::max(glm::length(position), 1e-6);
+    b.light_position_max = std::max({b.light_position_max, reference, std::abs(position.x), std::abs(position.y),
+                                     std::abs(position.z)});
+    for (glm::vec3 x : samples.positions) {
+      const double d = std::max(glm::length(position - (glm::dvec3(x) - k.center) / k.half_extent), 1e-6);
+      b.point_distance_min = std::min(b.point_distance_min, d);
+      b.point_distance_max = std::max(b.point_distance_max, d);
+      b.distance_ratio_min = std::min(b.distance_ratio_min, reference / d);
+      b.distance_ratio_max = std::max(b.distance_ratio_max, reference / d);
+    }
+  }
+
   // The output side from the float frame: L' = L / radiance_scale, B = L' / (channel scale * Ft).
   b.channel_scale_min = std::numeric_limits<double>::max(), b.channel_scale_max = 0.0;
   std::array<double, 3> channel_scale{};
@@ -159,6 +177,56 @@ double fitted_table_range_mm(const Material& material, int entry_frac, double ex
                               "every channel; the object's extent is %.3f mm", range, entry_frac + 1, extent_mm));
   return range;
 }
+
+namespace {
+
+// The point lights' chain of the sampler from the range of their distances d over the samples:
+// d^2 and its 1/sqrt (hls/math.h: a seed ROM over the octaves d^2 spans, then Newton steps,
+// each squaring the relative error), d_ref / d and its square, each resolved to the bound
+// relative to its smallest value; every range with 10 % to spare for Newton's overshoot.
+template <class Set>
+void fit_point_light_chain(nlohmann::json& profile, const SceneBounds& b, double error, int guard,
+                           int precision, const Set& set, std::vector<std::string>& log) {
+  const double d_min = b.point_distance_min, d_max = b.point_distance_max;
+  const std::string range = printf_string("d in [%.3g, %.3g] over the samples", d_min, d_max);
+  set("sampler.light_position", integer_bits(std::max(b.light_position_max, 1.1 * d_max)) + 1,
+      fraction_bits(error * d_min) + guard,
+      printf_string("lights, d_ref and p_light - x_in up to %.3g (normalised), signed; resolved at d_min",
+                    std::max(b.light_position_max, d_max)));
+  set("sampler.distance2", integer_bits(1.1 * d_max * d_max), fraction_bits(error * d_min * d_min) + guard, "d^2: " + range);
+  // 1/d, and the seed ROM's words over its octaves (below): up to 2 / d_min, down to 1 / (2 d_max).
+  const std::string inverse_why = printf_string("1/d and the seeds in [%.3g, %.3g], resolved at the smallest", 0.5 / d_max,
+                                                2.0 / d_min);
+  for (const char* key : {"sampler.inv_distance", "sampler.rsqrt.estimate", "sampler.rsqrt.result"})
+    set(key, integer_bits(2.0 / d_min), fraction_bits(error * 0.5 / d_max) + guard, inverse_why);
+  set("sampler.rsqrt.root", integer_bits(1.1 * d_max), fraction_bits(error * d_min) + guard, "d^2 * (1/d) = d: " + range);
+  set("sampler.rsqrt.unity", 2, precision + 1, "d^2 (1/d)^2 and 3/2 - it/2, near 1, signed");
+  set("sampler.distance_ratio", integer_bits(1.1 * b.distance_ratio_max), fraction_bits(error * b.distance_ratio_min) + guard,
+      printf_string("d_ref / d in [%.3g, %.3g]", b.distance_ratio_min, b.distance_ratio_max));
+  set("sampler.falloff", integer_bits(1.1 * b.distance_ratio_max * b.distance_ratio_max),
+      fraction_bits(error * b.distance_ratio_min * b.distance_ratio_min) + guard,
+      printf_string("(d_ref / d)^2 in [%.3g, %.3g]; 1 for directional lights", b.distance_ratio_min * b.distance_ratio_min,
+                    b.distance_ratio_max * b.distance_ratio_max));
+  // The seed ROM: an octave of margin below and above d^2's range.
+  nlohmann::json& rsqrt = profile["rsqrt"];
+  const int mantissa_bits = rsqrt["seed_mantissa_bits"].get<int>();
+  const int generic_octaves = rsqrt["octaves"].get<int>(), generic_steps = rsqrt["newton_steps"].get<int>();
+  const int first_exponent = static_cast<int>(std::floor(std::log2(d_min * d_min))) - 1;
+  const int octaves = static_cast<int>(std::ceil(std::log2(d_max * d_max))) + 1 - first_exponent;
+  // The seed's relative error is at most half a bin's, 2^-(m + 2) in 1/sqrt; a Newton step takes
+  // e to 1.5 e^2; enough steps to bring it below half the precision's LSB.
+  int steps = 0;
+  for (double e = std::ldexp(1.0, -(mantissa_bits + 2)); e > std::ldexp(1.0, -(precision + 1)); e = 1.5 * e * e) ++steps;
+  rsqrt["first_exponent"] = first_exponent;
+  rsqrt["octaves"] = octaves;
+  rsqrt["newton_steps"] = steps;
+  log.push_back(printf_string("rsqrt seed ROM: octaves 2^%d to 2^%d (%d, generic %d), %d Newton step(s) (generic %d): the seed's "
+                              "2^-%d relative error squared per step to below 2^-%d",
+                              first_exponent, first_exponent + octaves, octaves, generic_octaves, steps, generic_steps,
+                              mantissa_bits + 2, precision + 1));
+}
+
+}  // namespace
 
 nlohmann::json fitted_profile(const nlohmann::json& generic, const SceneBounds& b, const Material& material,
                               const FitSizes& sizes, double error, int guard,
@@ -227,8 +295,8 @@ nlohmann::json fitted_profile(const nlohmann::json& generic, const SceneBounds& 
       printf_string("the output constants, %.3g to %.3g", b.channel_scale_min, b.channel_scale_max));
   set("accumulator.radiance", integer_bits(2.0 * b.radiance_max), fraction_bits(error * b.radiance_typical) + guard,
       printf_string("L' and B * scale up to %.3g (kept at twice that), typically %.3g", b.radiance_max, b.radiance_typical));
-  log.push_back("sampler.light_position, distance2, inv_distance, distance_ratio, falloff, rsqrt.*: kept (the point-light "
-                "chain's ranges follow the 1/sqrt seed ROM's octave layout)");
+  if (b.point_lights) fit_point_light_chain(profile, b, error, guard, precision, set, log);
+  else log.push_back("sampler.light_position, distance2, inv_distance, distance_ratio, falloff, rsqrt.*: kept (no point light)");
   log.push_back("sampler.coverage: kept (V in [0, 1] from the host; the generic eighths hold the default 8 rays exactly)");
 
   profile["hardware"] = {{"stl_depth", b.stl_count}, {"asl_depth", sizes.asl_depth}, {"table_depth", sizes.table_size},

@@ -32,6 +32,12 @@ struct SceneBounds {
   double channel_scale_min = 1.0, channel_scale_max = 1.0;  // the accumulator's output constants
   double sum_typical = 0.0;     // B per pixel, typical
   double radiance_typical = 0.0, radiance_max = 0.0;       // L_sss (normalised) per pixel, and B * scale
+  // Point lights (normalised units), over every STL sample: the largest coordinate or reference
+  // distance d_ref of a light, the range of the distance d to it, and of d_ref / d.
+  bool point_lights = false;
+  double light_position_max = 0.0;
+  double point_distance_min = 0.0, point_distance_max = 0.0;
+  double distance_ratio_min = 0.0, distance_ratio_max = 0.0;
 };
 
 // The bounds of `inputs` with its current algorithm settings; `float_sss` is the float mode's
