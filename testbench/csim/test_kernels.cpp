@@ -9,10 +9,14 @@
 #include "host/accel/kernel_pipeline.h"
 #include "host/support/metrics.h"
 #include "host/accel/profile.h"
+#include "host/flow/fit.h"
+#include "host/scene/material.h"
 
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <filesystem>
+#include <fstream>
 #include <random>
 
 using namespace sss;
@@ -261,4 +265,77 @@ TEST_CASE("kernels: a scene larger than the profile's hardware is refused", "[ke
   const Scene scene = test::edited_scene("default", [](nlohmann::json& root) { root["algorithm"]["asl_capacity"] = 4096; });
   REQUIRE_THROWS_WITH(check_scene_fits(scene, *profile), Catch::Contains("ASL of 4096"));
   REQUIRE_THROWS_WITH(load_profile("no_such_profile"), Catch::Contains("no such precision profile"));
+}
+
+TEST_CASE("kernels: a point light's irradiance through the chain `sss fit` sizes stays within its bound", "[kernels]") {
+  // A light at about 4 normalised units from samples in the unit cube, each facing it within
+  // 78 degrees: the closed form E = I (d_ref / d)^2 Ft(cos) cos in double against the sampler
+  // in the widths fit_point_light_chain derives for those distances at a 3 % bound (the guard
+  // bits the bunny's fit ends with). Each of its quantities is resolved to the bound over 2^6 at
+  // its smallest value, so a dozen roundings stay well inside 3 %.
+  constexpr double kBound = 0.03;
+  const glm::dvec3 light(-3.0, 2.5, 1.25);
+  const double reference = glm::length(light);
+  std::mt19937_64 rng(11);
+  std::uniform_real_distribution<double> unit(-1.0, 1.0), lean(0.2, 1.0);
+  std::vector<glm::dvec3> points, normals;
+  SceneBounds bounds;
+  bounds.point_lights = true;
+  bounds.light_position_max = std::max(reference, 3.0);
+  bounds.point_distance_min = bounds.distance_ratio_min = 1e30;
+  for (int i = 0; i < 4000; ++i) {
+    const glm::dvec3 x(unit(rng), unit(rng), unit(rng));
+    const glm::dvec3 towards = glm::normalize(light - x);
+    // A normal at a random angle to the light, cos in [0.2, 1].
+    const glm::dvec3 side = glm::normalize(glm::cross(towards, random_unit(rng)));
+    const double c = lean(rng);
+    points.push_back(x);
+    normals.push_back(c * towards + std::sqrt(1.0 - c * c) * side);
+    const double d = glm::length(light - x);
+    bounds.point_distance_min = std::min(bounds.point_distance_min, d);
+    bounds.point_distance_max = std::max(bounds.point_distance_max, d);
+    bounds.distance_ratio_min = std::min(bounds.distance_ratio_min, reference / d);
+    bounds.distance_ratio_max = std::max(bounds.distance_ratio_max, reference / d);
+  }
+  bounds.stl_count = bounds.lit_count = 4000, bounds.lights = 1, bounds.distance2_max = 12.0;
+  bounds.area_max = 4.0, bounds.area_typical = 1.0, bounds.irradiance_typical = 0.3;
+  bounds.flux_max = 4.0, bounds.flux_typical = 0.3, bounds.flux_sum = 1000.0, bounds.intensity_min = 0.5;
+  bounds.sum_typical = 10.0, bounds.radiance_typical = 0.1, bounds.radiance_max = 1.0;
+  bounds.length_mm = 11.6;  // the bunny's: positions resolved for skim milk's Rd over its table
+  FitSizes sizes;
+  sizes.table_range_mm = 17.0;
+  std::vector<std::string> log;
+  const nlohmann::json generic = nlohmann::json::parse(load_profile("default")->source_text);
+  const nlohmann::json fitted = fitted_profile(generic, bounds, material_preset("skimmilk"), sizes, kBound, 6, {}, log);
+  const std::string path = (std::filesystem::temp_directory_path() / "sss_point_chain_profile.json").string();
+  { std::ofstream(path) << fitted.dump(); }
+  const auto profile = load_profile(path);
+  std::filesystem::remove(path);
+  const hls::SamplerFormats& f = profile->formats.sampler;
+  REQUIRE(f.distance2.width < 20);  // narrowed from the generic 32 bits: the chain was fitted
+
+  hls::SamplerConfig<Fixed> config;
+  config.formats = f;
+  const double f0 = hls::schlick_f0(1.3);
+  config.one_minus_f0 = hls::constant<Fixed>(1.0 - f0, f.fresnel);
+  config.rsqrt_seeds = hls::make_rsqrt_seed_rom<Fixed>(f.rsqrt);
+  hls::SamplerLight<Fixed> point;
+  point.is_point = true;
+  point.direction_or_position = to_kernel<Fixed>(light, f.light_position);
+  point.reference_distance = hls::constant<Fixed>(reference, f.light_position);
+  for (int c = 0; c < 3; ++c) point.intensity[c] = hls::constant<Fixed>(0.5, f.intensity);
+  config.lights = {point};
+  const Fixed full = hls::constant<Fixed>(1.0, f.coverage);
+  double worst = 0.0;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const glm::dvec3 towards = glm::normalize(light - points[i]);
+    const double c = glm::dot(normals[i], towards), d = glm::length(light - points[i]);
+    const double expected = 0.5 * (reference / d) * (reference / d) * (1.0 - (f0 + (1.0 - f0) * std::pow(1.0 - c, 5.0))) * c;
+    const hls::Rgb<Fixed> e = hls::irradiance_at<Fixed>(
+        {to_kernel<Fixed>(points[i], f.position), to_kernel<Fixed>(normals[i], f.normal), Fixed()}, &full, config);
+    worst = std::max(worst, std::abs(e.g.to_double() - expected) / expected);
+  }
+  INFO("largest relative error " << worst);
+  CHECK(worst < kBound);
+  CHECK(profile->total_saturations() == 0);
 }
