@@ -3,7 +3,7 @@
 # exactly the images of render --mode fixed (idiff with zero tolerance on the subsurface term and
 # the beauty image), and the bench found no word differing from the C-simulation: a 64x64 frame,
 # an ASL over capacity (survivors dropped and counted) and an empty ASL (every sample below the
-# threshold), and a frame whose table holds the samples' footprint.
+# threshold), a frame lit by a point light, and a frame whose table holds the samples' footprint.
 set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
@@ -26,6 +26,8 @@ PY
 check frame64 --width 64 --height 64
 check asl_overflow --width 24 --height 24 --asl-size 256
 check empty_asl --width 16 --height 16 --threshold 1e9
+# A point light: the sampler's 1/sqrt (seed ROM, Newton steps) and falloff through the RTL too.
+check point_light --width 16 --height 16 --lights 'point:12,15,30:900,900,900'
 # The marble sphere's samples are farther apart than marble needs: its table holds Rd through the
 # samples' Gaussian footprint, and the RTL reads the same words.
 check footprint --scene sphere --width 24 --height 24
