@@ -2,9 +2,10 @@
 //   E(x_in) = sum over lights l of  V_l * L_l * falloff_l * Ft(eta, w_l) * max(N_in . w_l, 0)
 // with V_l the fraction of the entry's area that sees light l, from the host's occlusion rays
 // (the paper's V is one bit, the sample point's own ray: where a shadow's edge crosses the area
-// the whole area then takes the one point's light or darkness). Directional lights have falloff 1; point lights 1/d^2,
-// and their direction w = (p_l - x_in) / d needs 1/d = rsqrt(d^2) (hls/math.h: ROM seed and
-// Newton steps), from which both w and 1/d^2 follow without a divider.
+// the whole area then takes the one point's light or darkness). Directional lights have
+// falloff 1; point lights 1/d^2, and their direction w = (p_l - x_in) / d needs
+// 1/d = rsqrt(d^2) (hls/math.h: ROM seed and Newton steps), from which both w and 1/d^2 follow
+// without a divider.
 // Everything is in the host's normalised units (hls/kernels/formats.h).
 #pragma once
 

@@ -132,6 +132,16 @@ hls::Vec3<Num> to_kernel(glm::dvec3 v, const hls::Format& format) {
   return {hls::constant<Num>(v.x, format), hls::constant<Num>(v.y, format), hls::constant<Num>(v.z, format)};
 }
 
+// A point light in the kernels' normalised units, and d_ref, its distance to the object's centre.
+struct NormalisedPointLight {
+  glm::dvec3 position;
+  double reference_distance;
+};
+inline NormalisedPointLight normalised_point_light(const Light& light, const PipelineRegisters& k) {
+  const glm::dvec3 position = (glm::dvec3(light.position) - k.center) / k.half_extent;
+  return {position, std::max(glm::length(position), 1e-6)};
+}
+
 template <class Num>
 hls::SamplerConfig<Num> sampler_config(const Scene& scene, const PipelineRegisters& k, const hls::SamplerFormats& f) {
   hls::SamplerConfig<Num> config;
@@ -143,8 +153,7 @@ hls::SamplerConfig<Num> sampler_config(const Scene& scene, const PipelineRegiste
     l.is_point = light.type == Light::Type::Point;
     double intensity_scale = 1.0 / k.irradiance_scale;
     if (l.is_point) {
-      const glm::dvec3 position = (glm::dvec3(light.position) - k.center) / k.half_extent;
-      const double reference = std::max(glm::length(position), 1e-6);
+      const auto [position, reference] = normalised_point_light(light, k);
       l.direction_or_position = to_kernel<Num>(position, f.light_position);
       l.reference_distance = hls::constant<Num>(reference, f.light_position);
       // E = I / d_mm^2 = I / d_ref_mm^2 * (d_ref / d)^2: the kernel computes the ratio.

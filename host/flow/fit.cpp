@@ -103,8 +103,7 @@ SceneBounds scene_bounds(const PreparedFrame& inputs, const std::vector<glm::vec
   for (const Light& light : scene.lights) {
     if (light.type != Light::Type::Point) continue;
     b.point_lights = true;
-    const glm::dvec3 position = (glm::dvec3(light.position) - k.center) / k.half_extent;
-    const double reference = std::max(glm::length(position), 1e-6);
+    const auto [position, reference] = normalised_point_light(light, k);
     b.light_position_max = std::max({b.light_position_max, reference, std::abs(position.x), std::abs(position.y),
                                      std::abs(position.z)});
     for (glm::vec3 x : samples.positions) {

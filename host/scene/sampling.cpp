@@ -343,12 +343,6 @@ void take_mean_normals(const AreaElements& elements, const std::vector<int>& own
     if (glm::length(vector_area[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area[s]));
 }
 
-// The areas of a set of samples of the mesh: dense subdivided elements, each to its nearest
-// sample. Each of `relaxation_steps` first moves every sample to the element of its cell nearest to
-// the cell's centroid (Lloyd's relaxation, on the surface) and measures the cells again: a sample
-// off the centre of the area it stands for puts that area's light off by as much, which shows as
-// a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
-// the samples from `first_movable` on move, and they take their area's mean normal direction.
 // Each sample's own point for its coverage: the paper's single ray (also a vertex's, whose
 // one-third area is the mesh's finest).
 void take_own_coverage_points(SampleSet& set) {
@@ -422,6 +416,13 @@ void take_coverage_points(const AreaElements& elements, const std::vector<int>& 
   }
 }
 
+// The areas of a set of samples of the mesh: dense subdivided elements, each to its nearest
+// sample. Each of `relaxation_steps` first moves every sample to the element of its cell nearest to
+// the cell's centroid (Lloyd's relaxation, on the surface) and measures the cells again: a sample
+// off the centre of the area it stands for puts that area's light off by as much, which shows as
+// a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
+// the samples from `first_movable` on move, and they take their area's mean normal direction.
+// Fills set.areas and, from the same elements, the coverage points.
 void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int coverage_rays, std::size_t first_movable = 0) {
   std::vector<glm::vec3>& positions = set.positions;
   std::vector<glm::vec3>& normals = set.normals;
@@ -458,7 +459,6 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   if (coverage_rays == 1) take_own_coverage_points(set);
   else take_coverage_points(elements, owner, coverage_rays, set);
 }
-
 
 struct Grid {
   glm::vec3 lo;
