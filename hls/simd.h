@@ -5,7 +5,7 @@
 // lane (sqrt is correctly rounded, no product is fused into a sum: the build passes
 // -ffp-contract=off), so a pixel's result has the same bits whether it went through `float` or
 // through a lane of SimdFloat. The Rd ROM's words stay scalar (hls::scalar_t), and a read with a
-// SimdIndex is a gather. The register width is the widest the build targets (CMake SSS_ARCH:
+// SimdIndex reads a word per lane (read_rows). The register width is the widest the build targets (CMake SSS_ARCH:
 // 8 lanes for AVX2, 16 for AVX-512), through xsimd (Debian libxsimd-dev).
 #pragma once
 
@@ -14,6 +14,7 @@
 #include <xsimd/xsimd.hpp>
 
 #include <cstdint>
+#include <span>
 #include <type_traits>
 #include <vector>
 
@@ -86,26 +87,51 @@ inline SimdIndex log2_address(const SimdFloat& x, int mantissa_bits, int first_e
   return {xsimd::select(positive, bounded, Int(0))};
 }
 
-// base[offset] in every lane (the hardware's gather where the build has one).
-inline SimdFloat::Register gather(const float* base, const xsimd::batch<int32_t>& offset) {
+// The RGB words at `offset` (in floats) of every lane, a register per channel.
 #if defined(__AVX512F__)
+// With AVX-512: a gather a channel (measured as fast as the SoA anchor on an Intel machine).
+inline Rgb<SimdFloat> read_rows(const float* packed, const xsimd::batch<int32_t>& offset) {
   static_assert(SimdFloat::kLanes == 16);
-  return _mm512_i32gather_ps(offset, base, 4);
-#elif defined(__AVX2__)
-  static_assert(SimdFloat::kLanes == 8);
-  return _mm256_i32gather_ps(base, offset, 4);
-#else
-  alignas(64) int32_t at[SimdFloat::kLanes];
-  alignas(64) float value[SimdFloat::kLanes];
-  offset.store_aligned(at);
-  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane) value[lane] = base[at[lane]];
-  return SimdFloat::Register::load_aligned(value);
-#endif
+  Rgb<SimdFloat> value;
+  for (int c = 0; c < 3; ++c) value[c] = SimdFloat(_mm512_i32gather_ps(offset, packed + c, 4));
+  return value;
 }
+#elif defined(__AVX2__)
+// With AVX2: each lane's word as one 16-byte load (its three floats and one beyond, dropped), the
+// eight rows transposed into a register per channel. Three hardware gathers cost more than this
+// on AMD's Zen cores (GCC's generic tuning does not emit them either).
+inline Rgb<SimdFloat> read_rows(const float* packed, const xsimd::batch<int32_t>& offset) {
+  static_assert(SimdFloat::kLanes == 8);
+  alignas(32) int32_t at[8];
+  offset.store_aligned(at);
+  auto rows = [&](int low, int high) {  // lane `low` in the lower half, lane `high` in the upper
+    return _mm256_insertf128_ps(_mm256_castps128_ps256(_mm_loadu_ps(packed + at[low])), _mm_loadu_ps(packed + at[high]), 1);
+  };
+  const __m256 rows04 = rows(0, 4), rows15 = rows(1, 5), rows26 = rows(2, 6), rows37 = rows(3, 7);
+  const __m256 rg01 = _mm256_unpacklo_ps(rows04, rows15);  // r0 r1 g0 g1 | r4 r5 g4 g5
+  const __m256 b01 = _mm256_unpackhi_ps(rows04, rows15);   // b0 b1 -- -- | b4 b5 -- --
+  const __m256 rg23 = _mm256_unpacklo_ps(rows26, rows37);
+  const __m256 b23 = _mm256_unpackhi_ps(rows26, rows37);
+  return {SimdFloat(_mm256_shuffle_ps(rg01, rg23, _MM_SHUFFLE(1, 0, 1, 0))),
+          SimdFloat(_mm256_shuffle_ps(rg01, rg23, _MM_SHUFFLE(3, 2, 3, 2))),
+          SimdFloat(_mm256_shuffle_ps(b01, b23, _MM_SHUFFLE(1, 0, 1, 0)))};
+}
+#else
+inline Rgb<SimdFloat> read_rows(const float* packed, const xsimd::batch<int32_t>& offset) {
+  alignas(64) int32_t at[SimdFloat::kLanes];
+  alignas(64) float value[3][SimdFloat::kLanes];
+  offset.store_aligned(at);
+  for (std::size_t lane = 0; lane < SimdFloat::kLanes; ++lane)
+    for (int c = 0; c < 3; ++c) value[c][lane] = packed[at[lane] + c];
+  return {SimdFloat(SimdFloat::Register::load_aligned(value[0])), SimdFloat(SimdFloat::Register::load_aligned(value[1])),
+          SimdFloat(SimdFloat::Register::load_aligned(value[2]))};
+}
+#endif
 
-// A ROM read in every lane (hls/rom.h keeps the word read beyond the end after the last one): an
-// address clamped to that word, then a gather of each channel.
-inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words_then_beyond, const SimdIndex& address) {
+// A ROM read in every lane (hls/rom.h keeps the word read beyond the end after the last one, and
+// a spare word after that, so that a row read at any address stays inside the ROM's storage): an
+// address clamped to that word, then the words read.
+inline Rgb<SimdFloat> rom_read(std::span<const Rgb<float>> words_then_beyond, const SimdIndex& address) {
   // The words read as packed floats (r, g, b, r, g, b, ...).
   static_assert(sizeof(Rgb<float>) == 3 * sizeof(float) && std::is_standard_layout_v<Rgb<float>>);
   using Int = xsimd::batch<int32_t>;
@@ -114,10 +140,7 @@ inline Rgb<SimdFloat> rom_read(const std::vector<Rgb<float>>& words_then_beyond,
   const Unsigned beyond(static_cast<uint32_t>(words_then_beyond.size() - 1));
   const Int clamped = xsimd::bitwise_cast<Int>(xsimd::min(xsimd::bitwise_cast<Unsigned>(address.v), beyond));
   const Int offset = (clamped << 1) + clamped;  // 3 floats a word (a shift and an add: a 32-bit multiply is slow)
-  const float* packed = reinterpret_cast<const float*>(words_then_beyond.data());
-  Rgb<SimdFloat> value;
-  for (int c = 0; c < 3; ++c) value[c] = SimdFloat(gather(packed + c, offset));
-  return value;
+  return read_rows(reinterpret_cast<const float*>(words_then_beyond.data()), offset);
 }
 
 }  // namespace hls

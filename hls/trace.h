@@ -15,6 +15,7 @@
 
 #include <cstdint>
 #include <map>
+#include <span>
 #include <stdexcept>
 #include <string>
 #include <vector>
@@ -235,7 +236,7 @@ inline TracedIndex operator+(const TracedIndex& index, int offset) {
 
 // Rom<T>::read with a traced address (found by argument-dependent lookup from hls/rom.h): the
 // words, then the one read beyond them.
-inline Traced rom_read(const std::vector<Traced>& words_then_beyond, const TracedIndex& address) {
+inline Traced rom_read(std::span<const Traced> words_then_beyond, const TracedIndex& address) {
   TraceNode n{TraceOp::RomRead, {address.node()}, words_then_beyond.back().shape()};
   for (const Traced& w : words_then_beyond) {
     n.rom.push_back(w.node());
@@ -243,7 +244,7 @@ inline Traced rom_read(const std::vector<Traced>& words_then_beyond, const Trace
   }
   return {trace_detail::graph().add(n), n.shape};
 }
-inline Rgb<Traced> rom_read(const std::vector<Rgb<Traced>>& words_then_beyond, const TracedIndex& address) {
+inline Rgb<Traced> rom_read(std::span<const Rgb<Traced>> words_then_beyond, const TracedIndex& address) {
   Rgb<Traced> value;
   for (int c = 0; c < 3; ++c) {
     std::vector<Traced> channel;

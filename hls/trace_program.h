@@ -44,10 +44,34 @@ class TraceProgram {
 
   TraceProgram(const TraceGraph& graph, int lanes) : lanes_(lanes) {
     const std::vector<bool> reachable = graph.reachable();
-    std::vector<int> register_of(graph.nodes.size(), -1);
+    // Registers are reused: a step's value is dropped after the last step that reads it, so that
+    // the values live at once over a batch of lanes stay in the L1 cache. Inputs, constants and
+    // outputs keep theirs (inputs and outputs are read between runs).
+    std::vector<std::size_t> last_read(graph.nodes.size(), 0);
+    std::vector<bool> kept(graph.nodes.size(), false);
+    for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
+      if (!reachable[id]) continue;
+      for (int operand : graph.nodes[id].operands) last_read[operand] = id;
+      kept[id] = graph.nodes[id].op == TraceOp::Input || graph.nodes[id].op == TraceOp::Literal;
+    }
+    for (const auto& output : graph.outputs) kept[output.second] = true;
+    std::vector<int> register_of(graph.nodes.size(), -1), free_registers;
     auto allocate = [&](std::size_t id) {
-      register_of[id] = registers_++ * lanes_;
+      if (!kept[id] && !free_registers.empty()) {
+        register_of[id] = free_registers.back();
+        free_registers.pop_back();
+      } else {
+        register_of[id] = registers_++ * lanes_;
+      }
       return register_of[id];
+    };
+    auto release_operands = [&](std::size_t id) {  // after the step's result is allocated: no step runs in place
+      const std::vector<int>& operands = graph.nodes[id].operands;
+      for (std::size_t k = 0; k < operands.size(); ++k) {
+        const int operand = operands[k];
+        const bool first_mention = std::find(operands.begin(), operands.begin() + k, operand) == operands.begin() + k;
+        if (!kept[operand] && last_read[operand] == id && first_mention) free_registers.push_back(register_of[operand]);
+      }
     };
     std::vector<std::pair<int, int64_t>> literals;  // register, raw
     for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
@@ -82,6 +106,7 @@ class TraceProgram {
         else if (fits_int32(x) && fits_int32(y)) step.narrow = Narrow::Signed;
       }
       step.result = allocate(id);
+      release_operands(id);
       steps_.push_back(std::move(step));
     }
     initial_.assign(static_cast<std::size_t>(registers_) * lanes_, 0);
@@ -126,6 +151,24 @@ class TraceProgram {
       if (port.offset == from) port.offset = to;
   }
 
+  // Makes input `input` one value for every lane, read from its first lane (input(r, input)[0]):
+  // an ASL entry's fields, broadcast to the lanes as in the hardware, without filling a batch of
+  // lanes with copies each run. Allowed when only subtractions and products read it, and not
+  // both of their operands.
+  void broadcast(int input) {
+    const int offset = inputs_[input].offset;
+    const std::string what = "trace program: input '" + inputs_[input].name + "' cannot be broadcast: ";
+    for (const Step& step : steps_) {
+      const int reads = static_cast<int>(std::count(step.operands.begin(), step.operands.begin() + step.operand_count, offset));
+      if (reads == 0) continue;
+      if (step.op != TraceOp::Sub && step.op != TraceOp::Mul) throw std::invalid_argument(what + "an operation other than - and * reads it");
+      if (reads > 1 || step.broadcast_operand >= 0) throw std::invalid_argument(what + "both operands of an operation are broadcast");
+    }
+    for (Step& step : steps_)
+      for (int k = 0; k < step.operand_count; ++k)
+        if (step.operands[k] == offset) step.broadcast_operand = k;
+  }
+
   // Evaluates the graph on lanes [0, active). With GCC compiled twice, chosen when the program
   // starts: for AVX-512 (8 lanes of int64, a 64-bit multiply, 64-bit conversions: about 10 %
   // faster on the bunny) and for the build's own -march (HLS_AVX512_CLONE).
@@ -142,19 +185,19 @@ class TraceProgram {
         case TraceOp::Input:
         case TraceOp::Literal: break;
         case TraceOp::Add: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) + (b[i] << sb); break;
-        case TraceOp::Sub: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - (b[i] << sb); break;
-        case TraceOp::Neg: for (int i = 0; i < active; ++i) out[i] = -a[i]; break;
-        case TraceOp::Mul:
-          if (s.narrow == Narrow::Unsigned) {  // 32 x 32 -> 64 bits, which vectorises
-            for (int i = 0; i < active; ++i)
-              out[i] = static_cast<int64_t>(uint64_t{static_cast<uint32_t>(a[i])} * static_cast<uint32_t>(b[i]));
-          } else if (s.narrow == Narrow::Signed) {
-            for (int i = 0; i < active; ++i)
-              out[i] = int64_t{static_cast<int32_t>(a[i])} * static_cast<int32_t>(b[i]);
+        case TraceOp::Sub:
+          if (s.broadcast_operand == 1) {
+            const int64_t subtrahend = b[0] << sb;
+            for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - subtrahend;
+          } else if (s.broadcast_operand == 0) {
+            const int64_t minuend = a[0] << sa;
+            for (int i = 0; i < active; ++i) out[i] = minuend - (b[i] << sb);
           } else {
-            for (int i = 0; i < active; ++i) out[i] = a[i] * b[i];
+            for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - (b[i] << sb);
           }
           break;
+        case TraceOp::Neg: for (int i = 0; i < active; ++i) out[i] = -a[i]; break;
+        case TraceOp::Mul: run_mul(s, a, b, out, active); break;
         case TraceOp::Less: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) < (b[i] << sb); break;
         case TraceOp::Select: for (int i = 0; i < active; ++i) out[i] = a[i] != 0 ? b[i] << sb : c[i] << sc; break;
         case TraceOp::Quantize:
@@ -202,27 +245,75 @@ class TraceProgram {
     int64_t half = 0, lo = 0, hi = 0;
     Narrow narrow = Narrow::No;   // Mul: both operands at most 32 bits wide (as int32 or uint32)
     int operand_count = 0;
+    int broadcast_operand = -1;   // Sub and Mul: the operand that is one value for all lanes (broadcast())
   };
+
+  // A product as the step's `narrow` reads its operands: their low 32 bits (signed or unsigned)
+  // into 64, or all 64 bits.
+  template <Narrow N>
+  [[gnu::always_inline]] static int64_t product(int64_t a, int64_t b) {
+    if constexpr (N == Narrow::Unsigned) return static_cast<int64_t>(uint64_t{static_cast<uint32_t>(a)} * static_cast<uint32_t>(b));
+    else if constexpr (N == Narrow::Signed) return int64_t{static_cast<int32_t>(a)} * static_cast<int32_t>(b);
+    else return a * b;
+  }
+
+  // Lane by lane; for narrow operands the vector instruction that does just that where the build
+  // has it (GCC does not find it).
+  template <Narrow N>
+  [[gnu::always_inline]] static void run_product(const int64_t* a, const int64_t* b, int64_t* out, int active) {
+    int i = 0;
+#if defined(__AVX2__)
+    if constexpr (N != Narrow::No)
+      for (; i + 4 <= active; i += 4) {
+        const __m256i x = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(a + i));
+        const __m256i y = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(b + i));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i), N == Narrow::Unsigned ? _mm256_mul_epu32(x, y) : _mm256_mul_epi32(x, y));
+      }
+#endif
+    for (; i < active; ++i) out[i] = product<N>(a[i], b[i]);
+  }
+  // The lanes of `a` times one factor for all of them.
+  template <Narrow N>
+  [[gnu::always_inline]] static void run_product_by(const int64_t* a, int64_t factor, int64_t* out, int active) {
+    for (int i = 0; i < active; ++i) out[i] = product<N>(a[i], factor);
+  }
+  // The step's product, by its width and whether an operand is broadcast (a product is symmetric:
+  // the broadcast factor goes second).
+  [[gnu::always_inline]] static void run_mul(const Step& s, const int64_t* a, const int64_t* b, int64_t* out, int active) {
+    auto run = [&]<Narrow N>() {
+      if (s.broadcast_operand == 0) run_product_by<N>(b, a[0], out, active);
+      else if (s.broadcast_operand == 1) run_product_by<N>(a, b[0], out, active);
+      else run_product<N>(a, b, out, active);
+    };
+    if (s.narrow == Narrow::Unsigned) run.template operator()<Narrow::Unsigned>();
+    else if (s.narrow == Narrow::Signed) run.template operator()<Narrow::Signed>();
+    else run.template operator()<Narrow::No>();
+  }
 
   static void run_read(const Step& s, int64_t* base, const int64_t* address, int active) {
     const int64_t* words = s.rom.data();
     const uint64_t beyond = s.rom.size() - 1;
     int64_t* out = base + s.result;
-    // A vector gather where the build has one: scalar loads stored lane by lane would stall the
-    // next step's vector loads of them (a load is not forwarded from several stores).
+    // Four scalar loads assembled into one vector store: a word stored lane by lane would stall
+    // the next step's vector loads of it (a load is not forwarded from several stores), and
+    // vpgatherqq is slower than the loads on AMD's Zen cores.
     int i = 0;
 #if defined(__AVX2__)
-    const __m256i sign = _mm256_set1_epi64x(INT64_MIN), last = _mm256_set1_epi64x(static_cast<int64_t>(beyond));
-    for (; i + 4 <= active; i += 4) {
-      const __m256i index = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(address + i));
-      const __m256i beyond_end = _mm256_cmpgt_epi64(_mm256_xor_si256(index, sign), _mm256_xor_si256(last, sign));  // unsigned >
-      const __m256i clamped = _mm256_blendv_epi8(index, last, beyond_end);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i),
-                          _mm256_i64gather_epi64(reinterpret_cast<const long long*>(words), clamped, 8));
-    }
+    auto word = [&](int lane) { return words[std::min(static_cast<uint64_t>(address[lane]), beyond)]; };
+    for (; i + 4 <= active; i += 4)
+      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i), _mm256_set_epi64x(word(i + 3), word(i + 2), word(i + 1), word(i)));
 #endif
     for (; i < active; ++i) out[i] = words[std::min(static_cast<uint64_t>(address[i]), beyond)];
   }
+
+  // Whether 64-bit integers convert to single precision in vectors (AVX-512DQ; then run() is its
+  // x86-64-v4 clone): without, the float root below is scalar and the double one is faster.
+  static inline const bool kFloatConversionsVectorise =
+#if defined(__x86_64__) && defined(__GNUC__)
+      __builtin_cpu_supports("avx512dq");
+#else
+      false;
+#endif
 
   // Quantize and Sqrt: the fast path over every lane (branch-free, its constants in registers),
   // then hls::Fixed's function for the lanes it leaves out of range, if any.
@@ -231,7 +322,19 @@ class TraceProgram {
     const int shift = s.shift;
     const int64_t half = s.half, lo = s.lo, hi = s.hi;
     bool inside = true;
-    if (s.op == TraceOp::Sqrt && s.radicand_bits <= 44) {
+    if (s.op == TraceOp::Sqrt && s.radicand_bits <= 31) {
+      // As below (the bound holds), in 32-bit lanes, which convert to floats in vectors everywhere.
+      const int left = std::max(shift, 0), right = std::max(-shift, 0);
+      uint32_t largest = 0;
+      for (int i = 0; i < active; ++i) {
+        const uint32_t x = static_cast<uint32_t>(((a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0) << left) >> right);
+        uint32_t r = static_cast<uint32_t>(static_cast<int32_t>(std::sqrt(static_cast<float>(static_cast<int32_t>(x))) + 0.5f));
+        r -= r * r > x;
+        out[i] = r;
+        largest = std::max(largest, r);
+      }
+      inside = largest <= static_cast<uint64_t>(hi);
+    } else if (s.op == TraceOp::Sqrt && s.radicand_bits <= 44 && kFloatConversionsVectorise) {
       // fixed.h's floor_sqrt through single precision: the radicand rounds to a float within a
       // relative 2^-24 and its root is rounded once more, so below 2^44 the float root is within
       // 2^22 * 1.5 * 2^-24 < 3/8 of the true root. Rounded to the nearest integer (adding 1/2 is

@@ -58,10 +58,11 @@ Rgb<Num> subsurface_output(const Rgb<Num>& b, const Num& cos_phi, const Accumula
 // Streams `count` pixel records to their subsurface radiance in the top level's order
 // (hls/pipeline/schedule.h): groups of lanes x slots pixels, each ASL entry issued to every slot
 // of every lane. Each pixel sums the entries in ASL order, so the result does not depend on the
-// lanes or the slots.
-template <class Num, class RdSource, class Top = pipeline::TopConfig>
+// lanes or the slots. `Asl` is the ASL RAM: size() entries, asl[i] an AslEntry<Num> (a
+// std::vector, or a view that broadcasts scalar entries to SIMD lanes, host/accel/simd_accumulator.h).
+template <class Num, class Asl, class RdSource, class Top = pipeline::TopConfig>
 void accumulator(Stream<PixelRecord<Num>>& pixels, Stream<Rgb<Num>>& out, std::size_t count,
-                 const std::vector<AslEntry<Num>>& asl, const RdSource& rd, const AccumulatorConfig<Num>& config,
+                 const Asl& asl, const RdSource& rd, const AccumulatorConfig<Num>& config,
                  const Top& top = {}) {
   const Num zero = constant<Num>(0.0, config.formats.sum);
   auto group = pipeline::group_storage<PixelRecord<Num>>(top);

@@ -16,11 +16,12 @@
 
 #include <algorithm>
 #include <array>
-#include <type_traits>
 #include <cstddef>
 #include <map>
 #include <stdexcept>
 #include <string>
+#include <type_traits>
+#include <utility>
 #include <vector>
 
 namespace hls::pipeline {
@@ -40,10 +41,13 @@ struct FixedTopConfig {
   static constexpr std::size_t group() { return static_cast<std::size_t>(Lanes) * Slots; }
 };
 
+template <class Config>
+inline constexpr bool kFixedAtCompileTime = requires { std::integral_constant<std::size_t, Config::group()>{}; };
+
 // Storage for one value per pixel of a group: an array when the group's size is fixed.
 template <class T, class Config>
 auto group_storage(const Config& config) {
-  if constexpr (requires { std::integral_constant<std::size_t, Config::group()>{}; })
+  if constexpr (kFixedAtCompileTime<Config>)
     return std::array<T, Config::group()>{};
   else
     return std::vector<T>(config.group());
@@ -67,16 +71,35 @@ void for_each_group(std::size_t pixels, const Config& config, Visit&& visit) {
     visit(first, std::min(config.group(), pixels - first));
 }
 
+// f(0), f(1), ..., f(N - 1), written out.
+template <int N, class F>
+[[gnu::always_inline]] inline void unrolled(F&& f) {
+  [&]<int... I>(std::integer_sequence<int, I...>) __attribute__((always_inline)) { (f(I), ...); }(std::make_integer_sequence<int, N>{});
+}
+
+// The (slot, lane) pairs of a group in issue order: slot by slot, every lane at once; unrolled
+// when the group is fixed at compile time, so that the C-simulation keeps its sums in registers.
+template <class Config, class Visit>
+[[gnu::always_inline]] inline void for_each_slot_lane(const Config& config, Visit&& visit) {
+  if constexpr (kFixedAtCompileTime<Config>) {
+    unrolled<Config::slots>([&](int slot) __attribute__((always_inline)) {
+      unrolled<Config::lanes>([&](int lane) __attribute__((always_inline)) { visit(slot, lane); });
+    });
+  } else {
+    for (int slot = 0; slot < config.slots; ++slot)
+      for (int lane = 0; lane < config.lanes; ++lane) visit(slot, lane);
+  }
+}
+
 // The order in which the top issues (entry, pixel of the group) pairs within a group: entry by
 // entry, slot by slot, every lane at once. Pixels beyond `count` (a short last group) are skipped.
 template <class Config, class Visit>
 void for_each_issue(std::size_t count, std::size_t entries, const Config& config, Visit&& visit) {
   for (std::size_t entry = 0; entry < entries; ++entry)
-    for (int slot = 0; slot < config.slots; ++slot)
-      for (int lane = 0; lane < config.lanes; ++lane) {
-        const std::size_t pixel = static_cast<std::size_t>(lane) * config.slots + slot;
-        if (pixel < count) visit(entry, pixel);
-      }
+    for_each_slot_lane(config, [&](int slot, int lane) __attribute__((always_inline)) {
+      const std::size_t pixel = static_cast<std::size_t>(lane) * config.slots + slot;
+      if (pixel < count) visit(entry, pixel);
+    });
 }
 
 // One phase of the top's sequence: its cycles are

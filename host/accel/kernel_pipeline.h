@@ -202,10 +202,10 @@ hls::AccumulatorConfig<Num> accumulator_config(const Scene& scene, const Pipelin
   return config;
 }
 
-// Float pass 2's inputs on SIMD registers: the broadcast ASL, the ROM and the output stage's
-// constants for hls::accumulator<hls::SimdFloat> (host/accel/simd_accumulator.h).
+// Float pass 2's inputs on SIMD registers: the ASL, the ROM and the output stage's constants for
+// hls::accumulator<hls::SimdFloat> (host/accel/simd_accumulator.h).
 struct SimdPass2 {
-  std::vector<hls::AslEntry<hls::SimdFloat>> asl;
+  std::vector<hls::AslEntry<float>> asl;
   hls::RdRom<hls::SimdFloat> rom;
   hls::AccumulatorConfig<hls::SimdFloat> config;
   void run(const std::vector<hls::PixelRecord<float>>& records, std::size_t begin, std::size_t end,
@@ -215,7 +215,7 @@ struct SimdPass2 {
 };
 inline SimdPass2 simd_pass2(const Scene& scene, const RdTable& table, const PipelineRegisters& k, const hls::KernelFormats& formats,
                             const std::vector<hls::AslEntry<float>>& asl) {
-  return {broadcast_asl(asl), rd_rom<hls::SimdFloat>(table, k, formats.rd_rom),
+  return {asl, rd_rom<hls::SimdFloat>(table, k, formats.rd_rom),
           accumulator_config<hls::SimdFloat>(scene, k, formats.accumulator)};
 }
 

@@ -16,21 +16,23 @@ namespace sss {
 
 inline constexpr int kSimdSlots = 2;
 
-inline hls::SimdFloat broadcast(float value) { return hls::SimdFloat(value); }
-
-inline std::vector<hls::AslEntry<hls::SimdFloat>> broadcast_asl(const std::vector<hls::AslEntry<float>>& asl) {
-  std::vector<hls::AslEntry<hls::SimdFloat>> entries;
-  entries.reserve(asl.size());
-  for (const auto& e : asl)
-    entries.push_back({{broadcast(e.position.x), broadcast(e.position.y), broadcast(e.position.z)},
-                       {broadcast(e.flux.r), broadcast(e.flux.g), broadcast(e.flux.b)}});
-  return entries;
-}
+// The ASL RAM as the SIMD kernel reads it: an entry's scalar words broadcast to every lane as it
+// is read, as the top level broadcasts an entry to its lanes (24 bytes of memory an entry, not a
+// register's width per word).
+struct BroadcastAsl {
+  const std::vector<hls::AslEntry<float>>& entries;
+  std::size_t size() const { return entries.size(); }
+  hls::AslEntry<hls::SimdFloat> operator[](std::size_t i) const {
+    const hls::AslEntry<float>& e = entries[i];
+    return {{hls::SimdFloat(e.position.x), hls::SimdFloat(e.position.y), hls::SimdFloat(e.position.z)},
+            {hls::SimdFloat(e.flux.r), hls::SimdFloat(e.flux.g), hls::SimdFloat(e.flux.b)}};
+  }
+};
 
 // The pixels [begin, end) through hls::accumulator<hls::SimdFloat> into out[begin, end). The
 // last register is filled up with copies of the last pixel, whose extra results are dropped.
 inline void simd_accumulate(const std::vector<hls::PixelRecord<float>>& records, std::size_t begin, std::size_t end,
-                            const std::vector<hls::AslEntry<hls::SimdFloat>>& asl, const hls::RdRom<hls::SimdFloat>& rom,
+                            const std::vector<hls::AslEntry<float>>& asl, const hls::RdRom<hls::SimdFloat>& rom,
                             const hls::AccumulatorConfig<hls::SimdFloat>& config, std::vector<hls::Rgb<float>>& out) {
   constexpr std::size_t W = hls::SimdFloat::kLanes;
   const std::size_t registers = (end - begin + W - 1) / W;
@@ -47,7 +49,7 @@ inline void simd_accumulate(const std::vector<hls::PixelRecord<float>>& records,
                   hls::SimdFloat(Register::load_aligned(cos_phi))});
   }
   hls::Stream<hls::Rgb<hls::SimdFloat>> radiance("l_sss");
-  hls::accumulator(pixels, radiance, registers, asl, rom, config, hls::pipeline::FixedTopConfig<1, kSimdSlots>{});
+  hls::accumulator(pixels, radiance, registers, BroadcastAsl{asl}, rom, config, hls::pipeline::FixedTopConfig<1, kSimdSlots>{});
   for (std::size_t r = 0; r < registers; ++r) {
     const hls::Rgb<hls::SimdFloat> value = radiance.read();
     alignas(64) float channel[3][W];

@@ -60,6 +60,8 @@ TracedAccumulator::TracedAccumulator(const hls::RdRom<Fixed>& rom, const hls::Ac
     entry_position_[c] = program_.input_index(kEntryPosition[c]);
     flux_[c] = program_.input_index(kFlux[c]);
     program_.carry(c, sum_[c]);  // each run's B is the next run's: the outputs are the sums' inputs
+    program_.broadcast(entry_position_[c]);  // an entry's fields: one value for every pixel
+    program_.broadcast(flux_[c]);
   }
 }
 
@@ -98,8 +100,8 @@ void TracedAccumulator::run(hls::Stream<hls::PixelRecord<Fixed>>& pixels, hls::S
     }
     for (const auto& entry : entries) {
       for (int c = 0; c < 3; ++c) {
-        std::fill_n(entry_position[c], active, entry[c]);
-        std::fill_n(flux[c], active, entry[3 + c]);
+        entry_position[c][0] = entry[c];
+        flux[c][0] = entry[3 + c];
       }
       program_.run(registers, active);
     }

@@ -345,10 +345,11 @@ TEST_CASE("xls front end: products wider than the multiplier become partial prod
 }
 
 TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at every perfect square's edges", "[trace]") {
-  // Radicands up to 2^44 take the single-precision path, up to 2^52 the double-precision one,
-  // wider ones the exact loop: check each, at its widest, on n^2 - 1, n^2 and n^2 + 1, where a
-  // rounded root is one off if it is not corrected.
-  for (int width : {20, 32, 40, 44, 45, 52, 53, 62}) {
+  // Radicands up to 2^31 take the single-precision path in 32-bit lanes, up to 2^44 the one in
+  // 64-bit lanes (with AVX-512), up to 2^52 the double-precision one, wider ones the exact loop:
+  // check each, at its widest, on n^2 - 1, n^2 and n^2 + 1, where a rounded root is one off if it
+  // is not corrected.
+  for (int width : {20, 31, 32, 40, 44, 45, 52, 53, 62}) {
     const Format in{width, 8, false};
     const Format out{32, 4, false};
     TraceGraph graph;
@@ -413,4 +414,56 @@ TEST_CASE("trace program: a carried output accumulates across runs in its input'
   TraceProgram refused(reread, 4);
   CHECK_THROWS_WITH(refused.carry(0, refused.input_index("s")), Catch::Contains("read after"));
   CHECK_THROWS_WITH(refused.carry(0, refused.input_index("x")), Catch::Contains("shapes differ"));
+}
+
+TEST_CASE("trace program: a broadcast input gives what the same value in every lane gives, and is refused where it cannot be",
+          "[trace]") {
+  // x - e, e - x and e * x (e broadcast, the first operand of the product) against hls::Fixed lane
+  // by lane: products in 32 x 32 bits signed and unsigned, and wider.
+  struct Widths {
+    Format x, e;
+  };
+  for (const Widths& w : {Widths{{20, 10, true}, {20, 10, true}}, Widths{{12, 6, false}, {12, 6, false}},
+                          Widths{{20, 10, true}, {40, 20, true}}}) {
+    TraceGraph graph;
+    {
+      TraceScope scope(graph);
+      const Traced x = Traced::input("x", w.x), e = Traced::input("e", w.e);
+      (x - e).output("difference");
+      (e - x).output("reversed");
+      (e * x).output("product");
+    }
+    TraceProgram program(graph, 13);
+    program.broadcast(program.input_index("e"));
+    TraceProgram::Registers registers = program.registers();
+    std::mt19937_64 rng(w.e.width);
+    const int64_t e = std::uniform_int_distribution<int64_t>(w.e.min_raw(), w.e.max_raw())(rng);
+    program.input(registers, program.input_index("e"))[0] = e;
+    int64_t* x = program.input(registers, program.input_index("x"));
+    for (int lane = 0; lane < 13; ++lane) x[lane] = std::uniform_int_distribution<int64_t>(w.x.min_raw(), w.x.max_raw())(rng);
+    program.run(registers, 13);
+    const Fixed ef(e, w.e.width, w.e.frac, w.e.is_signed);
+    for (int lane = 0; lane < 13; ++lane) {
+      const Fixed xf(x[lane], w.x.width, w.x.frac, w.x.is_signed);
+      INFO("widths " << w.x.width << " and " << w.e.width << ", lane " << lane);
+      CHECK(program.output(registers, 0)[lane] == (xf - ef).raw());
+      CHECK(program.output(registers, 1)[lane] == (ef - xf).raw());
+      CHECK(program.output(registers, 2)[lane] == (ef * xf).raw());
+    }
+  }
+
+  const Format f{16, 8, true};
+  TraceGraph added, squared;
+  {
+    TraceScope scope(added);
+    (Traced::input("x", f) + Traced::input("e", f)).output("sum");
+  }
+  {
+    TraceScope scope(squared);
+    const Traced e = Traced::input("e", f);
+    (e * e).output("square");
+  }
+  TraceProgram sum(added, 4), square(squared, 4);
+  CHECK_THROWS_WITH(sum.broadcast(sum.input_index("e")), Catch::Contains("other than - and *"));
+  CHECK_THROWS_WITH(square.broadcast(square.input_index("e")), Catch::Contains("both operands"));
 }
