@@ -4,12 +4,16 @@
 #include "host/support/parallel.h"
 
 #include <algorithm>
+#include <array>
+#include <bit>
 #include <cmath>
 #include <limits>
-#include <map>
 #include <numbers>
 #include <random>
+#include <span>
 #include <stdexcept>
+
+#include <xsimd/xsimd.hpp>
 
 namespace sss {
 namespace {
@@ -69,17 +73,19 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
   const std::size_t triangles = mesh.triangles.size();
   std::vector<int> cuts(triangles, 0);
   std::vector<double> area(triangles, 0.0);
-  std::vector<std::size_t> first(triangles + 1, 0);
-  for (std::size_t t = 0; t < triangles; ++t) {
-    const glm::uvec3 tri = mesh.triangles[t];
-    const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
-    area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-    if (area[t] > 0.0) {
-      const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
-      cuts[t] = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
+  parallel_for(triangles, 4096, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t t = begin; t < end; ++t) {
+      const glm::uvec3 tri = mesh.triangles[t];
+      const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
+      area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
+      if (area[t] > 0.0) {
+        const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
+        cuts[t] = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
+      }
     }
-    first[t + 1] = first[t] + static_cast<std::size_t>(cuts[t]) * cuts[t];
-  }
+  });
+  std::vector<std::size_t> first(triangles + 1, 0);
+  for (std::size_t t = 0; t < triangles; ++t) first[t + 1] = first[t] + static_cast<std::size_t>(cuts[t]) * cuts[t];
   elements.positions.resize(first.back());
   elements.normals.resize(first.back());
   elements.areas.resize(first.back());
@@ -157,17 +163,39 @@ struct PointArrays {
   }
 };
 
-// The area elements in cell order.
+// The area elements in cell order, each occupied cell's run padded to whole vectors of kLanes:
+// padding lanes lie beyond every sample (their distance overflows to infinity) and stand for no
+// element (-1).
 struct ElementCells {
+  static constexpr int kLanes = static_cast<int>(xsimd::batch<float>::size);
   ElementCells(const AreaElements& elements, const CellGrid& grid) {
-    grid.bucket(elements.positions, start, element);
-    points.resize(element.size());
-    for (std::size_t i = 0; i < element.size(); ++i) points.set(i, elements.positions[element[i]], elements.normals[element[i]]);
-    for (std::size_t c = 0; c + 1 < start.size(); ++c)
-      if (start[c] < start[c + 1]) occupied.push_back(static_cast<int>(c));
+    std::vector<int> start, order;
+    grid.bucket(elements.positions, start, order);
+    for (std::size_t c = 0; c + 1 < start.size(); ++c) {
+      const int count = start[c + 1] - start[c];
+      if (count == 0) continue;
+      occupied.push_back({static_cast<int>(c), padded_size, count});
+      padded_size += (count + kLanes - 1) / kLanes * kLanes;
+    }
+    points.resize(padded_size);
+    std::fill(points.x.begin(), points.x.end(), std::numeric_limits<float>::max());
+    element.assign(padded_size, -1);
+    parallel_for(occupied.size(), 256, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t o = begin; o < end; ++o)
+        for (int i = 0; i < occupied[o].count; ++i) {
+          const int e = order[start[occupied[o].cell] + i];
+          element[occupied[o].first + i] = e;
+          points.set(occupied[o].first + i, elements.positions[e], elements.normals[e]);
+        }
+    });
   }
-  std::vector<int> start, element, occupied;
+  struct Cell {
+    int cell, first, count;  // the grid's cell, its run's start and its element count (unpadded)
+  };
+  std::vector<Cell> occupied;
+  std::vector<int> element;
   PointArrays points;
+  int padded_size = 0;
 };
 
 // The samples in the grid's cells, for nearest-sample queries.
@@ -280,42 +308,43 @@ std::vector<int> nearest_samples(const AreaElements& elements, const ElementCell
   std::vector<int> owner(elements.positions.size(), 0);
   const SampleCells samples(grid, positions, normals);
   const float reach2 = grid.cell() * grid.cell();
+  using Floats = xsimd::batch<float>;
+  using Ints = xsimd::batch<int32_t>;
   parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
-    std::vector<float> best;
-    std::vector<int> found;
     for (std::size_t o = begin; o < end; ++o) {
-      const std::size_t cell = element_cells.occupied[o];
-      const int first = element_cells.start[cell], count = element_cells.start[cell + 1] - first;
-      best.assign(count, std::numeric_limits<float>::max());
-      found.assign(count, -1);
-      const PointArrays& e = element_cells.points;
-      const float *__restrict ex = e.x.data() + first, *__restrict ey = e.y.data() + first, *__restrict ez = e.z.data() + first;
-      const float *__restrict enx = e.nx.data() + first, *__restrict eny = e.ny.data() + first, *__restrict enz = e.nz.data() + first;
-      float* __restrict best_d2 = best.data();
-      int* __restrict best_sample = found.data();
-      const PointArrays& s = samples.neighbourhood();
-      for (int k = samples.neighbourhood_begin(cell); k < samples.neighbourhood_end(cell); ++k) {
-        const float sx = s.x[k], sy = s.y[k], sz = s.z[k], snx = s.nx[k], sny = s.ny[k], snz = s.nz[k];
-        const int sample = samples.neighbourhood_members()[k];
-        // The same sums as glm::dot in the ring search, so both give the same nearest sample;
-        // `&`, not `&&`, so that the loop has no branch and runs on vector lanes.
-        for (int i = 0; i < count; ++i) {
-          const float dx = sx - ex[i], dy = sy - ey[i], dz = sz - ez[i];
-          const float d2 = dx * dx + dy * dy + dz * dz;
-          const bool closer = (d2 < best_d2[i]) & (snx * enx[i] + sny * eny[i] + snz * enz[i] > min_cosine);
-          best_d2[i] = closer ? d2 : best_d2[i];
-          best_sample[i] = closer ? sample : best_sample[i];
+      const ElementCells::Cell& cell = element_cells.occupied[o];
+      for (int first = cell.first; first < cell.first + cell.count; first += ElementCells::kLanes) {
+        // kLanes elements against every sample of the neighbourhood, in its order.
+        const PointArrays& e = element_cells.points;
+        const Floats ex = Floats::load_unaligned(&e.x[first]), ey = Floats::load_unaligned(&e.y[first]),
+                     ez = Floats::load_unaligned(&e.z[first]);
+        const Floats enx = Floats::load_unaligned(&e.nx[first]), eny = Floats::load_unaligned(&e.ny[first]),
+                     enz = Floats::load_unaligned(&e.nz[first]);
+        Floats best(std::numeric_limits<float>::max());
+        Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
+        const PointArrays& s = samples.neighbourhood();
+        for (int k = samples.neighbourhood_begin(cell.cell); k < samples.neighbourhood_end(cell.cell); ++k) {
+          // The same sums as glm::dot in the ring search, so both give the same nearest sample.
+          const Floats dx = s.x[k] - ex, dy = s.y[k] - ey, dz = s.z[k] - ez;
+          const Floats d2 = dx * dx + dy * dy + dz * dz;
+          const auto closer = (d2 < best) & (s.nx[k] * enx + s.ny[k] * eny + s.nz[k] * enz > min_cosine);
+          best = xsimd::select(closer, d2, best);
+          found = xsimd::select(closer, Floats(std::bit_cast<float>(samples.neighbourhood_members()[k])), found);
         }
-      }
-      for (int i = 0; i < count; ++i) {
-        const int element = element_cells.element[first + i];
-        if (found[i] >= 0 && best[i] <= reach2) {
-          owner[element] = found[i];
-          continue;
+        alignas(64) float best_d2[ElementCells::kLanes];
+        alignas(64) int32_t best_sample[ElementCells::kLanes];
+        best.store_aligned(best_d2);
+        xsimd::bitwise_cast<Ints>(found).store_aligned(best_sample);
+        for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - first); ++i) {
+          const int element = element_cells.element[first + i];
+          if (best_sample[i] >= 0 && best_d2[i] <= reach2) {
+            owner[element] = best_sample[i];
+            continue;
+          }
+          const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
+          const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
+          owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
         }
-        const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
-        const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
-        owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
       }
     }
   });
@@ -331,16 +360,43 @@ std::vector<int> nearest_samples(const AreaElements& elements, const ElementCell
 constexpr float kThinWallCosine = 0.0f;
 constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 
+// Each sample's elements, in element order (a counting sort by owner): the sums over a sample's
+// area then run in parallel over the samples and add the same terms in the same order as one
+// loop over all the elements, so they give the same bits whatever the threads.
+struct Membership {
+  Membership(const std::vector<int>& owner, std::size_t samples) : start(samples + 1, 0), element(owner.size()) {
+    for (int s : owner) ++start[s + 1];
+    for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
+    std::vector<int> fill(start.begin(), start.end() - 1);
+    for (std::size_t e = 0; e < owner.size(); ++e) element[fill[owner[e]]++] = static_cast<int>(e);
+  }
+  std::size_t samples() const { return start.size() - 1; }
+  std::span<const int> of(std::size_t sample) const {
+    return {element.data() + start[sample], static_cast<std::size_t>(start[sample + 1] - start[sample])};
+  }
+  std::vector<int> start, element;
+};
+
+// Calls body(sample) for every sample from `first`, on the worker threads.
+template <class Body>
+void for_each_sample(std::size_t first, std::size_t samples, const Body& body) {
+  if (first >= samples) return;
+  parallel_for(samples - first, 256, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t s = first + begin; s < first + end; ++s) body(s);
+  });
+}
+
 // A movable sample's normal becomes the mean direction of its area's normals: the sampler lights
 // the whole area through it, and one point's normal on a scanned surface carries the bumps of its
 // triangles (on the bunny at STL 2048 the per-pixel p99 fell from 10.7 % to 9.3 %, the median from
 // 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse: docs/accuracy.md).
-void take_mean_normals(const AreaElements& elements, const std::vector<int>& owner, std::size_t first_movable,
+void take_mean_normals(const AreaElements& elements, const Membership& members, std::size_t first_movable,
                        std::vector<glm::vec3>& normals) {
-  std::vector<glm::dvec3> vector_area(normals.size(), glm::dvec3(0.0));
-  for (std::size_t e = 0; e < owner.size(); ++e) vector_area[owner[e]] += elements.areas[e] * glm::dvec3(elements.normals[e]);
-  for (std::size_t s = first_movable; s < normals.size(); ++s)
-    if (glm::length(vector_area[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area[s]));
+  for_each_sample(first_movable, members.samples(), [&](std::size_t s) {
+    glm::dvec3 vector_area(0.0);
+    for (int e : members.of(s)) vector_area += elements.areas[e] * glm::dvec3(elements.normals[e]);
+    if (glm::length(vector_area) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area));
+  });
 }
 
 // Each sample's own point for its coverage: the paper's single ray (also a vertex's, whose
@@ -355,52 +411,68 @@ void take_own_coverage_points(SampleSet& set) {
 // `count` of a sample's elements that split its area into parts of about equal size: k-means
 // (Lloyd's algorithm over the elements, seeded by elements spread through their order, which
 // follows the mesh's faces), each part represented by its element nearest to its centroid.
-std::vector<int> spread_elements(const AreaElements& elements, const std::vector<int>& members, std::size_t count) {
+// The elements' coordinates as separate arrays, so that each centre is compared with all of them
+// by vector instructions (in centre order, the first nearest winning, as a loop over the centres).
+std::vector<int> spread_elements(const AreaElements& elements, std::span<const int> members, std::size_t count) {
+  using Floats = xsimd::batch<float>;
   constexpr int kSteps = 4;
+  constexpr std::size_t kLanes = Floats::size;
+  const std::size_t n = members.size(), padded = (n + kLanes - 1) / kLanes * kLanes;
+  // Padding lanes lie beyond every centre (their distance overflows to infinity), so they keep
+  // label 0 and are never read back.
+  std::vector<float> x(padded, std::numeric_limits<float>::max()), y(padded, 0.0f), z(padded, 0.0f), nearest_distance2(padded);
+  std::vector<int32_t> nearest(padded);
+  for (std::size_t i = 0; i < n; ++i) {
+    const glm::vec3 p = elements.positions[members[i]];
+    x[i] = p.x, y[i] = p.y, z[i] = p.z;
+  }
   std::vector<glm::vec3> centres;
-  for (std::size_t j = 0; j < count; ++j) centres.push_back(elements.positions[members[(2 * j + 1) * members.size() / (2 * count)]]);
-  auto nearest_centre = [&](glm::vec3 p) {
-    std::size_t best = 0;
-    float best_distance2 = std::numeric_limits<float>::max();
-    for (std::size_t c = 0; c < count; ++c) {
-      const float distance2 = glm::dot(p - centres[c], p - centres[c]);
-      if (distance2 < best_distance2) best_distance2 = distance2, best = c;
+  for (std::size_t j = 0; j < count; ++j) centres.push_back(elements.positions[members[(2 * j + 1) * n / (2 * count)]]);
+  auto assign_to_centres = [&] {
+    for (std::size_t i = 0; i < padded; i += kLanes) {
+      const Floats px = Floats::load_unaligned(&x[i]), py = Floats::load_unaligned(&y[i]), pz = Floats::load_unaligned(&z[i]);
+      Floats best(std::numeric_limits<float>::max());
+      Floats label(0.0f);  // the centre's index, exact in a float
+      for (std::size_t c = 0; c < count; ++c) {
+        const Floats dx = px - centres[c].x, dy = py - centres[c].y, dz = pz - centres[c].z;
+        const Floats distance2 = dx * dx + dy * dy + dz * dz;  // glm::dot's sums, in its order
+        const auto closer = distance2 < best;
+        best = xsimd::select(closer, distance2, best);
+        label = xsimd::select(closer, Floats(static_cast<float>(c)), label);
+      }
+      best.store_unaligned(&nearest_distance2[i]);
+      xsimd::batch_cast<int32_t>(label).store_unaligned(&nearest[i]);
     }
-    return best;
   };
   for (int step = 0; step < kSteps; ++step) {
+    assign_to_centres();
     std::vector<glm::dvec3> sum(count, glm::dvec3(0.0));
     std::vector<double> weight(count, 0.0);
-    for (int e : members) {
-      const std::size_t c = nearest_centre(elements.positions[e]);
-      sum[c] += elements.areas[e] * glm::dvec3(elements.positions[e]);
-      weight[c] += elements.areas[e];
+    for (std::size_t i = 0; i < n; ++i) {
+      const int e = members[i];
+      sum[nearest[i]] += elements.areas[e] * glm::dvec3(elements.positions[e]);
+      weight[nearest[i]] += elements.areas[e];
     }
     for (std::size_t c = 0; c < count; ++c)
       if (weight[c] > 0.0) centres[c] = glm::vec3(sum[c] / weight[c]);
   }
+  assign_to_centres();
   std::vector<int> picked(count, members.front());
   std::vector<float> closest(count, std::numeric_limits<float>::max());
-  for (int e : members) {
-    const std::size_t c = nearest_centre(elements.positions[e]);
-    const glm::vec3 d = elements.positions[e] - centres[c];
-    if (glm::dot(d, d) < closest[c]) closest[c] = glm::dot(d, d), picked[c] = e;
-  }
+  for (std::size_t i = 0; i < n; ++i)
+    if (nearest_distance2[i] < closest[nearest[i]]) closest[nearest[i]] = nearest_distance2[i], picked[nearest[i]] = members[i];
   return picked;
 }
 
 // Of each sample's elements, `per_sample` spread over its area, or all of them where there are
 // fewer.
-void take_coverage_points(const AreaElements& elements, const std::vector<int>& owner, int per_sample, SampleSet& set) {
+void take_coverage_points(const AreaElements& elements, const Membership& members, int per_sample, SampleSet& set) {
   const std::size_t n = set.positions.size();
-  std::vector<std::vector<int>> members(n);
-  for (std::size_t e = 0; e < owner.size(); ++e) members[owner[e]].push_back(static_cast<int>(e));
   std::vector<std::vector<int>> picked(n);
-  parallel_for(n, 64, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t s = begin; s < end; ++s) {
-      const std::size_t count = std::min<std::size_t>(members[s].size(), static_cast<std::size_t>(per_sample));
-      picked[s] = count < members[s].size() ? spread_elements(elements, members[s], count) : members[s];
-    }
+  for_each_sample(0, n, [&](std::size_t s) {
+    const std::span<const int> own = members.of(s);
+    const std::size_t count = std::min<std::size_t>(own.size(), static_cast<std::size_t>(per_sample));
+    picked[s] = count < own.size() ? spread_elements(elements, own, count) : std::vector<int>(own.begin(), own.end());
   });
   set.coverage_offsets.assign(1, 0);
   for (std::size_t s = 0; s < n; ++s) {
@@ -431,33 +503,35 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells element_cells(elements, grid);
-  std::vector<int> owner = nearest_samples(elements, element_cells, grid, positions, normals, kThinWallCosine);
-  take_mean_normals(elements, owner, first_movable, normals);
-  owner = nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine);
-  take_mean_normals(elements, owner, first_movable, normals);
+  Membership members(nearest_samples(elements, element_cells, grid, positions, normals, kThinWallCosine), positions.size());
+  take_mean_normals(elements, members, first_movable, normals);
+  members = Membership(nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine), positions.size());
+  take_mean_normals(elements, members, first_movable, normals);
   for (int step = 0; step < relaxation_steps; ++step) {
-    std::vector<glm::dvec3> weighted(positions.size(), glm::dvec3(0.0));
-    std::vector<double> area(positions.size(), 0.0);
-    for (std::size_t e = 0; e < owner.size(); ++e) {
-      weighted[owner[e]] += elements.areas[e] * glm::dvec3(elements.positions[e]);
-      area[owner[e]] += elements.areas[e];
-    }
-    std::vector<float> closest(positions.size(), std::numeric_limits<float>::max());
-    std::vector<glm::vec3> moved = positions;
-    for (std::size_t e = 0; e < owner.size(); ++e) {
-      const int s = owner[e];
-      if (static_cast<std::size_t>(s) < first_movable) continue;
-      const glm::vec3 d = elements.positions[e] - glm::vec3(weighted[s] / area[s]);
-      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), moved[s] = elements.positions[e];
-    }
-    positions = std::move(moved);
-    owner = nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine);
-    take_mean_normals(elements, owner, first_movable, normals);
+    for_each_sample(first_movable, positions.size(), [&](std::size_t s) {
+      glm::dvec3 weighted(0.0);
+      double area = 0.0;
+      for (int e : members.of(s)) {
+        weighted += elements.areas[e] * glm::dvec3(elements.positions[e]);
+        area += elements.areas[e];
+      }
+      if (members.of(s).empty()) return;
+      const glm::vec3 centroid(weighted / area);
+      float closest = std::numeric_limits<float>::max();
+      for (int e : members.of(s)) {
+        const glm::vec3 d = elements.positions[e] - centroid;
+        if (glm::dot(d, d) < closest) closest = glm::dot(d, d), positions[s] = elements.positions[e];
+      }
+    });
+    members = Membership(nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine), positions.size());
+    take_mean_normals(elements, members, first_movable, normals);
   }
   set.areas.assign(positions.size(), 0.0);
-  for (std::size_t e = 0; e < owner.size(); ++e) set.areas[owner[e]] += elements.areas[e];
+  for_each_sample(0, positions.size(), [&](std::size_t s) {
+    for (int e : members.of(s)) set.areas[s] += elements.areas[e];
+  });
   if (coverage_rays == 1) take_own_coverage_points(set);
-  else take_coverage_points(elements, owner, coverage_rays, set);
+  else take_coverage_points(elements, members, coverage_rays, set);
 }
 
 struct Grid {
@@ -477,31 +551,47 @@ Grid make_grid(const BoundingBox& box, int cells) {
 }
 
 // The largest N (cells per axis) whose occupied cells fit in `capacity`. The vertices' offsets
-// from the box's corner are computed once (the same floats Grid::index computes from them).
+// from the box's corner are computed once (the same floats Grid::index computes from them); the
+// counts for a few N at a time run on the worker threads.
 int largest_fitting_grid(const Mesh& mesh, int capacity) {
   const BoundingBox box = bounding_box(mesh.positions);
-  std::vector<glm::vec3> offsets;
-  offsets.reserve(mesh.positions.size());
-  for (glm::vec3 p : mesh.positions) offsets.push_back(p - box.lo);
-  std::vector<uint64_t> occupied;
+  const std::size_t n_vertices = mesh.positions.size();
+  std::vector<float> dx(n_vertices), dy(n_vertices), dz(n_vertices);
+  for (std::size_t v = 0; v < n_vertices; ++v) {
+    const glm::vec3 d = mesh.positions[v] - box.lo;
+    dx[v] = d.x, dy[v] = d.y, dz[v] = d.z;
+  }
   auto occupied_cells = [&](int cells) {
     const glm::vec3 cell = make_grid(box, cells).cell;
-    occupied.assign((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
+    const float last = static_cast<float>(cells - 1);
+    auto coordinate = [last](float offset) {  // in cells, clamped to the grid
+      const float c = std::floor(offset);
+      return static_cast<int32_t>(c < 0.0f ? 0.0f : c > last ? last : c);
+    };
+    std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
     int count = 0;
-    for (glm::vec3 d : offsets) {
-      const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor(d / cell)), glm::ivec3(0), glm::ivec3(cells - 1));
-      const std::size_t i = static_cast<std::size_t>((c.z * cells + c.y) * cells + c.x);
+    for (std::size_t v = 0; v < n_vertices; ++v) {
+      const int32_t i = (coordinate(dz[v] / cell.z) * cells + coordinate(dy[v] / cell.y)) * cells + coordinate(dx[v] / cell.x);
       const uint64_t bit = uint64_t{1} << (i % 64);
       if (!(occupied[i / 64] & bit)) occupied[i / 64] |= bit, ++count;
     }
     return count;
   };
+  constexpr int kLargest = 512, kBatch = 8;
   int best = 1;
-  for (int n = 1; n <= 512; ++n) {
-    // No more cells than N^3 can be occupied: those N fit without counting.
-    const int occupied_count = static_cast<long long>(n) * n * n <= capacity ? n * n * n : occupied_cells(n);
-    if (occupied_count <= capacity) best = n;
-    if (occupied_count > 2 * capacity) break;
+  for (int from = 1; from <= kLargest; from += kBatch) {
+    std::array<int, kBatch> counts{};
+    parallel_for(kBatch, 1, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t k = begin; k < end; ++k) {
+        const long long n = from + static_cast<long long>(k);
+        // No more cells than N^3 can be occupied: those N fit without counting.
+        if (n <= kLargest) counts[k] = n * n * n <= capacity ? static_cast<int>(n * n * n) : occupied_cells(static_cast<int>(n));
+      }
+    });
+    for (int k = 0; k < kBatch && from + k <= kLargest; ++k) {
+      if (counts[k] <= capacity) best = from + k;
+      if (counts[k] > 2 * capacity) return best;
+    }
   }
   return best;
 }
@@ -513,24 +603,27 @@ int normal_k(int bins) {
   return k;
 }
 
-// Round-robin over the groups, a seeded random order inside each group.
+// Round-robin over the groups in the order of their keys, a seeded random order inside each
+// group (the groups shuffled in that order, each from its members in vertex order).
 std::vector<int> pick_from_groups(const std::vector<long long>& group_of, int capacity, uint64_t seed, int& groups_out) {
-  std::map<long long, std::vector<int>> groups;
-  for (std::size_t v = 0; v < group_of.size(); ++v) groups[group_of[v]].push_back(static_cast<int>(v));
+  std::vector<int> by_group(group_of.size());
+  for (std::size_t v = 0; v < by_group.size(); ++v) by_group[v] = static_cast<int>(v);
+  std::stable_sort(by_group.begin(), by_group.end(), [&](int a, int b) { return group_of[a] < group_of[b]; });
+  std::vector<std::span<int>> groups;
+  for (std::size_t first = 0, last = 0; first < by_group.size(); first = last) {
+    while (last < by_group.size() && group_of[by_group[last]] == group_of[by_group[first]]) ++last;
+    groups.emplace_back(by_group.data() + first, last - first);
+  }
   groups_out = static_cast<int>(groups.size());
   std::mt19937_64 rng(seed);
-  std::vector<std::vector<int>*> order;
-  for (auto& [key, members] : groups) {
-    std::shuffle(members.begin(), members.end(), rng);
-    order.push_back(&members);
-  }
+  for (std::span<int> members : groups) std::shuffle(members.begin(), members.end(), rng);
   std::vector<int> picked;
   for (std::size_t round = 0; static_cast<int>(picked.size()) < capacity; ++round) {
     bool any = false;
-    for (std::vector<int>* members : order) {
-      if (round >= members->size()) continue;
+    for (std::span<int> members : groups) {
+      if (round >= members.size()) continue;
       any = true;
-      picked.push_back((*members)[round]);
+      picked.push_back(members[round]);
       if (static_cast<int>(picked.size()) == capacity) break;
     }
     if (!any) break;
