@@ -5,6 +5,7 @@
 #include <catch2/catch.hpp>
 
 #include <cmath>
+#include <cstdlib>
 #include <numeric>
 
 using namespace sss;
@@ -82,6 +83,26 @@ TEST_CASE("sampling: seeded strategies are reproducible and the seed matters", "
   CHECK(a.positions == b.positions);
   params.seed = 2;
   CHECK(build_sample_set(mesh, params).positions != a.positions);
+}
+
+TEST_CASE("sampling: the sample set is the same whatever the number of threads", "[sampling]") {
+  // Sums over each sample's area run in parallel over the samples; they must add the same terms
+  // in the same order as one loop, or the relaxed positions, areas and coverage points would
+  // depend on the machine.
+  const Mesh mesh = fine_bulb();
+  AlgorithmParams params;
+  params.stl_capacity = 500;  // subsampled: relaxation steps, mean normals and 8 coverage points a sample
+  setenv("SSS_THREADS", "1", 1);
+  const SampleSet one = build_sample_set(mesh, params);
+  setenv("SSS_THREADS", "3", 1);
+  const SampleSet three = build_sample_set(mesh, params);
+  unsetenv("SSS_THREADS");
+  REQUIRE(one.coverage_positions.size() > one.positions.size());
+  CHECK(one.positions == three.positions);
+  CHECK(one.normals == three.normals);
+  CHECK(one.areas == three.areas);
+  CHECK(one.coverage_positions == three.coverage_positions);
+  CHECK(one.coverage_offsets == three.coverage_offsets);
 }
 
 TEST_CASE("sampling: normal bins must be 2 k^2", "[sampling]") {
