@@ -109,7 +109,6 @@ class TraceProgram {
       release_operands(id);
       steps_.push_back(std::move(step));
     }
-    merge_rom_reads();
     initial_.assign(static_cast<std::size_t>(registers_) * lanes_, 0);
     for (const auto& [offset, raw] : literals) std::fill_n(initial_.begin() + offset, lanes_, raw);
     for (const auto& [name, node] : graph.outputs) outputs_.push_back({name, graph.nodes[node].shape, register_of[node]});
@@ -140,9 +139,6 @@ class TraceProgram {
     std::size_t producer = steps_.size();
     for (std::size_t k = 0; k < steps_.size(); ++k)
       if (steps_[k].result == from) producer = k;
-    for (const Step& step : steps_)
-      if (step.row_words > 0 && std::find(step.more_results.begin(), step.more_results.end(), from) != step.more_results.end())
-        throw std::invalid_argument(what + "a merged ROM read computes it");
     if (producer == steps_.size()) throw std::invalid_argument(what + "no step computes the output");
     for (std::size_t k = producer; k < steps_.size(); ++k)
       for (int j = 0; j < steps_[k].operand_count; ++j)
@@ -174,8 +170,8 @@ class TraceProgram {
   }
 
   // Evaluates the graph on lanes [0, active). With GCC compiled twice, chosen when the program
-  // starts: for AVX-512 (8 lanes of int64, a 64-bit multiply: about 10 % faster on the bunny)
-  // and for the build's own -march (HLS_AVX512_CLONE).
+  // starts: for AVX-512 (8 lanes of int64, a 64-bit multiply, 64-bit conversions: about 10 %
+  // faster on the bunny) and for the build's own -march (HLS_AVX512_CLONE).
   HLS_AVX512_CLONE void run(Registers& r, int active) const {
     int64_t* base = r.data();
     for (const Step& s : steps_) {
@@ -222,10 +218,7 @@ class TraceProgram {
           for (int i = 0; i < active; ++i) out[i] = log2_address(Fixed(a[i], shape), s.aux[0], s.aux[1], s.aux[2]);
           break;
         case TraceOp::IndexAdd: for (int i = 0; i < active; ++i) out[i] = a[i] + s.aux[0]; break;
-        case TraceOp::RomRead:
-          if (s.row_words == 0) run_read(s, base, a, active);
-          else run_read_rows(s, base, a, active);
-          break;
+        case TraceOp::RomRead: run_read(s, base, a, active); break;
       }
     }
   }
@@ -241,11 +234,7 @@ class TraceProgram {
     Format format;
     uint32_t limit;
     std::vector<int> aux;
-    std::vector<int64_t> rom;     // RomRead: the words in the result's shape, then "beyond"; or rows (below)
-    // RomRead of several ROMs at one address (merge_rom_reads): `rom` holds a row of row_words
-    // per address, one word of each ROM (results `result`, then `more_results`), then beyond's row.
-    int row_words = 0;
-    std::array<int, 2> more_results = {};
+    std::vector<int64_t> rom;     // RomRead: the words in the result's shape, then "beyond"
     // Quantize and Sqrt: when every operand value allows it (`fast`), the operation as one
     // shift (left when positive for Sqrt, right for Quantize), a rounding `half` and the
     // target's range; a value outside the range takes the hls::Fixed function, which saturates
@@ -301,38 +290,6 @@ class TraceProgram {
     else run.template operator()<Narrow::No>();
   }
 
-  // Consecutive reads at one address (the Rd ROM's three channels) become one step reading one
-  // row of words an address: one clamp and one 32-byte load a lane instead of three of each.
-  void merge_rom_reads() {
-    constexpr int kRowWords = 4;
-    std::vector<Step> merged;
-    std::vector<std::vector<const std::vector<int64_t>*>> columns;  // each merged read's ROMs
-    for (Step& step : steps_) {
-      Step* last = merged.empty() ? nullptr : &merged.back();
-      const bool joins = step.op == TraceOp::RomRead && last && last->op == TraceOp::RomRead && last->operands[0] == step.operands[0] &&
-                         columns.back().size() < 3 && columns.back().front()->size() == step.rom.size();
-      if (joins) {
-        last->more_results[columns.back().size() - 1] = step.result;
-        columns.back().push_back(&step.rom);
-        continue;
-      }
-      merged.push_back(step);
-      columns.emplace_back(step.op == TraceOp::RomRead ? std::vector<const std::vector<int64_t>*>{&step.rom}
-                                                       : std::vector<const std::vector<int64_t>*>{});
-    }
-    for (std::size_t k = 0; k < merged.size(); ++k) {
-      if (columns[k].size() < 2) continue;
-      const std::size_t addresses = columns[k].front()->size();
-      std::vector<int64_t> rows(addresses * kRowWords, 0);
-      for (std::size_t c = 0; c < columns[k].size(); ++c)
-        for (std::size_t a = 0; a < addresses; ++a) rows[a * kRowWords + c] = (*columns[k][c])[a];
-      merged[k].rom = std::move(rows);
-      merged[k].row_words = kRowWords;
-      if (columns[k].size() == 2) merged[k].more_results[1] = -1;
-    }
-    steps_ = std::move(merged);
-  }
-
   static void run_read(const Step& s, int64_t* base, const int64_t* address, int active) {
     const int64_t* words = s.rom.data();
     const uint64_t beyond = s.rom.size() - 1;
@@ -349,32 +306,14 @@ class TraceProgram {
     for (; i < active; ++i) out[i] = words[std::min(static_cast<uint64_t>(address[i]), beyond)];
   }
 
-  // A merged read: each lane's row loaded whole; four lanes' rows transposed into a vector per ROM.
-  static void run_read_rows(const Step& s, int64_t* base, const int64_t* address, int active) {
-    const int64_t* rows = s.rom.data();
-    const uint64_t beyond = s.rom.size() / 4 - 1;
-    int64_t* out[3] = {base + s.result, base + s.more_results[0], s.more_results[1] >= 0 ? base + s.more_results[1] : nullptr};
-    auto row = [&](int lane) { return rows + 4 * std::min(static_cast<uint64_t>(address[lane]), beyond); };
-    int i = 0;
-#if defined(__AVX2__)
-    for (; i + 4 <= active; i += 4) {
-      const __m256i r0 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row(i)));
-      const __m256i r1 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row(i + 1)));
-      const __m256i r2 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row(i + 2)));
-      const __m256i r3 = _mm256_loadu_si256(reinterpret_cast<const __m256i*>(row(i + 3)));
-      const __m256i low01 = _mm256_unpacklo_epi64(r0, r1), high01 = _mm256_unpackhi_epi64(r0, r1);  // words 0 and 2, 1 and 3
-      const __m256i low23 = _mm256_unpacklo_epi64(r2, r3), high23 = _mm256_unpackhi_epi64(r2, r3);
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[0] + i), _mm256_permute2x128_si256(low01, low23, 0x20));
-      _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[1] + i), _mm256_permute2x128_si256(high01, high23, 0x20));
-      if (out[2]) _mm256_storeu_si256(reinterpret_cast<__m256i*>(out[2] + i), _mm256_permute2x128_si256(low01, low23, 0x31));
-    }
+  // Whether 64-bit integers convert to single precision in vectors (AVX-512DQ; then run() is its
+  // x86-64-v4 clone): without, the float root below is scalar and the double one is faster.
+  static inline const bool kFloatConversionsVectorise =
+#if defined(__x86_64__) && defined(__GNUC__)
+      __builtin_cpu_supports("avx512dq");
+#else
+      false;
 #endif
-    for (; i < active; ++i) {
-      const int64_t* r = row(i);
-      for (int c = 0; c < 3; ++c)
-        if (out[c]) out[c][i] = r[c];
-    }
-  }
 
   // Quantize and Sqrt: the fast path over every lane (branch-free, its constants in registers),
   // then hls::Fixed's function for the lanes it leaves out of range, if any.
@@ -395,20 +334,17 @@ class TraceProgram {
         largest = std::max(largest, r);
       }
       inside = largest <= static_cast<uint64_t>(hi);
-    } else if (s.op == TraceOp::Sqrt && s.radicand_bits <= 44) {
+    } else if (s.op == TraceOp::Sqrt && s.radicand_bits <= 44 && kFloatConversionsVectorise) {
       // fixed.h's floor_sqrt through single precision: the radicand rounds to a float within a
       // relative 2^-24 and its root is rounded once more, so below 2^44 the float root is within
       // 2^22 * 1.5 * 2^-24 < 3/8 of the true root. Rounded to the nearest integer (adding 1/2 is
       // exact below 2^22) it is the floor or one above it, and one correction makes it exact.
-      // The radicand converts as two halves below 2^24 (each exact, through 32-bit conversions,
-      // which vectorise without AVX-512) and one rounded sum: the float a direct conversion gives.
       const int left = std::max(shift, 0), right = std::max(-shift, 0);
       uint64_t largest = 0;
       for (int i = 0; i < active; ++i) {
         const uint64_t x = ((a[i] > 0 ? static_cast<uint64_t>(a[i]) : 0) << left) >> right;
-        const float high = static_cast<float>(static_cast<int32_t>(x >> 20)), low = static_cast<float>(static_cast<int32_t>(x & 0xfffff));
-        uint64_t r = static_cast<uint32_t>(static_cast<int32_t>(std::sqrt(high * 1048576.0f + low) + 0.5f));
-        r -= uint64_t{static_cast<uint32_t>(r)} * static_cast<uint32_t>(r) > x;
+        uint64_t r = static_cast<uint64_t>(std::sqrt(static_cast<float>(static_cast<int64_t>(x))) + 0.5f);
+        r -= r * r > x;
         out[i] = static_cast<int64_t>(r);
         largest = std::max(largest, r);
       }

@@ -346,8 +346,7 @@ TEST_CASE("xls front end: products wider than the multiplier become partial prod
 
 TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at every perfect square's edges", "[trace]") {
   // Radicands up to 2^31 take the single-precision path in 32-bit lanes, up to 2^44 the one in
-  // 64-bit lanes (the radicand converted in two halves), up to 2^52 the double-precision one,
-  // wider ones the exact loop:
+  // 64-bit lanes (with AVX-512), up to 2^52 the double-precision one, wider ones the exact loop:
   // check each, at its widest, on n^2 - 1, n^2 and n^2 + 1, where a rounded root is one off if it
   // is not corrected.
   for (int width : {20, 31, 32, 40, 44, 45, 52, 53, 62}) {
@@ -373,50 +372,6 @@ TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at ev
       CHECK(program.output(registers, 0)[i] == sqrt(Fixed(radicands[i], in.width, in.frac, false), out).raw());
     }
   }
-}
-
-TEST_CASE("trace program: ROM reads at one address, merged into one step, read each ROM's word, beyond the end too", "[trace]") {
-  // Two ROMs read at one address (a merged pair), three at another (a merged triple: the Rd ROM's
-  // channels), against hls::Rom<Fixed>::read of the same words; addresses past the end read each
-  // ROM's own beyond word.
-  const Format index_in{8, 0, false}, word{16, 4, true};
-  constexpr uint32_t kWords = 37;
-  std::mt19937_64 rng(5);
-  std::vector<std::vector<Fixed>> words(5);
-  std::vector<Fixed> beyond;
-  for (std::vector<Fixed>& rom : words) {
-    for (uint32_t a = 0; a < kWords; ++a) rom.push_back(fixed_from_double(std::uniform_real_distribution<double>(-100, 100)(rng), word));
-    beyond.push_back(fixed_from_double(std::uniform_real_distribution<double>(-100, 100)(rng), word));
-  }
-  auto traced_rom = [&](std::size_t k) {
-    std::vector<Traced> traced;
-    for (const Fixed& w : words[k]) traced.push_back(literal(w));
-    return Rom<Traced>(traced, literal(beyond[k]));
-  };
-  TraceGraph graph;
-  {
-    TraceScope scope(graph);
-    const Traced x = Traced::input("x", index_in), y = Traced::input("y", index_in);
-    const TracedIndex at_x = linear_address(x, 60), at_y = linear_address(y, 60);
-    std::vector<Rom<Traced>> roms;
-    for (std::size_t k = 0; k < words.size(); ++k) roms.push_back(traced_rom(k));
-    for (std::size_t k = 0; k < 2; ++k) roms[k].read(at_x).output("pair" + std::to_string(k));
-    for (std::size_t k = 2; k < 5; ++k) roms[k].read(at_y).output("triple" + std::to_string(k));
-  }
-  constexpr int kLanes = 70;  // not a multiple of the vector width: the scalar tail too
-  const TraceProgram program(graph, kLanes);
-  TraceProgram::Registers registers = program.registers();
-  int64_t* x = program.input(registers, program.input_index("x"));
-  int64_t* y = program.input(registers, program.input_index("y"));
-  for (int i = 0; i < kLanes; ++i) x[i] = i % 64, y[i] = (3 * i) % 64;
-  program.run(registers, kLanes);
-  for (int i = 0; i < kLanes; ++i)
-    for (std::size_t k = 0; k < words.size(); ++k) {
-      const uint32_t address = static_cast<uint32_t>(k < 2 ? x[i] : y[i]);
-      const Fixed expected = address < kWords ? words[k][address] : beyond[k];
-      INFO("lane " << i << ", ROM " << k << ", address " << address);
-      CHECK(program.output(registers, static_cast<int>(k))[i] == expected.raw());
-    }
 }
 
 TEST_CASE("trace program: a carried output accumulates across runs in its input's lanes, and a carry that would clobber a read is refused",
