@@ -5,8 +5,8 @@
 // lane (sqrt is correctly rounded, no product is fused into a sum: the build passes
 // -ffp-contract=off), so a pixel's result has the same bits whether it went through `float` or
 // through a lane of SimdFloat. The Rd ROM's words stay scalar (hls::scalar_t), and a read with a
-// SimdIndex reads a word per lane (read_rows). The register width is the widest the build targets (CMake SSS_ARCH:
-// 8 lanes for AVX2, 16 for AVX-512), through xsimd (Debian libxsimd-dev).
+// SimdIndex reads a word per lane (read_rows). The register width is the widest the build
+// targets (CMake SSS_ARCH: 8 lanes for AVX2, 16 for AVX-512), through xsimd (Debian libxsimd-dev).
 #pragma once
 
 #include "hls/numeric.h"

@@ -171,6 +171,7 @@ struct ElementCells {
   ElementCells(const AreaElements& elements, const CellGrid& grid) {
     std::vector<int> start, order;
     grid.bucket(elements.positions, start, order);
+    int padded_size = 0;
     for (std::size_t c = 0; c + 1 < start.size(); ++c) {
       const int count = start[c + 1] - start[c];
       if (count == 0) continue;
@@ -195,7 +196,6 @@ struct ElementCells {
   std::vector<Cell> occupied;
   std::vector<int> element;
   PointArrays points;
-  int padded_size = 0;
 };
 
 // The samples in the grid's cells, for nearest-sample queries.
@@ -509,16 +509,17 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   take_mean_normals(elements, members, first_movable, normals);
   for (int step = 0; step < relaxation_steps; ++step) {
     for_each_sample(first_movable, positions.size(), [&](std::size_t s) {
+      const std::span<const int> own = members.of(s);
+      if (own.empty()) return;
       glm::dvec3 weighted(0.0);
       double area = 0.0;
-      for (int e : members.of(s)) {
+      for (int e : own) {
         weighted += elements.areas[e] * glm::dvec3(elements.positions[e]);
         area += elements.areas[e];
       }
-      if (members.of(s).empty()) return;
       const glm::vec3 centroid(weighted / area);
       float closest = std::numeric_limits<float>::max();
-      for (int e : members.of(s)) {
+      for (int e : own) {
         const glm::vec3 d = elements.positions[e] - centroid;
         if (glm::dot(d, d) < closest) closest = glm::dot(d, d), positions[s] = elements.positions[e];
       }
@@ -555,23 +556,16 @@ Grid make_grid(const BoundingBox& box, int cells) {
 // counts for a few N at a time run on the worker threads.
 int largest_fitting_grid(const Mesh& mesh, int capacity) {
   const BoundingBox box = bounding_box(mesh.positions);
-  const std::size_t n_vertices = mesh.positions.size();
-  std::vector<float> dx(n_vertices), dy(n_vertices), dz(n_vertices);
-  for (std::size_t v = 0; v < n_vertices; ++v) {
-    const glm::vec3 d = mesh.positions[v] - box.lo;
-    dx[v] = d.x, dy[v] = d.y, dz[v] = d.z;
-  }
+  std::vector<glm::vec3> offsets;
+  offsets.reserve(mesh.positions.size());
+  for (glm::vec3 p : mesh.positions) offsets.push_back(p - box.lo);
   auto occupied_cells = [&](int cells) {
     const glm::vec3 cell = make_grid(box, cells).cell;
-    const float last = static_cast<float>(cells - 1);
-    auto coordinate = [last](float offset) {  // in cells, clamped to the grid
-      const float c = std::floor(offset);
-      return static_cast<int32_t>(c < 0.0f ? 0.0f : c > last ? last : c);
-    };
     std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
     int count = 0;
-    for (std::size_t v = 0; v < n_vertices; ++v) {
-      const int32_t i = (coordinate(dz[v] / cell.z) * cells + coordinate(dy[v] / cell.y)) * cells + coordinate(dx[v] / cell.x);
+    for (glm::vec3 d : offsets) {
+      const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor(d / cell)), glm::ivec3(0), glm::ivec3(cells - 1));
+      const std::size_t i = static_cast<std::size_t>((c.z * cells + c.y) * cells + c.x);
       const uint64_t bit = uint64_t{1} << (i % 64);
       if (!(occupied[i / 64] & bit)) occupied[i / 64] |= bit, ++count;
     }
