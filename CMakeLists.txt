@@ -170,10 +170,22 @@ foreach(command sweep fit hls)
   set_tests_properties(kill_resume_${command} PROPERTIES TIMEOUT 1800 LABELS flow)
 endforeach()
 
+# The cache of tool runs (scripts/flow/tool_cache.py): a stand-in tool, run once for the same inputs.
+add_test(NAME tool_cache COMMAND /usr/bin/python3 ${CMAKE_SOURCE_DIR}/testbench/flow/check_tool_cache.py ${CMAKE_BINARY_DIR}/tool_cache_check)
+
+# The flows share one cache of tool runs in the build tree (a bench, a synthesis, a route built
+# once for the suite, and cold in a clean clone); hls_flow goes first and builds the default
+# design's units, which the other flows of that design then take from the cache.
+get_property(all_tests DIRECTORY PROPERTY TESTS)
+set_tests_properties(${all_tests} PROPERTIES ENVIRONMENT SSS_TOOL_CACHE=${CMAKE_BINARY_DIR}/tool_cache)
+set_tests_properties(hls_flow PROPERTIES COST 1000)
+set_tests_properties(cosim_mismatch_report axi_stream_wrapper rtl_render route_top_small kill_resume_hls kill_resume_sweep sweep_quick
+                     PROPERTIES DEPENDS hls_flow)
+
 # CTest labels: unit (the C-simulation's Catch2 tests and the build's own checks, seconds), cli
 # (the command line end to end, a minute or two), flow (XLS, Verilator, Yosys, nextpnr: minutes
 # each). `ctest --preset quick` runs unit and cli; CI runs everything.
-set_tests_properties(layers_refuse_upward_include trace_rejects_data_dependent_branch PROPERTIES LABELS unit)
+set_tests_properties(layers_refuse_upward_include trace_rejects_data_dependent_branch tool_cache PROPERTIES LABELS unit)
 set_tests_properties(cli_render cli_help accuracy_small install_relocatable bench_table1 PROPERTIES LABELS cli)
 set_tests_properties(hls_flow cosim_mismatch_report axi_stream_wrapper four_state_reset_check ecp5_thin_products ecp5_dsp_registers rtl_render route_top_small sweep_quick fit_default fit_bunny
                      PROPERTIES LABELS flow)

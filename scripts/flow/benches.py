@@ -13,7 +13,7 @@ import shutil
 import subprocess
 import time
 
-from . import vectors
+from . import tool_cache, vectors
 
 
 SOURCE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
@@ -41,18 +41,25 @@ def verilate(top_module, sources, work, binary, cflags, trace, jobs, extra=()):
     that is newer than its source, also one a killed compiler left half-written, so a folder
     without the marker of a finished build is emptied first."""
     obj = os.path.join(work, "obj_trace" if trace else "obj")
-    finished = os.path.join(obj, "build_finished")
-    if not os.path.exists(finished):
-        shutil.rmtree(obj, ignore_errors=True)
-    else:
-        os.remove(finished)
-    command = (["verilator", "--cc", "--exe", "--build", "-j", str(jobs), "-O3", "-Wall", "-Wno-UNUSEDSIGNAL"]
-               + list(X_BUILD_FLAGS) + ["--top-module", top_module, "--Mdir", obj, "-o", binary, "-CFLAGS", cflags + (" -DTB_TRACE" if trace else "")]
-               + (["--trace-fst"] if trace else []) + list(extra) + [os.path.abspath(p) for p in sources])
-    build = subprocess.run(command, capture_output=True, text=True)
-    if build.returncode != 0:
-        raise RuntimeError("verilator build of %s failed: %s" % (top_module, (build.stderr or build.stdout)[-2000:]))
-    open(finished, "w").close()
+    flags = (["-O3", "-Wall", "-Wno-UNUSEDSIGNAL"] + list(X_BUILD_FLAGS) + ["--top-module", top_module, "-o", binary,
+             "-CFLAGS", cflags + (" -DTB_TRACE" if trace else "")] + (["--trace-fst"] if trace else []) + list(extra)
+             + [os.path.abspath(p) for p in sources])
+
+    def build():
+        finished = os.path.join(obj, "build_finished")
+        if not os.path.exists(finished):
+            shutil.rmtree(obj, ignore_errors=True)
+        else:
+            os.remove(finished)
+        command = ["verilator", "--cc", "--exe", "--build", "-j", str(jobs), "--Mdir", obj] + flags
+        run = subprocess.run(command, capture_output=True, text=True)
+        if run.returncode != 0:
+            raise RuntimeError("verilator build of %s failed: %s" % (top_module, (run.stderr or run.stdout)[-2000:]))
+        open(finished, "w").close()
+
+    # The bench's binary depends on the sources, the flags and the two compilers only.
+    tool_cache.run("verilator_bench", [("verilator", "--version"), ("c++", "--version")], flags, sources,
+                   [os.path.join(obj, binary)], build)
     return os.path.join(obj, binary)
 
 

@@ -1,0 +1,147 @@
+"""A cache of the flow's slow, deterministic tool runs, by the content of what they read: a
+Verilator bench's binary, a Yosys resource count, a unit's ECP5 synthesis, place and route. The
+same inputs give the same outputs, so a run whose key is in the cache copies the outputs it
+recorded instead of running the tool again (as ccache does for a compiler). Across the flows of
+one test suite the same units are built many times: this is what keeps the suite within CI's time.
+
+The key is the SHA-256 of: the kind of run; the versions of the tools it calls; its settings
+(flags, script, seed) with every input file named by its digest rather than its path; the bytes
+of every input file, with the project headers a C++ input includes (followed from its quoted
+#includes); and the source of this flow package (scripts/flow/*.py), so that a change to the
+harness or to a netlist pass cannot reuse an entry built before it.
+
+An entry is a folder written whole or not at all (built under a partial_path name, renamed into
+place, its SHA256SUMS written last as files.py's folders are); a reader that finds the digests
+wrong says so, removes the entry and runs the tool. Where: $SSS_TOOL_CACHE, else
+~/.cache/sss/tool_runs; SSS_TOOL_CACHE=off runs every tool. Deleting the folder is always safe."""
+import functools
+import glob
+import hashlib
+import json
+import os
+import re
+import shutil
+import subprocess
+
+from . import files
+
+SOURCE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
+RESULT = "result.json"
+
+
+def directory():
+    """The cache's folder, or None when it is switched off."""
+    setting = os.environ.get("SSS_TOOL_CACHE", "")
+    if setting == "off":
+        return None
+    return setting or os.path.join(os.path.expanduser("~"), ".cache", "sss", "tool_runs")
+
+
+@functools.lru_cache(maxsize=None)
+def tool_version(command):
+    """What `command` (a tuple: the program and its version flag) prints of its version."""
+    run = subprocess.run(list(command), capture_output=True, text=True)
+    return (run.stdout + run.stderr).strip()
+
+
+@functools.lru_cache(maxsize=None)
+def flow_source_digest():
+    digest = hashlib.sha256()
+    for path in sorted(glob.glob(os.path.join(os.path.dirname(os.path.abspath(__file__)), "*.py"))):
+        digest.update(open(path, "rb").read())
+    return digest.hexdigest()
+
+
+INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+
+def with_project_includes(paths):
+    """`paths` and the project files they include (quoted #includes found next to the includer
+    or from the source tree's root), each once, in a fixed order."""
+    seen, order, pending = set(), [], [os.path.abspath(p) for p in paths]
+    while pending:
+        path = pending.pop(0)
+        if path in seen:
+            continue
+        seen.add(path)
+        order.append(path)
+        if not path.endswith((".cpp", ".h", ".hpp", ".cc")):
+            continue
+        for name in INCLUDE.findall(open(path, errors="replace").read()):
+            for candidate in (os.path.join(os.path.dirname(path), name), os.path.join(SOURCE_DIR, name)):
+                if os.path.isfile(candidate):
+                    pending.append(os.path.abspath(candidate))
+                    break
+    return order
+
+
+def key(kind, tools, settings, inputs):
+    """The entry's name: see the module's comment. `settings` is JSON text or a JSON-able value
+    in which input paths are replaced by their digests."""
+    digest = hashlib.sha256()
+    text = json.dumps(settings, sort_keys=True) if not isinstance(settings, str) else settings
+    for path in sorted(inputs, key=len, reverse=True):  # a path that is another's prefix last
+        text = text.replace(os.path.abspath(path), files.sha256_of(path)).replace(path, files.sha256_of(path))
+    parts = [kind, [tool_version(tuple(t)) for t in tools], text, flow_source_digest()]
+    digest.update(json.dumps(parts).encode())
+    for path in with_project_includes(inputs):
+        digest.update(files.sha256_of(path).encode())
+    return digest.hexdigest()
+
+
+def copy_whole(source, target):
+    """`source` to `target` through a temporary and a rename (mode bits kept: a binary stays one)."""
+    os.makedirs(os.path.dirname(os.path.abspath(target)), exist_ok=True)
+    temporary = files.partial_path(target)
+    shutil.copy2(source, temporary)
+    os.replace(temporary, target)
+
+
+def lookup(entry, outputs):
+    """(True, the recorded result of `entry`), its files copied to `outputs`; (False, None) when
+    there is no entry, or when it cannot be trusted (then it is removed)."""
+    if not os.path.isdir(entry):
+        return False, None
+    problem = files.manifest_problem(entry)
+    if problem:
+        print("tool cache: %s cannot be trusted (%s); running the tool again" % (entry, problem), flush=True)
+        shutil.rmtree(entry, ignore_errors=True)
+        return False, None
+    for index, path in enumerate(outputs):
+        copy_whole(os.path.join(entry, str(index)), path)
+    return True, json.load(open(os.path.join(entry, RESULT)))["result"]
+
+
+def store(entry, outputs, result):
+    """Records `result` and the files `outputs` as `entry`; a second writer of the same entry
+    (another flow running the same tool) leaves the first one's."""
+    os.makedirs(os.path.dirname(entry), exist_ok=True)
+    files.remove_abandoned_partials(os.path.dirname(entry))
+    temporary = files.partial_path(entry)
+    shutil.rmtree(temporary, ignore_errors=True)
+    os.makedirs(temporary)
+    names = []
+    for index, path in enumerate(outputs):
+        shutil.copy2(path, os.path.join(temporary, str(index)))
+        names.append(str(index))
+    files.write_json(os.path.join(temporary, RESULT), {"result": result, "outputs": [os.path.basename(p) for p in outputs]})
+    files.write_manifest(temporary, names + [RESULT])
+    try:
+        os.rename(temporary, entry)
+    except OSError:  # the other writer's entry is there
+        shutil.rmtree(temporary, ignore_errors=True)
+
+
+def run(kind, tools, settings, inputs, outputs, produce):
+    """The result of `produce()`, a run that reads `inputs` and writes the files `outputs`, and
+    returns a JSON-able value: taken from the cache when its key is there, else run and recorded."""
+    root = directory()
+    if root is None:
+        return produce()
+    entry = os.path.join(root, key(kind, tools, settings, inputs))
+    found, result = lookup(entry, outputs)
+    if found:
+        return result
+    result = produce()
+    store(entry, outputs, result)
+    return result
