@@ -2,11 +2,13 @@
 # `sss hls --route-top`, small: the whole top at one lane synthesised, placed and routed on the
 # LFE5U-85F; its fmax is what clocks the frame model, its utilisation is a share of the part, and
 # the cycle model still matches the co-simulated frame. (The full-size runs are in docs/realtime.md.)
+# At the default clock target, so the units' own routes are hls_flow's, from the cache of tool
+# runs: what this adds is the top's route (about 4 minutes on a quiet 2-core machine).
 set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
 trap 'rm -rf "$out"' EXIT
-"$sss" hls --route-top --lanes 1 --clock-ps 1100 --vectors 20 --cosim-width 16 --out "$out" 2>&1 | grep -v "^WARNING"
+"$sss" hls --route-top --lanes 1 --vectors 20 --cosim-width 16 --out "$out" 2>&1 | grep -v "^WARNING"
 /usr/bin/python3 - "$out" <<'PY'
 import json, os, sys
 report = json.load(open(os.path.join(sys.argv[1], "hls_report.json")))
