@@ -64,9 +64,9 @@ def manifest_problem(directory):
 PARTIAL = re.compile(r"\.partial(\d{1,9})(\.|$)")
 
 
-def remove_abandoned_partials(directory):
-    """Removes, in DIR and below, the temporaries (files and folders) of writers that no longer
-    run: a partial_path name whose process id is gone."""
+def remove_abandoned_partials(directory, below=True):
+    """Removes, in DIR and (unless `below` is False) below, the temporaries (files and folders)
+    of writers that no longer run: a partial_path name whose process id is gone."""
     for root, folders, names in os.walk(directory):
         for name in list(folders) + names:
             match = PARTIAL.search(name)
@@ -85,3 +85,5 @@ def remove_abandoned_partials(directory):
                 shutil.rmtree(path, ignore_errors=True)
             else:
                 os.remove(path)
+        if not below:
+            break

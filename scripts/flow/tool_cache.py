@@ -116,7 +116,6 @@ def store(entry, outputs, result):
     """Records `result` and the files `outputs` as `entry`; a second writer of the same entry
     (another flow running the same tool) leaves the first one's."""
     os.makedirs(os.path.dirname(entry), exist_ok=True)
-    files.remove_abandoned_partials(os.path.dirname(entry))
     temporary = files.partial_path(entry)
     shutil.rmtree(temporary, ignore_errors=True)
     os.makedirs(temporary)
@@ -138,6 +137,9 @@ def run(kind, tools, settings, inputs, outputs, produce):
     root = directory()
     if root is None:
         return produce()
+    # What writers killed while recording an entry left (the entries are the cache's top level).
+    if os.path.isdir(root):
+        files.remove_abandoned_partials(root, below=False)
     entry = os.path.join(root, key(kind, tools, settings, inputs))
     found, result = lookup(entry, outputs)
     if found:

@@ -4,7 +4,8 @@
 folder until it finishes, and its results must then be those of a run that was never interrupted:
 results.csv / fit_report.json / hls_report.json (and the same Verilog), less only the fields
 that measure time. No
-temporary of a killed writer may be left behind. For sweep and fit, cache entries are then damaged
+temporary of a killed writer may be left behind (neither in the folder nor, for hls, in the cache
+of tool runs the killed runs wrote into). For sweep and fit, cache entries are then damaged
 (a flipped byte, a truncated file); the next run must say so, rebuild them and give the same
 results again.
 
@@ -46,8 +47,14 @@ def fail(message):
 
 
 def launch(sss, what, cwd):
+    environment = dict(os.environ)
+    if what == "hls":
+        # The flow's own tools are what is killed here, so its runs do not take them from the
+        # suite's cache of tool runs (scripts/flow/tool_cache.py): each folder has a cache of its
+        # own, cold, that the killed runs write into and the resumed ones read back.
+        environment["SSS_TOOL_CACHE"] = os.path.join(cwd, "tool_cache")
     return subprocess.Popen([sss] + COMMANDS[what], cwd=cwd, stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            start_new_session=True)  # its own process group: the kill reaches every child
+                            env=environment, start_new_session=True)  # its own process group: the kill reaches every child
 
 
 def finish(process, what, cwd):

@@ -3,7 +3,7 @@
 the same inputs run the tool once and give the same result and files; a changed input (also a
 project header a C++ input includes), changed settings or a changed tool version run it again; a
 damaged entry is reported, removed and built again; SSS_TOOL_CACHE=off always runs the tool; a
-run that fails records nothing; a killed writer's temporary is removed by the next writer.
+run that fails records nothing; a killed writer's temporary is removed by the next run.
 
 Usage: check_tool_cache.py WORKDIR"""
 import json
@@ -106,7 +106,7 @@ build()
 build()
 check(len(runs) == before + 2, "SSS_TOOL_CACHE=off did not run the tool every time")
 
-# A writer killed mid-entry leaves a partial folder named by its process id: the next writer removes it.
+# A writer killed mid-entry leaves a partial folder named by its process id: the next run removes it.
 os.environ["SSS_TOOL_CACHE"] = os.path.join(work, "cache")
 dead = subprocess.Popen(["true"])
 dead.wait()
