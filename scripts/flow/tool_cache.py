@@ -13,7 +13,9 @@ harness or to a netlist pass cannot reuse an entry built before it.
 An entry is a folder written whole or not at all (built under a partial_path name, renamed into
 place, its SHA256SUMS written last as files.py's folders are); a reader that finds the digests
 wrong says so, removes the entry and runs the tool. Where: $SSS_TOOL_CACHE, else
-~/.cache/sss/tool_runs; SSS_TOOL_CACHE=off runs every tool. Deleting the folder is always safe."""
+~/.cache/sss/tool_runs; SSS_TOOL_CACHE=off runs every tool. Deleting the folder is always safe.
+Its size is bounded: past $SSS_TOOL_CACHE_MAX_MB (default 2048) the entries used least recently
+are removed after a new one is recorded."""
 import functools
 import glob
 import hashlib
@@ -109,7 +111,43 @@ def lookup(entry, outputs):
         return False, None
     for index, path in enumerate(outputs):
         copy_whole(os.path.join(entry, str(index)), path)
+    os.utime(entry)  # used now: the last to go when the cache is over its size
     return True, json.load(open(os.path.join(entry, RESULT)))["result"]
+
+
+ENTRY_NAME = re.compile(r"[0-9a-f]{64}")
+
+
+def size_limit_bytes():
+    setting = os.environ.get("SSS_TOOL_CACHE_MAX_MB", "2048")
+    try:
+        megabytes = float(setting)
+    except ValueError:
+        raise ValueError("SSS_TOOL_CACHE_MAX_MB=%r: expected a number of megabytes" % setting) from None
+    if megabytes < 0:
+        raise ValueError("SSS_TOOL_CACHE_MAX_MB=%r: expected a number of megabytes, at least 0" % setting)
+    return megabytes * 1e6
+
+
+def prune(root, keep):
+    """Removes the entries used least recently until the cache is within its size, never `keep`
+    (the entry just recorded)."""
+    limit = size_limit_bytes()
+    entries = []
+    for name in os.listdir(root):
+        path = os.path.join(root, name)
+        if ENTRY_NAME.fullmatch(name) and os.path.isdir(path):
+            try:
+                entries.append((os.stat(path).st_mtime, path, sum(f.stat().st_size for f in os.scandir(path))))
+            except OSError:  # removed meanwhile by another run
+                continue
+    total = sum(size for _, _, size in entries)
+    for _, path, size in sorted(entries):
+        if total <= limit:
+            break
+        if path != keep:
+            shutil.rmtree(path, ignore_errors=True)
+            total -= size
 
 
 def store(entry, outputs, result):
@@ -129,6 +167,7 @@ def store(entry, outputs, result):
         os.rename(temporary, entry)
     except OSError:  # the other writer's entry is there
         shutil.rmtree(temporary, ignore_errors=True)
+    prune(os.path.dirname(entry), entry)
 
 
 def run(kind, tools, settings, inputs, outputs, produce):
@@ -137,6 +176,7 @@ def run(kind, tools, settings, inputs, outputs, produce):
     root = directory()
     if root is None:
         return produce()
+    size_limit_bytes()  # a bad setting refused before the tool runs
     # What writers killed while recording an entry left (the entries are the cache's top level).
     if os.path.isdir(root):
         files.remove_abandoned_partials(root, below=False)

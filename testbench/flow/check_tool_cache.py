@@ -3,7 +3,8 @@
 the same inputs run the tool once and give the same result and files; a changed input (also a
 project header a C++ input includes), changed settings or a changed tool version run it again; a
 damaged entry is reported, removed and built again; SSS_TOOL_CACHE=off always runs the tool; a
-run that fails records nothing; a killed writer's temporary is removed by the next run.
+run that fails records nothing; a killed writer's temporary is removed by the next run; over its
+size the entries used least recently are removed.
 
 Usage: check_tool_cache.py WORKDIR"""
 import json
@@ -116,4 +117,25 @@ build("-O0 " + source)
 check(not os.path.exists(abandoned), "a killed writer's temporary was left in the cache")
 check(json.load(open(os.path.join(os.environ["SSS_TOOL_CACHE"], entry, tool_cache.RESULT)))["outputs"] == ["binary"],
       "the entry does not name its file")
+# Over its size, the entries used least recently go: room for two, A and B recorded, A used, C
+# recorded: B goes. A bad size is refused, naming the setting, before the tool runs.
+os.environ["SSS_TOOL_CACHE"] = os.path.join(work, "bounded")
+names = {}
+for what in ("A", "B"):
+    build("-O2 %s %s" % (what, source))
+    names[what] = tool_cache.key("stand_in", [(tool,)], "-O2 %s %s" % (what, source), [source])
+entry_bytes = sum(f.stat().st_size for f in os.scandir(os.path.join(os.environ["SSS_TOOL_CACHE"], names["A"])))
+os.environ["SSS_TOOL_CACHE_MAX_MB"] = str(2.5 * entry_bytes / 1e6)
+before = len(runs)
+build("-O2 A " + source)
+build("-O2 C " + source)
+names["C"] = tool_cache.key("stand_in", [(tool,)], "-O2 C " + source, [source])
+kept = sorted(what for what, name in names.items() if os.path.isdir(os.path.join(os.environ["SSS_TOOL_CACHE"], name)))
+check(len(runs) == before + 1 and kept == ["A", "C"], "over its size the cache kept %s, not A and C" % kept)
+os.environ["SSS_TOOL_CACHE_MAX_MB"] = "lots"
+try:
+    tool_cache.run("stand_in", [(tool,)], "-O2 D", [source], [output], produce)
+    check(False, "SSS_TOOL_CACHE_MAX_MB=lots was accepted")
+except ValueError as error:
+    check("SSS_TOOL_CACHE_MAX_MB" in str(error) and len(runs) == before + 1, "the refusal of a bad size: %s" % error)
 print("check_tool_cache: all checks passed (%d tool runs)" % len(runs))
