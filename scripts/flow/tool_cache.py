@@ -109,10 +109,13 @@ def lookup(entry, outputs):
         print("tool cache: %s cannot be trusted (%s); running the tool again" % (entry, problem), flush=True)
         shutil.rmtree(entry, ignore_errors=True)
         return False, None
-    for index, path in enumerate(outputs):
-        copy_whole(os.path.join(entry, str(index)), path)
-    os.utime(entry)  # used now: the last to go when the cache is over its size
-    return True, json.load(open(os.path.join(entry, RESULT)))["result"]
+    try:
+        for index, path in enumerate(outputs):
+            copy_whole(os.path.join(entry, str(index)), path)
+        os.utime(entry)  # used now: the last to go when the cache is over its size
+        return True, json.load(open(os.path.join(entry, RESULT)))["result"]
+    except OSError:  # removed meanwhile by another run's prune(): a miss
+        return False, None
 
 
 ENTRY_NAME = re.compile(r"[0-9a-f]{64}")
