@@ -57,9 +57,10 @@ def verilate(top_module, sources, work, binary, cflags, trace, jobs, extra=()):
             raise RuntimeError("verilator build of %s failed: %s" % (top_module, (run.stderr or run.stdout)[-2000:]))
         open(finished, "w").close()
 
-    # The bench's binary depends on the sources, the flags and the two compilers only.
+    # The bench's binary depends on the sources (and the project headers they include, from the
+    # source tree's root: the benches' -I), the flags and the two compilers only.
     tool_cache.run("verilator_bench", [("verilator", "--version"), ("c++", "--version")], flags, sources,
-                   [os.path.join(obj, binary)], build)
+                   [os.path.join(obj, binary)], build, include_dirs=[SOURCE_DIR])
     return os.path.join(obj, binary)
 
 

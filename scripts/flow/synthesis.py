@@ -187,6 +187,7 @@ def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seed=1, route
         return result
 
     outputs = [os.path.join(work, n) for n in ("harness.lpf", "yosys.log", netlist, "nextpnr.log", "nextpnr_report.json")]
+    # The commands without the tools' folder (a virtualenv's path; their versions are in the key).
     result = tool_cache.run("ecp5_place_and_route", [(synth_command[0], "-V"), (pnr_command[0], "--version")],
                             [os.path.basename(synth_command[0]), synth_command[1:], os.path.basename(pnr_command[0]), pnr_command[1:]],
                             [verilog_path] + list(extra_paths), outputs, place_and_route)

@@ -27,7 +27,6 @@ import subprocess
 
 from . import files
 
-SOURCE_DIR = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 RESULT = "result.json"
 
 
@@ -57,9 +56,9 @@ def flow_source_digest():
 INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
-def with_project_includes(paths):
+def with_project_includes(paths, include_dirs):
     """`paths` and the project files they include (quoted #includes found next to the includer
-    or from the source tree's root), each once, in a fixed order."""
+    or in `include_dirs`, as the compiler looks for them), each once, in a fixed order."""
     seen, order, pending = set(), [], [os.path.abspath(p) for p in paths]
     while pending:
         path = pending.pop(0)
@@ -70,25 +69,23 @@ def with_project_includes(paths):
         if not path.endswith((".cpp", ".h", ".hpp", ".cc")):
             continue
         for name in INCLUDE.findall(open(path, errors="replace").read()):
-            for candidate in (os.path.join(os.path.dirname(path), name), os.path.join(SOURCE_DIR, name)):
+            for folder in [os.path.dirname(path)] + list(include_dirs):
+                candidate = os.path.join(folder, name)
                 if os.path.isfile(candidate):
                     pending.append(os.path.abspath(candidate))
                     break
     return order
 
 
-def key(kind, tools, settings, inputs):
-    """The entry's name: see the module's comment. `settings` is JSON text or a JSON-able value
-    in which input paths are replaced by their digests."""
-    digest = hashlib.sha256()
+def key(kind, tools, settings, inputs, include_dirs=()):
+    """The entry's name: see the module's comment. `settings` is JSON text or a JSON-able value;
+    the input paths in it are replaced by their digests."""
+    digests = {path: files.sha256_of(path) for path in with_project_includes(inputs, include_dirs)}
     text = json.dumps(settings, sort_keys=True) if not isinstance(settings, str) else settings
     for path in sorted(inputs, key=len, reverse=True):  # a path that is another's prefix last
-        text = text.replace(os.path.abspath(path), files.sha256_of(path)).replace(path, files.sha256_of(path))
-    parts = [kind, [tool_version(tuple(t)) for t in tools], text, flow_source_digest()]
-    digest.update(json.dumps(parts).encode())
-    for path in with_project_includes(inputs):
-        digest.update(files.sha256_of(path).encode())
-    return digest.hexdigest()
+        text = text.replace(os.path.abspath(path), digests[os.path.abspath(path)]).replace(path, digests[os.path.abspath(path)])
+    parts = [kind, [tool_version(tuple(t)) for t in tools], text, flow_source_digest(), list(digests.values())]
+    return hashlib.sha256(json.dumps(parts).encode()).hexdigest()
 
 
 def copy_whole(source, target):
@@ -173,9 +170,10 @@ def store(entry, outputs, result):
     prune(os.path.dirname(entry), entry)
 
 
-def run(kind, tools, settings, inputs, outputs, produce):
-    """The result of `produce()`, a run that reads `inputs` and writes the files `outputs`, and
-    returns a JSON-able value: taken from the cache when its key is there, else run and recorded."""
+def run(kind, tools, settings, inputs, outputs, produce, include_dirs=()):
+    """The result of `produce()`, a run that reads `inputs` (C++ ones with the headers they
+    include from `include_dirs`) and writes the files `outputs`, and returns a JSON-able value:
+    taken from the cache when its key is there, else run and recorded."""
     root = directory()
     if root is None:
         return produce()
@@ -183,7 +181,7 @@ def run(kind, tools, settings, inputs, outputs, produce):
     # What writers killed while recording an entry left (the entries are the cache's top level).
     if os.path.isdir(root):
         files.remove_abandoned_partials(root, below=False)
-    entry = os.path.join(root, key(kind, tools, settings, inputs))
+    entry = os.path.join(root, key(kind, tools, settings, inputs, include_dirs))
     found, result = lookup(entry, outputs)
     if found:
         return result

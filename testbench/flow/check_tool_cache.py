@@ -7,6 +7,8 @@ run that fails records nothing; a killed writer's temporary is removed by the ne
 size the entries used least recently are removed.
 
 Usage: check_tool_cache.py WORKDIR"""
+import contextlib
+import io
 import json
 import os
 import shutil
@@ -79,10 +81,10 @@ check(len(runs) == before + 1, "changed settings did not run the tool again")
 entry = tool_cache.key("stand_in", [(tool,)], "-O3 " + source, [source])
 path = os.path.join(os.environ["SSS_TOOL_CACHE"], entry, "0")
 open(path, "a").write("damage\n")
-message = subprocess.run([sys.executable, "-c", "import sys; sys.path.insert(0, %r); from flow import tool_cache; "
-                          "print(tool_cache.lookup(%r, [%r]))" % (sys.path[0], os.path.dirname(path), output)],
-                         capture_output=True, text=True).stdout
-check("cannot be trusted" in message and "(False, None)" in message, "a damaged entry was not refused: " + message)
+said = io.StringIO()
+with contextlib.redirect_stdout(said):
+    found = tool_cache.lookup(os.path.dirname(path), [output])
+check("cannot be trusted" in said.getvalue() and found == (False, None), "a damaged entry was not refused: " + said.getvalue())
 check(not os.path.exists(os.path.dirname(path)), "the damaged entry was left in the cache")
 before = len(runs)
 build("-O3 " + source)
