@@ -58,8 +58,8 @@ def verilate(top_module, sources, work, binary, cflags, trace, jobs, extra=()):
         open(finished, "w").close()
 
     # The bench's binary depends on the sources (and the project headers they include, from the
-    # source tree's root: the benches' -I), the flags and the two compilers only.
-    tool_cache.run("verilator_bench", [("verilator", "--version"), ("c++", "--version")], flags, sources,
+    # source tree's root: the benches' -I), the flags and the two compilers only (verilated.mk calls g++).
+    tool_cache.run("verilator_bench", [("verilator", "--version"), ("g++", "--version")], flags, sources,
                    [os.path.join(obj, binary)], build, include_dirs=[SOURCE_DIR])
     return os.path.join(obj, binary)
 
