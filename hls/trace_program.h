@@ -15,6 +15,7 @@
 #pragma once
 
 #include "hls/trace.h"
+#include "hls/trace_fusion.h"
 
 #include <algorithm>
 #include <bit>
@@ -44,14 +45,23 @@ class TraceProgram {
 
   TraceProgram(const TraceGraph& graph, int lanes) : lanes_(lanes) {
     const std::vector<bool> reachable = graph.reachable();
+    // Chains run as one step (hls/trace_fusion.h): each node reads what it reads itself, a
+    // chain's root what the chain reads, and the nodes inside a chain get no step.
+    const std::vector<Fusion> fusions = find_fusions(graph, reachable);
+    std::vector<bool> absorbed(graph.nodes.size(), false);
+    std::vector<std::vector<int>> reads(graph.nodes.size());
+    for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
+      for (int inside : fusions[id].absorbed) absorbed[inside] = true;
+      reads[id] = fusions[id].op == FusedOp::None ? graph.nodes[id].operands : fusions[id].operands;
+    }
     // Registers are reused: a step's value is dropped after the last step that reads it, so that
     // the values live at once over a batch of lanes stay in the L1 cache. Inputs, constants and
     // outputs keep theirs (inputs and outputs are read between runs).
     std::vector<std::size_t> last_read(graph.nodes.size(), 0);
     std::vector<bool> kept(graph.nodes.size(), false);
     for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
-      if (!reachable[id]) continue;
-      for (int operand : graph.nodes[id].operands) last_read[operand] = id;
+      if (!reachable[id] || absorbed[id]) continue;
+      for (int operand : reads[id]) last_read[operand] = id;
       kept[id] = graph.nodes[id].op == TraceOp::Input || graph.nodes[id].op == TraceOp::Literal;
     }
     for (const auto& output : graph.outputs) kept[output.second] = true;
@@ -66,7 +76,7 @@ class TraceProgram {
       return register_of[id];
     };
     auto release_operands = [&](std::size_t id) {  // after the step's result is allocated: no step runs in place
-      const std::vector<int>& operands = graph.nodes[id].operands;
+      const std::vector<int>& operands = reads[id];
       for (std::size_t k = 0; k < operands.size(); ++k) {
         const int operand = operands[k];
         const bool first_mention = std::find(operands.begin(), operands.begin() + k, operand) == operands.begin() + k;
@@ -80,9 +90,22 @@ class TraceProgram {
         inputs_.push_back({n.name, n.shape, allocate(id)});
         continue;
       }
-      if (!reachable[id]) continue;
+      if (!reachable[id] || absorbed[id]) continue;
       if (n.op == TraceOp::Literal) {
         literals.push_back({allocate(id), n.literal});
+        continue;
+      }
+      if (fusions[id].op != FusedOp::None) {
+        Step step = fused_step(graph, n, fusions[id]);
+        for (std::size_t k = 0; k < reads[id].size(); ++k) step.operands[k] = register_of[reads[id][k]];
+        if (step.fused == FusedOp::MultiplyAccumulate) {
+          for (std::size_t c = 0; c < step.channels.size(); ++c) step.channels[c].result = allocate(fusions[id].channels[c].root);
+          step.result = step.channels.back().result;
+        } else {
+          step.result = allocate(id);
+        }
+        release_operands(id);
+        steps_.push_back(std::move(step));
         continue;
       }
       Step step{n.op, -1, {}, {}, graph.nodes[n.operands[0]].shape, n.format, n.limit, n.aux, {}};
@@ -98,13 +121,7 @@ class TraceProgram {
       if (n.op == TraceOp::RomRead)
         for (int word : n.rom) step.rom.push_back(rom_word(graph, n, word));
       if (n.op == TraceOp::Quantize || n.op == TraceOp::Sqrt) resolve_fast_path(step);
-      if (n.op == TraceOp::Mul) {
-        const Shape& x = graph.nodes[n.operands[0]].shape;
-        const Shape& y = graph.nodes[n.operands[1]].shape;
-        const auto fits_int32 = [](const Shape& v) { return v.width <= (v.is_signed ? 32 : 31); };
-        if (!x.is_signed && !y.is_signed && x.width <= 32 && y.width <= 32) step.narrow = Narrow::Unsigned;
-        else if (fits_int32(x) && fits_int32(y)) step.narrow = Narrow::Signed;
-      }
+      if (n.op == TraceOp::Mul) step.narrow = narrow_product(graph.nodes[n.operands[0]].shape, graph.nodes[n.operands[1]].shape);
       step.result = allocate(id);
       release_operands(id);
       steps_.push_back(std::move(step));
@@ -137,13 +154,20 @@ class TraceProgram {
     const std::string what = "trace program: output '" + outputs_[output].name + "' cannot carry input '" + inputs_[input].name + "': ";
     if (outputs_[output].shape != inputs_[input].shape) throw std::invalid_argument(what + "their shapes differ");
     std::size_t producer = steps_.size();
-    for (std::size_t k = 0; k < steps_.size(); ++k)
+    for (std::size_t k = 0; k < steps_.size(); ++k) {
       if (steps_[k].result == from) producer = k;
+      for (const Channel& channel : steps_[k].channels)
+        if (channel.result == from) producer = k;
+    }
     if (producer == steps_.size()) throw std::invalid_argument(what + "no step computes the output");
-    for (std::size_t k = producer; k < steps_.size(); ++k)
+    // A chain reads each lane before it stores that lane's result: its own read of the input is
+    // safe in place (the Quantize and Sqrt steps read their operand again after storing).
+    for (std::size_t k = producer + (steps_[producer].fused == FusedOp::None ? 0 : 1); k < steps_.size(); ++k)
       for (int j = 0; j < steps_[k].operand_count; ++j)
         if (steps_[k].operands[j] == to) throw std::invalid_argument(what + "the input is read after the output is computed");
-    steps_[producer].result = to;
+    if (steps_[producer].result == from) steps_[producer].result = to;
+    for (Channel& channel : steps_[producer].channels)
+      if (channel.result == from) channel.result = to;
     for (std::size_t k = producer + 1; k < steps_.size(); ++k)
       for (int j = 0; j < steps_[k].operand_count; ++j)
         if (steps_[k].operands[j] == from) steps_[k].operands[j] = to;
@@ -153,20 +177,24 @@ class TraceProgram {
 
   // Makes input `input` one value for every lane, read from its first lane (input(r, input)[0]):
   // an ASL entry's fields, broadcast to the lanes as in the hardware, without filling a batch of
-  // lanes with copies each run. Allowed when only subtractions and products read it, and not
-  // both of their operands.
+  // lanes with copies each run. Allowed when only subtractions and products read it (also inside
+  // a chain), and not both of their operands.
   void broadcast(int input) {
     const int offset = inputs_[input].offset;
     const std::string what = "trace program: input '" + inputs_[input].name + "' cannot be broadcast: ";
-    for (const Step& step : steps_) {
-      const int reads = static_cast<int>(std::count(step.operands.begin(), step.operands.begin() + step.operand_count, offset));
-      if (reads == 0) continue;
-      if (step.op != TraceOp::Sub && step.op != TraceOp::Mul) throw std::invalid_argument(what + "an operation other than - and * reads it");
-      if (reads > 1 || step.broadcast_operand >= 0) throw std::invalid_argument(what + "both operands of an operation are broadcast");
-    }
-    for (Step& step : steps_)
+    std::vector<unsigned> masks(steps_.size(), 0);
+    for (std::size_t i = 0; i < steps_.size(); ++i) {
+      const Step& step = steps_[i];
       for (int k = 0; k < step.operand_count; ++k)
-        if (step.operands[k] == offset) step.broadcast_operand = k;
+        if (step.operands[k] == offset) masks[i] |= 1u << k;
+      if (masks[i] == 0) continue;
+      const unsigned allowed = step.fused != FusedOp::None ? step.broadcastable
+                               : step.op == TraceOp::Sub || step.op == TraceOp::Mul ? 3u : 0u;
+      if ((masks[i] & ~allowed) != 0) throw std::invalid_argument(what + "an operation other than - and * reads it");
+      if (!broadcast_operands_allowed(step, step.broadcast | masks[i]))
+        throw std::invalid_argument(what + "both operands of an operation are broadcast");
+    }
+    for (std::size_t i = 0; i < steps_.size(); ++i) steps_[i].broadcast |= masks[i];
   }
 
   // Evaluates the graph on lanes [0, active). With GCC compiled twice, chosen when the program
@@ -181,15 +209,23 @@ class TraceProgram {
       const int64_t* c = base + s.operands[2];
       const int sa = s.shifts[0], sb = s.shifts[1], sc = s.shifts[2];
       const Shape& shape = s.operand_shape;
+      if (s.fused == FusedOp::SquaredDistance) {
+        run_squared_distance(s, base, out, active);
+        continue;
+      }
+      if (s.fused == FusedOp::MultiplyAccumulate) {
+        run_multiply_accumulate(s, base, active);
+        continue;
+      }
       switch (s.op) {
         case TraceOp::Input:
         case TraceOp::Literal: break;
         case TraceOp::Add: for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) + (b[i] << sb); break;
         case TraceOp::Sub:
-          if (s.broadcast_operand == 1) {
+          if (s.broadcast == 2u) {
             const int64_t subtrahend = b[0] << sb;
             for (int i = 0; i < active; ++i) out[i] = (a[i] << sa) - subtrahend;
-          } else if (s.broadcast_operand == 0) {
+          } else if (s.broadcast == 1u) {
             const int64_t minuend = a[0] << sa;
             for (int i = 0; i < active; ++i) out[i] = minuend - (b[i] << sb);
           } else {
@@ -224,12 +260,20 @@ class TraceProgram {
   }
 
  private:
-  enum class Narrow { No, Unsigned, Signed };
+  // A channel of a MultiplyAccumulate step: its result's register, the alignment of b and of the
+  // product to the sum, and the sum's quantisation as Quantize's fast path (a right shift).
+  struct Channel {
+    int result = -1;
+    int b_shift = 0, product_shift = 0, shift = 0;
+    int64_t half = 0, lo = 0, hi = 0;
+    Shape sum_shape;
+    Format format;
+  };
   struct Step {
     TraceOp op;
     int result;                   // register offsets
-    std::array<int, 3> operands;  // the first operand_count are read; the others are 0
-    std::array<int, 3> shifts;    // left shifts aligning each operand
+    std::array<int, 7> operands;  // the first operand_count are read; the others are 0
+    std::array<int, 6> shifts;    // left shifts aligning each operand
     Shape operand_shape;          // the first operand's (for the operations run through hls::Fixed)
     Format format;
     uint32_t limit;
@@ -245,8 +289,52 @@ class TraceProgram {
     int64_t half = 0, lo = 0, hi = 0;
     Narrow narrow = Narrow::No;   // Mul: both operands at most 32 bits wide (as int32 or uint32)
     int operand_count = 0;
-    int broadcast_operand = -1;   // Sub and Mul: the operand that is one value for all lanes (broadcast())
+    unsigned broadcast = 0;       // the operands that are one value for all lanes (bit k: operand k; broadcast())
+    // A chain run as one step (hls/trace_fusion.h): its operation, which operands may be
+    // broadcast, the shifts of its sums (SquaredDistance) and its quantisation's parameters above
+    // (MultiplyAccumulate: `operand_shape` the sum's shape, `rom` the words when it reads a ROM).
+    FusedOp fused = FusedOp::None;
+    unsigned broadcastable = 0;
+    std::array<int, 4> sum_shifts = {};
+    std::vector<Channel> channels = {};  // MultiplyAccumulate
+    std::vector<int32_t> rows = {};  // MultiplyAccumulate of several channels: their ROM words, four an address (the last unused)
   };
+
+  // The step of a chain rooted at node `root` (its operands' registers filled in by the caller).
+  static Step fused_step(const TraceGraph& graph, const TraceNode& root, const Fusion& f) {
+    Step step{root.op, -1, {}, f.shifts, Shape{}, root.format, 0, {}, {}};
+    step.fused = f.op;
+    step.operand_count = static_cast<int>(f.operands.size());
+    step.broadcastable = f.broadcastable;
+    step.narrow = f.narrow;
+    step.sum_shifts = f.sum_shifts;
+    for (const AccumulatedChannel& c : f.channels) {
+      Step quantize{TraceOp::Quantize, -1, {}, {}, c.sum_shape, graph.nodes[c.root].format, 0, {}, {}};
+      resolve_fast_path(quantize);  // find_fusions took the sum's quantisation only as a right shift
+      step.channels.push_back({-1, c.b_shift, c.product_shift, quantize.shift, quantize.half, quantize.lo, quantize.hi, c.sum_shape,
+                               quantize.format});
+    }
+    if (f.channels.size() == 1 && f.channels[0].rom_read >= 0) {
+      const TraceNode& read = graph.nodes[f.channels[0].rom_read];
+      for (int word : read.rom) step.rom.push_back(rom_word(graph, read, word));
+    } else if (f.channels.size() > 1) {
+      const std::size_t words = graph.nodes[f.channels[0].rom_read].rom.size();
+      step.rows.assign(4 * words, 0);
+      for (std::size_t c = 0; c < f.channels.size(); ++c) {
+        const TraceNode& read = graph.nodes[f.channels[c].rom_read];
+        for (std::size_t a = 0; a < words; ++a) step.rows[4 * a + c] = static_cast<int32_t>(rom_word(graph, read, read.rom[a]));
+      }
+    }
+    return step;
+  }
+
+  // Whether `mask` leaves at least one operand of each subtraction and product a lane value.
+  static bool broadcast_operands_allowed(const Step& step, unsigned mask) {
+    if (step.fused == FusedOp::MultiplyAccumulate) return (mask & 6u) != 6u;
+    for (unsigned pair = 3u; pair < 64u; pair <<= 2)
+      if ((mask & pair) == pair) return false;
+    return true;
+  }
 
   // A product as the step's `narrow` reads its operands: their low 32 bits (signed or unsigned)
   // into 64, or all 64 bits.
@@ -281,13 +369,168 @@ class TraceProgram {
   // the broadcast factor goes second).
   [[gnu::always_inline]] static void run_mul(const Step& s, const int64_t* a, const int64_t* b, int64_t* out, int active) {
     auto run = [&]<Narrow N>() {
-      if (s.broadcast_operand == 0) run_product_by<N>(b, a[0], out, active);
-      else if (s.broadcast_operand == 1) run_product_by<N>(a, b[0], out, active);
+      if (s.broadcast == 1u) run_product_by<N>(b, a[0], out, active);
+      else if (s.broadcast == 2u) run_product_by<N>(a, b[0], out, active);
       else run_product<N>(a, b, out, active);
     };
     if (s.narrow == Narrow::Unsigned) run.template operator()<Narrow::Unsigned>();
     else if (s.narrow == Narrow::Signed) run.template operator()<Narrow::Signed>();
     else run.template operator()<Narrow::No>();
+  }
+
+  // A chain's operand k at lane i (lane 0 for a broadcast operand).
+  [[gnu::always_inline]] static int64_t operand_at(const Step& s, const int64_t* base, int k, int i) {
+    return base[s.operands[k] + ((s.broadcast >> k) & 1u ? 0 : i)];
+  }
+
+#if defined(__AVX2__)
+  [[gnu::always_inline]] static __m256i load4(const int64_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
+  [[gnu::always_inline]] static __m128i shift_count(int shift) { return _mm_cvtsi32_si128(shift); }
+  [[gnu::always_inline]] static __m256i shift_left4(__m256i x, __m128i count) { return _mm256_sll_epi64(x, count); }
+  template <Narrow N>
+  [[gnu::always_inline]] static __m256i product4(__m256i x, __m256i y) {
+    return N == Narrow::Unsigned ? _mm256_mul_epu32(x, y) : _mm256_mul_epi32(x, y);
+  }
+#endif
+
+  // SquaredDistance: sum_k (x_k - e_k)^2 with the nodes' alignment shifts; four lanes at a time
+  // where the e_k are broadcast (the accumulator's ASL entry), any operands lane by lane.
+  template <Narrow N>
+  [[gnu::always_inline]] static void run_squared_distance(const Step& s, const int64_t* base, int64_t* out, int active) {
+    const std::array<int, 6>& sh = s.shifts;
+    const std::array<int, 4>& ss = s.sum_shifts;
+    int i = 0;
+#if defined(__AVX2__)
+    if (s.broadcast == 0b101010u) {
+      const int64_t* x0 = base + s.operands[0];
+      const int64_t* x1 = base + s.operands[2];
+      const int64_t* x2 = base + s.operands[4];
+      const __m128i c0 = shift_count(sh[0]), c1 = shift_count(sh[2]), c2 = shift_count(sh[4]), t0 = shift_count(ss[0]),
+                    t1 = shift_count(ss[1]), t2 = shift_count(ss[2]), t3 = shift_count(ss[3]);
+      const __m256i e0 = _mm256_set1_epi64x(base[s.operands[1]] << sh[1]), e1 = _mm256_set1_epi64x(base[s.operands[3]] << sh[3]),
+                    e2 = _mm256_set1_epi64x(base[s.operands[5]] << sh[5]);
+      for (; i + 4 <= active; i += 4) {
+        const __m256i d0 = _mm256_sub_epi64(shift_left4(load4(x0 + i), c0), e0);
+        const __m256i d1 = _mm256_sub_epi64(shift_left4(load4(x1 + i), c1), e1);
+        const __m256i d2 = _mm256_sub_epi64(shift_left4(load4(x2 + i), c2), e2);
+        const __m256i pair = _mm256_add_epi64(shift_left4(product4<N>(d0, d0), t0), shift_left4(product4<N>(d1, d1), t1));
+        _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i),
+                            _mm256_add_epi64(shift_left4(pair, t2), shift_left4(product4<N>(d2, d2), t3)));
+      }
+    }
+#endif
+    for (; i < active; ++i) {
+      auto square = [&](int k) {
+        const int64_t d = (operand_at(s, base, 2 * k, i) << sh[2 * k]) - (operand_at(s, base, 2 * k + 1, i) << sh[2 * k + 1]);
+        return product<N>(d, d);
+      };
+      out[i] = (((square(0) << ss[0]) + (square(1) << ss[1])) << ss[2]) + (square(2) << ss[3]);
+    }
+  }
+  static void run_squared_distance(const Step& s, const int64_t* base, int64_t* out, int active) {
+    if (s.narrow == Narrow::Unsigned) run_squared_distance<Narrow::Unsigned>(s, base, out, active);
+    else run_squared_distance<Narrow::Signed>(s, base, out, active);  // find_fusions takes no wider square
+  }
+
+  // MultiplyAccumulate: for each of N channels quantize(b_c + w_c * f_c), w_c a lane value (one
+  // channel) or channel c's ROM word at a lane's address (one address for all); the quantisation
+  // as Quantize's fast path, and each lane it leaves out of range through hls::quantize before
+  // that lane is stored (a sum may be carried in place, its result in b_c's register).
+  template <Narrow P, int N>
+  [[gnu::always_inline]] static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
+    const bool from_rom = !s.rom.empty() || N > 1;
+    const uint64_t beyond = N > 1 ? s.rows.size() / 4 - 1 : from_rom ? s.rom.size() - 1 : 0;
+    auto address = [&](int i) { return std::min(static_cast<uint64_t>(base[s.operands[N] + i]), beyond); };
+    auto word_at = [&](int c, int i) -> int64_t {
+      if constexpr (N > 1) return s.rows[4 * address(i) + c];
+      return from_rom ? s.rom[address(i)] : operand_at(s, base, N, i);
+    };
+    auto sum_at = [&](int c, int i) {
+      const Channel& ch = s.channels[c];
+      return (operand_at(s, base, c, i) << ch.b_shift) + (product<P>(word_at(c, i), operand_at(s, base, N + 1 + c, i)) << ch.product_shift);
+    };
+    auto quantized = [&](int c, int i) {
+      const Channel& ch = s.channels[c];
+      const int64_t sum = sum_at(c, i);
+      const int64_t v = (sum + ch.half) >> ch.shift;
+      return v < ch.lo || v > ch.hi ? quantize(Fixed(sum, ch.sum_shape), ch.format).raw() : v;
+    };
+    int i = 0;
+#if defined(__AVX2__)
+    if (s.broadcast == ((1u << N) - 1) << (N + 1)) {
+      const int64_t* w = base + s.operands[N];
+      __m256i factor[N], rounding[N], low[N], high[N], above[N];
+      __m128i count[N], count_b[N], count_p[N];
+      bool is_signed[N];
+      const int64_t* sums[N];
+      int64_t* results[N];
+      for (int c = 0; c < N; ++c) {
+        sums[c] = base + s.operands[c], results[c] = base + s.channels[c].result;
+        const Channel& ch = s.channels[c];
+        factor[c] = _mm256_set1_epi64x(base[s.operands[N + 1 + c]]);
+        rounding[c] = _mm256_set1_epi64x(ch.half), low[c] = _mm256_set1_epi64x(ch.lo), high[c] = _mm256_set1_epi64x(ch.hi);
+        above[c] = _mm256_set1_epi64x(~ch.hi);  // unsigned: v > hi exactly when v has a bit above hi's (hi + 1 a power of two)
+        count[c] = shift_count(ch.shift), count_b[c] = shift_count(ch.b_shift), count_p[c] = shift_count(ch.product_shift);
+        is_signed[c] = ch.sum_shape.is_signed;
+      }
+      const __m256i zero = _mm256_setzero_si256();
+      for (; i + 4 <= active; i += 4) {
+        __m256i x[N];
+        if constexpr (N == 1) {
+          auto word = [&](int lane) { return s.rom[address(lane)]; };
+          x[0] = from_rom ? _mm256_set_epi64x(word(i + 3), word(i + 2), word(i + 1), word(i)) : load4(w + i);
+        } else {
+          // Four addresses' rows (the channels' words side by side), transposed to a vector a channel.
+          auto row = [&](int lane) { return _mm_loadu_si128(reinterpret_cast<const __m128i*>(s.rows.data() + 4 * address(lane))); };
+          const __m128i r0 = row(i), r1 = row(i + 1), r2 = row(i + 2), r3 = row(i + 3);
+          const __m128i low01 = _mm_unpacklo_epi32(r0, r1), low23 = _mm_unpacklo_epi32(r2, r3);
+          x[0] = _mm256_cvtepi32_epi64(_mm_unpacklo_epi64(low01, low23));
+          x[1] = _mm256_cvtepi32_epi64(_mm_unpackhi_epi64(low01, low23));
+          if constexpr (N > 2) x[2] = _mm256_cvtepi32_epi64(_mm_unpacklo_epi64(_mm_unpackhi_epi32(r0, r1), _mm_unpackhi_epi32(r2, r3)));
+        }
+#pragma GCC unroll 3
+        for (int c = 0; c < N; ++c) {
+          const __m256i sum = _mm256_add_epi64(
+              _mm256_add_epi64(shift_left4(load4(sums[c] + i), count_b[c]), shift_left4(product4<P>(x[c], factor[c]), count_p[c])),
+              rounding[c]);
+          __m256i v, outside;
+          if (is_signed[c]) {
+            // An arithmetic right shift (AVX2 has none for 64 bits): a logical one of the value
+            // with its sign's bits flipped, flipped back.
+            const __m256i sign = _mm256_cmpgt_epi64(zero, sum);
+            v = _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(sum, sign), count[c]), sign);
+            outside = _mm256_or_si256(_mm256_cmpgt_epi64(v, high[c]), _mm256_cmpgt_epi64(low[c], v));
+          } else {
+            v = _mm256_srl_epi64(sum, count[c]);
+            outside = _mm256_and_si256(v, above[c]);
+          }
+          if (!_mm256_testz_si256(outside, outside)) [[unlikely]] {
+            alignas(32) int64_t lanes[4];
+            for (int k = 0; k < 4; ++k) lanes[k] = quantized(c, i + k);
+            v = _mm256_load_si256(reinterpret_cast<const __m256i*>(lanes));
+          }
+          _mm256_storeu_si256(reinterpret_cast<__m256i*>(results[c] + i), v);
+        }
+      }
+    }
+#endif
+    for (; i < active; ++i) {
+      int64_t v[N];
+      for (int c = 0; c < N; ++c) v[c] = quantized(c, i);  // every channel's operands read before any result is stored
+      for (int c = 0; c < N; ++c) base[s.channels[c].result + i] = v[c];
+    }
+  }
+  template <Narrow P>
+  static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
+    switch (s.channels.size()) {
+      case 1: return run_multiply_accumulate<P, 1>(s, base, active);
+      case 2: return run_multiply_accumulate<P, 2>(s, base, active);
+      default: return run_multiply_accumulate<P, 3>(s, base, active);  // find_fusions joins at most three
+    }
+  }
+  static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
+    if (s.narrow == Narrow::Unsigned) run_multiply_accumulate<Narrow::Unsigned>(s, base, active);
+    else run_multiply_accumulate<Narrow::Signed>(s, base, active);  // find_fusions takes no wider product
   }
 
   static void run_read(const Step& s, int64_t* base, const int64_t* address, int active) {
@@ -436,12 +679,6 @@ class TraceProgram {
     Shape shape;
     int offset;
   };
-
-  static int64_t rom_word(const TraceGraph& graph, const TraceNode& read, int word) {
-    const TraceNode& n = graph.nodes[word];
-    if (n.op != TraceOp::Literal) throw std::invalid_argument("trace program: a ROM word is not a constant");
-    return n.literal << (read.shape.frac - n.shape.frac);  // re-expressed in the read's (union) shape: exact
-  }
 
   int lanes_;
   int registers_ = 0;
