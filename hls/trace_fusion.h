@@ -36,7 +36,7 @@ inline Narrow narrow_product(const Shape& x, const Shape& y) {
   return Narrow::No;
 }
 
-enum class FusedOp : uint8_t { None, SquaredDistance, MultiplyAccumulate };
+enum class FusedOp : uint8_t { None, SquaredDistance, MultiplyAccumulate, LaneChain };
 
 // One quantize(b + w * f) of a MultiplyAccumulate.
 struct AccumulatedChannel {
@@ -61,6 +61,9 @@ struct Fusion {
   // MultiplyAccumulate: the channels, in graph order; a chain of several (the r, g and b of
   // B += flux * Rd, reading three ROMs at one address) is rooted at the last one's Quantize.
   std::vector<AccumulatedChannel> channels;
+  // LaneChain: the nodes, in order, each of one lane value (the previous node's, the first's
+  // operand) and constants: quantisations, roots, products by a literal, linear addresses.
+  std::vector<int> chain;
 };
 
 // A ROM word re-expressed in the read's (union) shape: exact.
@@ -147,6 +150,59 @@ inline void merge_channels(const TraceGraph& graph, const std::vector<bool>& rea
     open.push_back(root);
   }
   close();
+}
+
+// The lane value a node of a LaneChain reads (-1 if the node cannot be one): Quantize and Sqrt
+// where TraceProgram's fast path takes them (a shift of at most 62 bits; a root of a radicand
+// below 2^44, taken through single precision; `fast` says whether the shapes allow it), a
+// product by a literal in 32 x 32 bits, and a linear address with a plain right shift.
+template <class FastPath>
+int lane_operand(const TraceGraph& graph, int id, FastPath fast) {
+  const TraceNode& n = graph.nodes[id];
+  switch (n.op) {
+    case TraceOp::Quantize:
+    case TraceOp::Sqrt: return fast(n) ? n.operands[0] : -1;
+    case TraceOp::Mul: {
+      const int literal = graph.nodes[n.operands[1]].op == TraceOp::Literal ? 1 : graph.nodes[n.operands[0]].op == TraceOp::Literal ? 0 : -1;
+      if (literal < 0 || n.operands[0] == n.operands[1]) return -1;
+      const int lane = n.operands[1 - literal];
+      return narrow_product(graph.nodes[lane].shape, graph.nodes[n.operands[literal]].shape) == Narrow::No ? -1 : lane;
+    }
+    case TraceOp::LinearAddress: {
+      const int frac = graph.nodes[n.operands[0]].shape.frac;
+      return frac >= 0 && frac < 63 ? n.operands[0] : -1;
+    }
+    default: return -1;
+  }
+}
+
+// Chains of two or more LaneChain nodes, each read by the next alone, none taken by another chain.
+template <class FastPath>
+void find_lane_chains(const TraceGraph& graph, const std::vector<bool>& reachable, std::vector<Fusion>& fusions, FastPath fast) {
+  const std::vector<int> readers = fusion_detail::reader_counts(graph, reachable);
+  std::vector<bool> taken(graph.nodes.size(), false);
+  for (std::size_t id = 0; id < fusions.size(); ++id) {
+    if (fusions[id].op == FusedOp::None) continue;
+    taken[id] = true;
+    for (int inside : fusions[id].absorbed) taken[inside] = true;
+  }
+  std::vector<std::vector<int>> chain_ending_at(graph.nodes.size());
+  for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
+    if (!reachable[id] || taken[id]) continue;
+    const int lane = lane_operand(graph, static_cast<int>(id), fast);
+    if (lane < 0) continue;
+    if (readers[lane] == 1 && !chain_ending_at[lane].empty()) chain_ending_at[id] = std::move(chain_ending_at[lane]);
+    chain_ending_at[id].push_back(static_cast<int>(id));
+  }
+  for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
+    std::vector<int>& chain = chain_ending_at[id];
+    if (chain.size() < 2) continue;
+    Fusion& f = fusions[id];
+    f.op = FusedOp::LaneChain;
+    f.operands = {lane_operand(graph, chain[0], fast)};
+    f.absorbed.assign(chain.begin(), chain.end() - 1);
+    f.chain = std::move(chain);
+  }
 }
 
 // The fusion rooted at each node (op None where no chain ends there). A chain is taken only where

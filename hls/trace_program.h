@@ -47,7 +47,12 @@ class TraceProgram {
     const std::vector<bool> reachable = graph.reachable();
     // Chains run as one step (hls/trace_fusion.h): each node reads what it reads itself, a
     // chain's root what the chain reads, and the nodes inside a chain get no step.
-    const std::vector<Fusion> fusions = find_fusions(graph, reachable);
+    std::vector<Fusion> fusions = find_fusions(graph, reachable);
+    find_lane_chains(graph, reachable, fusions, [&](const TraceNode& n) {
+      Step probe{n.op, -1, {}, {}, graph.nodes[n.operands[0]].shape, n.format, 0, {}, {}};
+      resolve_fast_path(probe);
+      return probe.fast && (n.op == TraceOp::Quantize || probe.radicand_bits <= 44);
+    });
     std::vector<bool> absorbed(graph.nodes.size(), false);
     std::vector<std::vector<int>> reads(graph.nodes.size());
     for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
@@ -217,6 +222,10 @@ class TraceProgram {
         run_multiply_accumulate(s, base, active);
         continue;
       }
+      if (s.fused == FusedOp::LaneChain) {
+        run_lane_chain(s, a, out, active);
+        continue;
+      }
       switch (s.op) {
         case TraceOp::Input:
         case TraceOp::Literal: break;
@@ -297,6 +306,8 @@ class TraceProgram {
     unsigned broadcastable = 0;
     std::array<int, 4> sum_shifts = {};
     std::vector<Channel> channels = {};  // MultiplyAccumulate
+    std::vector<Step> chain = {};   // LaneChain: its operations, each with its parameters above; `constant` a product's literal
+    int64_t constant = 0;
     std::vector<int32_t> rows = {};  // MultiplyAccumulate of several channels: their ROM words, four an address (the last unused)
   };
 
@@ -308,6 +319,18 @@ class TraceProgram {
     step.broadcastable = f.broadcastable;
     step.narrow = f.narrow;
     step.sum_shifts = f.sum_shifts;
+    for (int id : f.chain) {
+      const TraceNode& n = graph.nodes[id];
+      const int lane = lane_operand(graph, id, [](const TraceNode&) { return true; });
+      Step op{n.op, -1, {}, {}, graph.nodes[lane].shape, n.format, n.limit, {}, {}};
+      if (n.op == TraceOp::Quantize || n.op == TraceOp::Sqrt) resolve_fast_path(op);
+      if (n.op == TraceOp::Mul) {
+        const int literal = n.operands[0] == lane ? n.operands[1] : n.operands[0];
+        op.constant = graph.nodes[literal].literal;
+        op.narrow = narrow_product(graph.nodes[lane].shape, graph.nodes[literal].shape);
+      }
+      step.chain.push_back(std::move(op));
+    }
     for (const AccumulatedChannel& c : f.channels) {
       Step quantize{TraceOp::Quantize, -1, {}, {}, c.sum_shape, graph.nodes[c.root].format, 0, {}, {}};
       resolve_fast_path(quantize);  // find_fusions took the sum's quantisation only as a right shift
@@ -531,6 +554,136 @@ class TraceProgram {
   static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
     if (s.narrow == Narrow::Unsigned) run_multiply_accumulate<Narrow::Unsigned>(s, base, active);
     else run_multiply_accumulate<Narrow::Signed>(s, base, active);  // find_fusions takes no wider product
+  }
+
+  // A LaneChain operation on one lane, as its own step computes it.
+  static int64_t lane_operation(const Step& op, int64_t x) {
+    switch (op.op) {
+      case TraceOp::Mul:
+        return op.narrow == Narrow::Unsigned ? product<Narrow::Unsigned>(x, op.constant) : product<Narrow::Signed>(x, op.constant);
+      case TraceOp::LinearAddress: return x < 0 ? op.limit : std::min<int64_t>(x >> op.operand_shape.frac, op.limit);
+      default: {  // Quantize, Sqrt: the fast path, and hls::Fixed's function outside the target's range
+        int64_t v;
+        if (op.op == TraceOp::Quantize) {
+          v = op.shift > 0 ? (x + op.half) >> op.shift : x << -op.shift;
+        } else {
+          const uint64_t radicand = x > 0 ? static_cast<uint64_t>(x) : 0;
+          v = static_cast<int64_t>(fixed_detail::floor_sqrt(op.shift > 0 ? radicand << op.shift : radicand >> -op.shift));
+        }
+        if (v >= op.lo && v <= op.hi) return v;
+        const Fixed value(x, op.operand_shape);
+        return (op.op == TraceOp::Sqrt ? sqrt(value, op.format) : quantize(value, op.format)).raw();
+      }
+    }
+  }
+
+  // LaneChain: the operations one after the other on 16 lanes held in registers (four vectors of
+  // four), each operation's fast path as its own step's (the root through single precision, as
+  // run_rounding's 44-bit path); a strip where an operation leaves its range takes
+  // lane_operation() on that operation's inputs. The last lanes go through lane_operation().
+  static void run_lane_chain(const Step& s, const int64_t* in, int64_t* out, int active) {
+    int i = 0;
+#if defined(__AVX2__)
+    constexpr int kVectors = 4, kStrip = 4 * kVectors;
+    const __m256i zero = _mm256_setzero_si256();
+    for (; i + kStrip <= active; i += kStrip) {
+      __m256i v[kVectors];
+#pragma GCC unroll 4
+      for (int k = 0; k < kVectors; ++k) v[k] = load4(in + i + 4 * k);
+      for (const Step& op : s.chain) {
+        const __m256i lo = _mm256_set1_epi64x(op.lo), hi = _mm256_set1_epi64x(op.hi);
+        __m256i x[kVectors], outside = zero;
+#pragma GCC unroll 4
+        for (int k = 0; k < kVectors; ++k) x[k] = v[k];
+        switch (op.op) {
+          case TraceOp::Mul: {
+            const __m256i c = _mm256_set1_epi64x(op.constant);
+#pragma GCC unroll 4
+            for (int k = 0; k < kVectors; ++k) v[k] = op.narrow == Narrow::Unsigned ? _mm256_mul_epu32(v[k], c) : _mm256_mul_epi32(v[k], c);
+            break;
+          }
+          case TraceOp::LinearAddress: {
+            const __m128i frac = shift_count(op.operand_shape.frac);
+            const __m256i limit = _mm256_set1_epi64x(op.limit);
+#pragma GCC unroll 4
+            for (int k = 0; k < kVectors; ++k) {
+              const __m256i shifted = _mm256_srl_epi64(v[k], frac);
+              const __m256i beyond = _mm256_or_si256(_mm256_cmpgt_epi64(zero, v[k]), _mm256_cmpgt_epi64(shifted, limit));
+              v[k] = _mm256_blendv_epi8(shifted, limit, beyond);
+            }
+            break;
+          }
+          case TraceOp::Quantize: {
+            const __m256i half = _mm256_set1_epi64x(op.half);
+            const __m128i count = shift_count(std::abs(op.shift));
+#pragma GCC unroll 4
+            for (int k = 0; k < kVectors; ++k) {
+              if (op.shift <= 0) {
+                v[k] = _mm256_sll_epi64(v[k], count);
+              } else {
+                // An arithmetic right shift (AVX2 has none for 64 bits): a logical one of the
+                // value with its sign's bits flipped, flipped back.
+                const __m256i rounded = _mm256_add_epi64(v[k], half), sign = _mm256_cmpgt_epi64(zero, rounded);
+                v[k] = _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(rounded, sign), count), sign);
+              }
+              outside = _mm256_or_si256(outside, _mm256_or_si256(_mm256_cmpgt_epi64(v[k], hi), _mm256_cmpgt_epi64(lo, v[k])));
+            }
+            break;
+          }
+          default: {  // Sqrt of a radicand below 2^44 (find_lane_chains takes no other)
+            const __m128i left = shift_count(std::max(op.shift, 0)), right = shift_count(std::max(-op.shift, 0));
+            const __m256i low_bits = _mm256_set1_epi64x((int64_t{1} << 22) - 1), one = _mm256_set1_epi64x(1);
+            const __m256i gather_even = _mm256_setr_epi32(0, 2, 4, 6, 1, 3, 5, 7);
+            const __m256 two_22 = _mm256_set1_ps(4194304.0f), one_half = _mm256_set1_ps(0.5f);
+            // Each lane's radicand in two 22-bit halves, each exact as a float; their sum is the
+            // radicand rounded once, as the int64 -> float conversion of run_rounding.
+            auto halves = [&](__m256i a, __m256i b, __m256i mask_or_shift, bool high) {
+              const __m256i ha = high ? _mm256_srli_epi64(a, 22) : _mm256_and_si256(a, mask_or_shift);
+              const __m256i hb = high ? _mm256_srli_epi64(b, 22) : _mm256_and_si256(b, mask_or_shift);
+              const __m128i pa = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(ha, gather_even));
+              const __m128i pb = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(hb, gather_even));
+              return _mm256_cvtepi32_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(pa), pb, 1));
+            };
+            __m256i radicand[kVectors];
+#pragma GCC unroll 4
+            for (int k = 0; k < kVectors; ++k) {
+              const __m256i positive = _mm256_andnot_si256(_mm256_cmpgt_epi64(zero, v[k]), v[k]);
+              radicand[k] = _mm256_srl_epi64(_mm256_sll_epi64(positive, left), right);
+            }
+#pragma GCC unroll 2
+            for (int k = 0; k < kVectors; k += 2) {
+              const __m256 f = _mm256_add_ps(_mm256_mul_ps(halves(radicand[k], radicand[k + 1], zero, true), two_22),
+                                             halves(radicand[k], radicand[k + 1], low_bits, false));
+              const __m256i root = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_sqrt_ps(f), one_half));
+#pragma GCC unroll 2
+              for (int j = 0; j < 2; ++j) {
+                __m256i r = _mm256_cvtepu32_epi64(j == 0 ? _mm256_castsi256_si128(root) : _mm256_extracti128_si256(root, 1));
+                r = _mm256_sub_epi64(r, _mm256_and_si256(_mm256_cmpgt_epi64(_mm256_mul_epu32(r, r), radicand[k + j]), one));
+                v[k + j] = r;
+                outside = _mm256_or_si256(outside, _mm256_cmpgt_epi64(r, hi));
+              }
+            }
+            break;
+          }
+        }
+        if (!_mm256_testz_si256(outside, outside)) [[unlikely]] {
+          alignas(32) int64_t inputs[kStrip], results[kStrip];
+#pragma GCC unroll 4
+          for (int k = 0; k < kVectors; ++k) _mm256_store_si256(reinterpret_cast<__m256i*>(inputs + 4 * k), x[k]);
+          for (int j = 0; j < kStrip; ++j) results[j] = lane_operation(op, inputs[j]);
+#pragma GCC unroll 4
+          for (int k = 0; k < kVectors; ++k) v[k] = _mm256_load_si256(reinterpret_cast<const __m256i*>(results + 4 * k));
+        }
+      }
+#pragma GCC unroll 4
+      for (int k = 0; k < kVectors; ++k) _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i + 4 * k), v[k]);
+    }
+#endif
+    for (; i < active; ++i) {
+      int64_t x = in[i];
+      for (const Step& op : s.chain) x = lane_operation(op, x);
+      out[i] = x;
+    }
   }
 
   static void run_read(const Step& s, int64_t* base, const int64_t* address, int active) {
