@@ -137,6 +137,8 @@ class TraceProgram {
   }
 
   int lanes() const { return lanes_; }
+  // The steps a run takes, each a loop over the lanes (a chain of nodes is one step).
+  std::size_t steps() const { return steps_.size(); }
   Registers registers() const { return initial_; }
 
   // The input named `name`: its index for input(), and its shape (the raw values' format).

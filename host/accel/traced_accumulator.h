@@ -32,6 +32,8 @@ class TracedAccumulator {
   void run(hls::Stream<hls::PixelRecord<hls::Fixed>>& pixels, hls::Stream<hls::Rgb<hls::Fixed>>& out, std::size_t count,
            const std::vector<hls::AslEntry<hls::Fixed>>& asl) const;
 
+  const hls::TraceProgram& program() const { return program_; }
+
  private:
   hls::AccumulatorConfig<hls::Fixed> config_;
   hls::TraceProgram program_;

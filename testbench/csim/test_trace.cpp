@@ -346,7 +346,7 @@ TEST_CASE("xls front end: products wider than the multiplier become partial prod
 
 TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at every perfect square's edges", "[trace]") {
   // Radicands up to 2^31 take the single-precision path in 32-bit lanes, up to 2^44 the one in
-  // 64-bit lanes (with AVX-512), up to 2^52 the double-precision one, wider ones the exact loop:
+  // 64-bit lanes (with AVX-512; in a chain, two exact halves), up to 2^52 the double-precision one, wider ones the exact loop:
   // check each, at its widest, on n^2 - 1, n^2 and n^2 + 1, where a rounded root is one off if it
   // is not corrected.
   for (int width : {20, 31, 32, 40, 44, 45, 52, 53, 62}) {
@@ -363,13 +363,22 @@ TEST_CASE("trace program: the compiled square root is fixed.h's floor sqrt at ev
       const int64_t n = static_cast<int64_t>(std::sqrt(static_cast<double>(in.max_raw()))) - std::uniform_int_distribution<int64_t>(0, 1000)(rng);
       for (int64_t d : {-1, 0, 1}) radicands.push_back(std::clamp<int64_t>(n * n + d, 0, in.max_raw()));
     }
-    const TraceProgram program(graph, static_cast<int>(radicands.size()));
-    TraceProgram::Registers registers = program.registers();
-    std::copy(radicands.begin(), radicands.end(), program.input(registers, program.input_index("x")));
-    program.run(registers, static_cast<int>(radicands.size()));
-    for (std::size_t i = 0; i < radicands.size(); ++i) {
-      INFO("width " << width << ", radicand " << radicands[i]);
-      CHECK(program.output(registers, 0)[i] == sqrt(Fixed(radicands[i], in.width, in.frac, false), out).raw());
+    // The root alone, and in a chain (times one: a LaneChain, which takes radicands below 2^44).
+    TraceGraph chained;
+    {
+      TraceScope scope(chained);
+      (sqrt(Traced::input("x", in), out) * constant<Traced>(1.0, Format{2, 0, false})).output("root");
+    }
+    for (const TraceGraph* g : {&graph, &chained}) {
+      const TraceProgram program(*g, static_cast<int>(radicands.size()));
+      if (g == &chained) CHECK(program.steps() == (width <= 44 ? 1u : 2u));
+      TraceProgram::Registers registers = program.registers();
+      std::copy(radicands.begin(), radicands.end(), program.input(registers, program.input_index("x")));
+      program.run(registers, static_cast<int>(radicands.size()));
+      for (std::size_t i = 0; i < radicands.size(); ++i) {
+        INFO("width " << width << (g == &chained ? ", in a chain" : "") << ", radicand " << radicands[i]);
+        CHECK(program.output(registers, 0)[i] == sqrt(Fixed(radicands[i], in.width, in.frac, false), out).raw());
+      }
     }
   }
 }
@@ -466,4 +475,147 @@ TEST_CASE("trace program: a broadcast input gives what the same value in every l
   TraceProgram sum(added, 4), square(squared, 4);
   CHECK_THROWS_WITH(sum.broadcast(sum.input_index("e")), Catch::Contains("other than - and *"));
   CHECK_THROWS_WITH(square.broadcast(square.input_index("e")), Catch::Contains("both operands"));
+}
+
+TEST_CASE("trace program: chains run as one step give what their operations give one by one, out-of-range lanes included",
+          "[trace]") {
+  // quantize(b + w * f) (hls/trace_fusion.h's MultiplyAccumulate) with signed and unsigned operands,
+  // rounding and truncating, saturating and wrapping, lanes that leave the target's range among
+  // lanes that do not, f broadcast or a lane value, lane counts that leave a partial vector.
+  struct Case {
+    Format b, w, f, sum;
+  };
+  SaturationCounter program_events, expected_events;
+  for (const Case& c : {Case{{30, 10, true}, {16, 8, true}, {14, 6, true}, {22, 6, true}},
+                        Case{{30, 10, true}, {16, 8, true}, {14, 6, true}, {22, 6, true, Quantization::Truncate, Overflow::Wrap}},
+                        Case{{40, 20, false}, {18, 18, false}, {24, 16, false}, {28, 10, false}},
+                        Case{{40, 20, false}, {18, 18, false}, {24, 16, false}, {30, 12, false, Quantization::Truncate}}}) {
+    for (bool broadcast : {false, true}) {
+      for (int lanes : {3, 21, 71}) {
+        Format sum = c.sum, expected_sum = c.sum;
+        sum.counter = &program_events, expected_sum.counter = &expected_events;
+        program_events.events = expected_events.events = 0;
+        TraceGraph graph;
+        {
+          TraceScope scope(graph);
+          quantize(Traced::input("b", c.b) + Traced::input("w", c.w) * Traced::input("f", c.f), sum).output("next");
+        }
+        TraceProgram program(graph, lanes);
+        CHECK(program.steps() == 1);  // the chain was taken
+        if (broadcast) program.broadcast(program.input_index("f"));
+        TraceProgram::Registers registers = program.registers();
+        std::mt19937_64 rng(lanes + c.sum.width);
+        auto draw = [&](const Format& f) { return std::uniform_int_distribution<int64_t>(f.min_raw(), f.max_raw())(rng); };
+        int64_t* b = program.input(registers, program.input_index("b"));
+        int64_t* w = program.input(registers, program.input_index("w"));
+        int64_t* f = program.input(registers, program.input_index("f"));
+        for (int lane = 0; lane < lanes; ++lane) b[lane] = draw(c.b), w[lane] = draw(c.w), f[lane] = draw(c.f);
+        program.run(registers, lanes);
+        for (int lane = 0; lane < lanes; ++lane) {
+          const Fixed bf(b[lane], c.b.width, c.b.frac, c.b.is_signed), wf(w[lane], c.w.width, c.w.frac, c.w.is_signed),
+              ff(f[broadcast ? 0 : lane], c.f.width, c.f.frac, c.f.is_signed);
+          INFO("sum format " << c.sum.width << "." << c.sum.frac << (c.sum.is_signed ? " signed" : "") << ", lanes " << lanes
+                             << (broadcast ? ", f broadcast" : "") << ", lane " << lane);
+          CHECK(program.output(registers, 0)[lane] == quantize(bf + wf * ff, expected_sum).raw());
+        }
+        CHECK(expected_events.events > 0);  // the ranges above make some lanes leave the format
+        CHECK(program_events.events == expected_events.events);
+      }
+    }
+  }
+
+  // A chain of lane operations (LaneChain): quantise (negative values saturate at 0), root,
+  // product by a literal, quantise (large ones saturate), linear address, as the Rd ROM's address.
+  SaturationCounter events, reference_events;
+  auto formats = [](SaturationCounter* counter) {
+    return std::array<Format, 3>{Format{32, 16, false, Quantization::RoundHalfUp, Overflow::Saturate, counter},
+                                 Format{20, 12, false, Quantization::RoundHalfUp, Overflow::Saturate, counter},
+                                 Format{14, 6, false, Quantization::RoundHalfUp, Overflow::Saturate, counter}};
+  };
+  const Format in{40, 20, true}, scale{12, 4, false};
+  const Fixed scale_value = fixed_from_double(37.25, scale);
+  for (int lanes : {7, 16, 100}) {
+    const std::array<Format, 3> f = formats(&events), r = formats(&reference_events);
+    events.events = reference_events.events = 0;
+    TraceGraph graph;
+    {
+      TraceScope scope(graph);
+      const Traced root = sqrt(quantize(Traced::input("x", in), f[0]), f[1]);
+      linear_address(quantize(root * constant<Traced>(37.25, scale), f[2]), 90).output("address");
+    }
+    const TraceProgram program(graph, lanes);
+    CHECK(program.steps() == 1);
+    TraceProgram::Registers registers = program.registers();
+    int64_t* x = program.input(registers, program.input_index("x"));
+    std::mt19937_64 rng(lanes);
+    for (int lane = 0; lane < lanes; ++lane) x[lane] = std::uniform_int_distribution<int64_t>(in.min_raw() / 8, in.max_raw())(rng);
+    program.run(registers, lanes);
+    for (int lane = 0; lane < lanes; ++lane) {
+      const Fixed xf(x[lane], in.width, in.frac, true);
+      const Fixed scaled = quantize(sqrt(quantize(xf, r[0]), r[1]) * scale_value, r[2]);
+      INFO("lanes " << lanes << ", lane " << lane << ", x " << xf.to_double());
+      CHECK(program.output(registers, 0)[lane] == static_cast<int64_t>(linear_address(scaled, 90)));
+    }
+    CHECK(reference_events.events > 0);
+    CHECK(events.events == reference_events.events);
+
+    // Signed values before the address: a negative one is beyond the table.
+    const Format signed_position{24, 0, true};  // no fraction: the address is the value itself
+    TraceGraph signed_graph;
+    {
+      TraceScope scope(signed_graph);
+      linear_address(quantize(Traced::input("x", in), signed_position), 50).output("address");
+    }
+    const TraceProgram signed_program(signed_graph, lanes);
+    CHECK(signed_program.steps() == 1);
+    TraceProgram::Registers signed_registers = signed_program.registers();
+    std::copy(x, x + lanes, signed_program.input(signed_registers, signed_program.input_index("x")));
+    signed_program.run(signed_registers, lanes);
+    for (int lane = 0; lane < lanes; ++lane) {
+      INFO("lanes " << lanes << ", lane " << lane << ", signed x " << x[lane]);
+      CHECK(signed_program.output(signed_registers, 0)[lane] ==
+            static_cast<int64_t>(linear_address(quantize(Fixed(x[lane], in.width, in.frac, true), signed_position), 50)));
+    }
+  }
+}
+
+TEST_CASE("trace program: the accumulator's step compiles to three chains, and a chain refuses what its operations refuse",
+          "[trace]") {
+  // The squared distance, the Rd address and B += flux * Rd for the three channels: if a chain
+  // stopped being recognised, fixed mode would still be right but several times slower.
+  auto profile = load_profile("default");
+  const AccumulatorFormats& f = profile->formats.accumulator;
+  AccumulatorConfig<Fixed> config;
+  config.formats = f;
+  const RdRom<Fixed> rom = decaying_rom<Fixed>(profile->formats.rd_rom, TableMapping::Radius, false);
+  const sss::TracedAccumulator traced(rom, config, profile->formats.sampler.position, profile->formats.compactor.flux);
+  CHECK(traced.program().steps() == 3);
+
+  const Format x{20, 10, true}, sum{40, 20, true}, next{40, 16, true};  // the quantisation a right shift, as a chain needs
+  TraceGraph accumulate, square_accumulate, distance;
+  {
+    TraceScope scope(accumulate);
+    quantize(Traced::input("b", sum) + Traced::input("w", x) * Traced::input("f", x), next).output("next");
+  }
+  {
+    TraceScope scope(square_accumulate);
+    const Traced e = Traced::input("e", x);
+    quantize(Traced::input("b", sum) + e * e, next).output("next");
+  }
+  {
+    TraceScope scope(distance);
+    Traced d[3];
+    for (int k = 0; k < 3; ++k) d[k] = Traced::input("x" + std::to_string(k), x) - Traced::input("e" + std::to_string(k), x);
+    (d[0] * d[0] + d[1] * d[1] + d[2] * d[2]).output("r2");
+  }
+  TraceProgram mac(accumulate, 4), square(square_accumulate, 4), r2(distance, 4);
+  CHECK(mac.steps() == 1);
+  CHECK(square.steps() == 1);
+  CHECK(r2.steps() == 1);
+  CHECK_THROWS_WITH(mac.broadcast(mac.input_index("b")), Catch::Contains("other than - and *"));
+  mac.broadcast(mac.input_index("f"));
+  CHECK_THROWS_WITH(mac.broadcast(mac.input_index("w")), Catch::Contains("both operands"));
+  CHECK_THROWS_WITH(square.broadcast(square.input_index("e")), Catch::Contains("both operands"));
+  r2.broadcast(r2.input_index("e1"));
+  CHECK_THROWS_WITH(r2.broadcast(r2.input_index("x1")), Catch::Contains("both operands"));
 }
