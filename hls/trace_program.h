@@ -616,8 +616,18 @@ class TraceProgram {
             break;
           }
           case TraceOp::Quantize: {
-            const __m256i half = _mm256_set1_epi64x(op.half);
+            const __m256i half = _mm256_set1_epi64x(op.half), above = _mm256_set1_epi64x(~op.hi);
             const __m128i count = shift_count(std::abs(op.shift));
+            if (op.shift > 0 && !op.operand_shape.is_signed) {
+              // Non-negative values: a logical shift, and v > hi exactly when v has a bit above
+              // hi's (hi + 1 is a power of two), as run_rounding.
+#pragma GCC unroll 4
+              for (int k = 0; k < kVectors; ++k) {
+                v[k] = _mm256_srl_epi64(_mm256_add_epi64(v[k], half), count);
+                outside = _mm256_or_si256(outside, _mm256_and_si256(v[k], above));
+              }
+              break;
+            }
 #pragma GCC unroll 4
             for (int k = 0; k < kVectors; ++k) {
               if (op.shift <= 0) {
