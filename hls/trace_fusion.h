@@ -200,6 +200,7 @@ void find_lane_chains(const TraceGraph& graph, const std::vector<bool>& reachabl
     Fusion& f = fusions[id];
     f.op = FusedOp::LaneChain;
     f.operands = {lane_operand(graph, chain[0], fast)};
+    if (graph.nodes[chain[0]].op == TraceOp::Mul) f.broadcastable = 1u;  // as the product alone allows
     f.absorbed.assign(chain.begin(), chain.end() - 1);
     f.chain = std::move(chain);
   }

@@ -5,7 +5,8 @@
 // arithmetic. In a TraceGraph every node's shape is already known, so TraceProgram resolves
 // shapes, alignment shifts and target formats once per node, keeps only the raw integers, and
 // evaluates the graph node by node, each node a loop over a batch of lanes (as the hardware's
-// lanes take one broadcast ASL entry against P pixels). The semantics stay those of
+// lanes take one broadcast ASL entry against P pixels), a chain of nodes whose intermediate
+// values nothing else reads as one loop that keeps them in registers (hls/trace_fusion.h). The semantics stay those of
 // hls/fixed.h: additions, products, comparisons and selects are the alignment shifts its rules
 // define; quantisation and the square root take the common case of its rules resolved per node
 // (the same shift, rounding and range, fixed.h's own floor_sqrt) and hand any lane that leaves
@@ -584,6 +585,14 @@ class TraceProgram {
   // run_rounding's 44-bit path); a strip where an operation leaves its range takes
   // lane_operation() on that operation's inputs. The last lanes go through lane_operation().
   static void run_lane_chain(const Step& s, const int64_t* in, int64_t* out, int active) {
+    if (s.broadcast != 0) {  // one value for every lane (each lane still counts its events)
+      for (int lane = 0; lane < active; ++lane) {
+        int64_t x = in[0];
+        for (const Step& op : s.chain) x = lane_operation(op, x);
+        out[lane] = x;
+      }
+      return;
+    }
     int i = 0;
 #if defined(__AVX2__)
     constexpr int kVectors = 4, kStrip = 4 * kVectors;

@@ -618,4 +618,26 @@ TEST_CASE("trace program: the accumulator's step compiles to three chains, and a
   CHECK_THROWS_WITH(square.broadcast(square.input_index("e")), Catch::Contains("both operands"));
   r2.broadcast(r2.input_index("e1"));
   CHECK_THROWS_WITH(r2.broadcast(r2.input_index("x1")), Catch::Contains("both operands"));
+
+  // A chain that starts with a product may have its input broadcast, as the product alone may:
+  // every lane gets the value, and counts the saturation of the quantisation after it.
+  SaturationCounter events;
+  const Format narrow{8, 2, true, Quantization::RoundHalfUp, Overflow::Saturate, &events};
+  TraceGraph scaled;
+  {
+    TraceScope scope(scaled);
+    quantize(Traced::input("e", x) * constant<Traced>(3.5, Format{6, 2, false}), narrow).output("scaled");
+  }
+  TraceProgram chain(scaled, 5);
+  CHECK(chain.steps() == 1);
+  chain.broadcast(chain.input_index("e"));
+  TraceProgram::Registers registers = chain.registers();
+  const Fixed e = fixed_from_double(100.0, x);
+  chain.input(registers, chain.input_index("e"))[0] = e.raw();
+  chain.run(registers, 5);
+  Format uncounted = narrow;
+  uncounted.counter = nullptr;
+  for (int lane = 0; lane < 5; ++lane)
+    CHECK(chain.output(registers, 0)[lane] == quantize(e * fixed_from_double(3.5, Format{6, 2, false}), uncounted).raw());
+  CHECK(events.events == 5);
 }
