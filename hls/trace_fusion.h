@@ -3,11 +3,14 @@
 // TraceProgram evaluates a graph step by step, each step a loop over a batch of lanes that
 // loads its operands from and stores its result to the L1 cache; over the accumulator's 25
 // steps those loads and stores bound the time, not the arithmetic. A chain whose intermediate
-// values are read by the chain alone can keep them in registers instead. Two chains are
-// recognised, the two the accumulator's datapath is made of (hls/kernels/accumulator.h):
+// values are read by the chain alone can keep them in registers instead. Three chains are
+// recognised, the three the accumulator's datapath is made of (hls/kernels/accumulator.h):
 //   * SquaredDistance: (x0 - e0)^2 + (x1 - e1)^2 + (x2 - e2)^2, the squared distance |x_out - x_in|^2
 //     (the paper's r^2) of three differences whose squares fit 32 x 32 -> 64-bit products;
-//   * MultiplyAccumulate: quantize(b + w * f), B += flux * Rd, with the word w optionally a ROM read.
+//   * LaneChain: operations of one lane value and constants, each read by the next alone (the Rd
+//     ROM's address: quantise, root, scale, quantise, linear address);
+//   * MultiplyAccumulate: quantize(b + w * f), B += flux * Rd, with the word w optionally a ROM
+//     read, up to three of them at one ROM address joined.
 // Every operation keeps the semantics of hls/fixed.h exactly: the alignment shifts of the chain's
 // nodes, and for the final quantisation the fast path of TraceProgram's Quantize with each lane
 // that leaves the target's range handed to hls::quantize (which saturates or wraps and counts the
@@ -21,8 +24,6 @@
 #include <cstdint>
 #include <stdexcept>
 #include <vector>
-
-#include <immintrin.h>
 
 namespace hls {
 
@@ -177,15 +178,10 @@ int lane_operand(const TraceGraph& graph, int id, FastPath fast) {
 }
 
 // Chains of two or more LaneChain nodes, each read by the next alone, none taken by another chain.
+// `taken`: the nodes of the chains found before.
 template <class FastPath>
-void find_lane_chains(const TraceGraph& graph, const std::vector<bool>& reachable, std::vector<Fusion>& fusions, FastPath fast) {
-  const std::vector<int> readers = fusion_detail::reader_counts(graph, reachable);
-  std::vector<bool> taken(graph.nodes.size(), false);
-  for (std::size_t id = 0; id < fusions.size(); ++id) {
-    if (fusions[id].op == FusedOp::None) continue;
-    taken[id] = true;
-    for (int inside : fusions[id].absorbed) taken[inside] = true;
-  }
+void find_lane_chains(const TraceGraph& graph, const std::vector<bool>& reachable, const std::vector<int>& readers,
+                      const std::vector<bool>& taken, std::vector<Fusion>& fusions, FastPath fast) {
   std::vector<std::vector<int>> chain_ending_at(graph.nodes.size());
   for (std::size_t id = 0; id < graph.nodes.size(); ++id) {
     if (!reachable[id] || taken[id]) continue;
@@ -208,8 +204,10 @@ void find_lane_chains(const TraceGraph& graph, const std::vector<bool>& reachabl
 
 // The fusion rooted at each node (op None where no chain ends there). A chain is taken only where
 // each absorbed node is read by the chain alone and is not an output, and not where it would
-// absorb a node of a chain taken before it (the chains are tried in the graph's order).
-inline std::vector<Fusion> find_fusions(const TraceGraph& graph, const std::vector<bool>& reachable) {
+// absorb a node of a chain taken before it (the chains are tried in the graph's order; lane
+// chains last). `fast(node)`: whether TraceProgram's fast path takes a Quantize or Sqrt node.
+template <class FastPath>
+std::vector<Fusion> find_fusions(const TraceGraph& graph, const std::vector<bool>& reachable, FastPath fast) {
   const std::vector<int> readers = fusion_detail::reader_counts(graph, reachable);
   const auto& nodes = graph.nodes;
   auto inner = [&](int id, TraceOp op) {  // a value the chain alone reads, computed by `op`
@@ -289,7 +287,8 @@ inline std::vector<Fusion> find_fusions(const TraceGraph& graph, const std::vect
     f.channels = {channel};
     take(root, f);
   }
-  merge_channels(graph, reachable, fusions);
+  merge_channels(graph, reachable, fusions);  // joins chains already taken: `taken` stays right
+  find_lane_chains(graph, reachable, readers, taken, fusions, fast);
   return fusions;
 }
 

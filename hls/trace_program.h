@@ -48,8 +48,7 @@ class TraceProgram {
     const std::vector<bool> reachable = graph.reachable();
     // Chains run as one step (hls/trace_fusion.h): each node reads what it reads itself, a
     // chain's root what the chain reads, and the nodes inside a chain get no step.
-    std::vector<Fusion> fusions = find_fusions(graph, reachable);
-    find_lane_chains(graph, reachable, fusions, [&](const TraceNode& n) {
+    const std::vector<Fusion> fusions = find_fusions(graph, reachable, [&](const TraceNode& n) {
       Step probe{n.op, -1, {}, {}, graph.nodes[n.operands[0]].shape, n.format, 0, {}, {}};
       resolve_fast_path(probe);
       return probe.fast && (n.op == TraceOp::Quantize || probe.radicand_bits <= 44);
@@ -303,8 +302,8 @@ class TraceProgram {
     int operand_count = 0;
     unsigned broadcast = 0;       // the operands that are one value for all lanes (bit k: operand k; broadcast())
     // A chain run as one step (hls/trace_fusion.h): its operation, which operands may be
-    // broadcast, the shifts of its sums (SquaredDistance) and its quantisation's parameters above
-    // (MultiplyAccumulate: `operand_shape` the sum's shape, `rom` the words when it reads a ROM).
+    // broadcast, the shifts of its sums (SquaredDistance), and (MultiplyAccumulate) its channels
+    // with their words: `rom` for one channel, `rows` for several.
     FusedOp fused = FusedOp::None;
     unsigned broadcastable = 0;
     std::array<int, 4> sum_shifts = {};
@@ -413,6 +412,12 @@ class TraceProgram {
   [[gnu::always_inline]] static __m256i load4(const int64_t* p) { return _mm256_loadu_si256(reinterpret_cast<const __m256i*>(p)); }
   [[gnu::always_inline]] static __m128i shift_count(int shift) { return _mm_cvtsi32_si128(shift); }
   [[gnu::always_inline]] static __m256i shift_left4(__m256i x, __m128i count) { return _mm256_sll_epi64(x, count); }
+  // An arithmetic right shift (AVX2 has none for 64 bits): a logical one of the value with its
+  // sign's bits flipped, flipped back.
+  [[gnu::always_inline]] static __m256i shift_right_signed4(__m256i x, __m128i count) {
+    const __m256i sign = _mm256_cmpgt_epi64(_mm256_setzero_si256(), x);
+    return _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(x, sign), count), sign);
+  }
   template <Narrow N>
   [[gnu::always_inline]] static __m256i product4(__m256i x, __m256i y) {
     return N == Narrow::Unsigned ? _mm256_mul_epu32(x, y) : _mm256_mul_epi32(x, y);
@@ -499,7 +504,6 @@ class TraceProgram {
         count[c] = shift_count(ch.shift), count_b[c] = shift_count(ch.b_shift), count_p[c] = shift_count(ch.product_shift);
         is_signed[c] = ch.sum_shape.is_signed;
       }
-      const __m256i zero = _mm256_setzero_si256();
       for (; i + 4 <= active; i += 4) {
         __m256i x[N];
         if constexpr (N == 1) {
@@ -521,10 +525,7 @@ class TraceProgram {
               rounding[c]);
           __m256i v, outside;
           if (is_signed[c]) {
-            // An arithmetic right shift (AVX2 has none for 64 bits): a logical one of the value
-            // with its sign's bits flipped, flipped back.
-            const __m256i sign = _mm256_cmpgt_epi64(zero, sum);
-            v = _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(sum, sign), count[c]), sign);
+            v = shift_right_signed4(sum, count[c]);
             outside = _mm256_or_si256(_mm256_cmpgt_epi64(v, high[c]), _mm256_cmpgt_epi64(low[c], v));
           } else {
             v = _mm256_srl_epi64(sum, count[c]);
@@ -573,9 +574,7 @@ class TraceProgram {
           const uint64_t radicand = x > 0 ? static_cast<uint64_t>(x) : 0;
           v = static_cast<int64_t>(fixed_detail::floor_sqrt(op.shift > 0 ? radicand << op.shift : radicand >> -op.shift));
         }
-        if (v >= op.lo && v <= op.hi) return v;
-        const Fixed value(x, op.operand_shape);
-        return (op.op == TraceOp::Sqrt ? sqrt(value, op.format) : quantize(value, op.format)).raw();
+        return v >= op.lo && v <= op.hi ? v : through_fixed(op, x);
       }
     }
   }
@@ -642,10 +641,7 @@ class TraceProgram {
               if (op.shift <= 0) {
                 v[k] = _mm256_sll_epi64(v[k], count);
               } else {
-                // An arithmetic right shift (AVX2 has none for 64 bits): a logical one of the
-                // value with its sign's bits flipped, flipped back.
-                const __m256i rounded = _mm256_add_epi64(v[k], half), sign = _mm256_cmpgt_epi64(zero, rounded);
-                v[k] = _mm256_xor_si256(_mm256_srl_epi64(_mm256_xor_si256(rounded, sign), count), sign);
+                v[k] = shift_right_signed4(_mm256_add_epi64(v[k], half), count);
               }
               outside = _mm256_or_si256(outside, _mm256_or_si256(_mm256_cmpgt_epi64(v[k], hi), _mm256_cmpgt_epi64(lo, v[k])));
             }
@@ -658,11 +654,9 @@ class TraceProgram {
             const __m256 two_22 = _mm256_set1_ps(4194304.0f), one_half = _mm256_set1_ps(0.5f);
             // Each lane's radicand in two 22-bit halves, each exact as a float; their sum is the
             // radicand rounded once, as the int64 -> float conversion of run_rounding.
-            auto halves = [&](__m256i a, __m256i b, __m256i mask_or_shift, bool high) {
-              const __m256i ha = high ? _mm256_srli_epi64(a, 22) : _mm256_and_si256(a, mask_or_shift);
-              const __m256i hb = high ? _mm256_srli_epi64(b, 22) : _mm256_and_si256(b, mask_or_shift);
-              const __m128i pa = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(ha, gather_even));
-              const __m128i pb = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(hb, gather_even));
+            auto to_floats = [&](__m256i a, __m256i b) {  // eight lanes below 2^31, as floats
+              const __m128i pa = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(a, gather_even));
+              const __m128i pb = _mm256_castsi256_si128(_mm256_permutevar8x32_epi32(b, gather_even));
               return _mm256_cvtepi32_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(pa), pb, 1));
             };
             __m256i radicand[kVectors];
@@ -673,8 +667,9 @@ class TraceProgram {
             }
 #pragma GCC unroll 2
             for (int k = 0; k < kVectors; k += 2) {
-              const __m256 f = _mm256_add_ps(_mm256_mul_ps(halves(radicand[k], radicand[k + 1], zero, true), two_22),
-                                             halves(radicand[k], radicand[k + 1], low_bits, false));
+              const __m256 high = to_floats(_mm256_srli_epi64(radicand[k], 22), _mm256_srli_epi64(radicand[k + 1], 22));
+              const __m256 low = to_floats(_mm256_and_si256(radicand[k], low_bits), _mm256_and_si256(radicand[k + 1], low_bits));
+              const __m256 f = _mm256_add_ps(_mm256_mul_ps(high, two_22), low);
               const __m256i root = _mm256_cvttps_epi32(_mm256_add_ps(_mm256_sqrt_ps(f), one_half));
 #pragma GCC unroll 2
               for (int j = 0; j < 2; ++j) {
@@ -824,11 +819,13 @@ class TraceProgram {
   // The step's hls::Fixed function on the lanes whose current `out` value `redo` selects.
   template <class Redo>
   [[gnu::noinline]] static void run_through_fixed(const Step& s, const int64_t* a, int64_t* out, int active, Redo redo) {
-    for (int i = 0; i < active; ++i) {
-      if (!redo(out[i])) continue;
-      const Fixed x(a[i], s.operand_shape);
-      out[i] = (s.op == TraceOp::Sqrt ? sqrt(x, s.format) : quantize(x, s.format)).raw();
-    }
+    for (int i = 0; i < active; ++i)
+      if (redo(out[i])) out[i] = through_fixed(s, a[i]);
+  }
+  // A Quantize or Sqrt step's hls::Fixed function on one raw value (saturating or wrapping, counted).
+  static int64_t through_fixed(const Step& s, int64_t raw) {
+    const Fixed x(raw, s.operand_shape);
+    return (s.op == TraceOp::Sqrt ? sqrt(x, s.format) : quantize(x, s.format)).raw();
   }
 
   // The common cases of quantize() and sqrt() of hls/fixed.h, resolved for the step's shapes:
