@@ -59,15 +59,21 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
 }
 
 // About `per_sample` elements for each of `samples` samples, deterministically: every triangle cut
-// into n^2 equal sub-triangles (n from its longest edge), one element at each centroid with its
-// exact area. Random elements would give each sample's area a Monte-Carlo error of
-// 1/sqrt(elements per sample) (35 % at 8), which shows as blotches in the subsurface term.
+// into n^2 equal sub-triangles, one element at each centroid with its exact area. Random elements
+// would give each sample's area a Monte-Carlo error of 1/sqrt(elements per sample) (35 % at 8),
+// which shows as blotches in the subsurface term. n is the nearest to sqrt(triangle's area /
+// element's area), so that a mesh's triangles finer than the elements stay whole (the bunny at
+// STL 2048: 49 elements a sample, not the 151 that n from the longest edge gave, for the same
+// error, docs/accuracy.md), and at least what keeps every sub-triangle's longest edge within two
+// elements' edges, so that a sliver is cut along its length and not given whole to the sample
+// nearest its centroid.
 AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_sample) {
   const double total = surface_area(mesh);
   AreaElements elements;
   if (!(total > 0.0) || samples == 0) return elements;
   // An equilateral element of edge h has 0.43 h^2 of area.
-  const double edge = std::sqrt(total / (static_cast<double>(samples) * per_sample) / 0.43);
+  const double element_area = total / (static_cast<double>(samples) * per_sample);
+  const double edge = std::sqrt(element_area / 0.43);
   // Each triangle's cuts (0 for a degenerate one), then its first element: the triangles fill
   // their own runs of the arrays in parallel, in triangle order.
   const std::size_t triangles = mesh.triangles.size();
@@ -80,7 +86,8 @@ AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_
       area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
       if (area[t] > 0.0) {
         const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
-        cuts[t] = std::clamp(static_cast<int>(std::ceil(longest / edge)), 1, 256);
+        const double by_area = std::round(std::sqrt(area[t] / element_area)), by_length = std::ceil(longest / (2.0 * edge));
+        cuts[t] = std::clamp(static_cast<int>(std::max(by_area, by_length)), 1, 256);
       }
     }
   });
@@ -134,10 +141,14 @@ class CellGrid {
     return {static_cast<int>(i % dims_.x), static_cast<int>(i / dims_.x % dims_.y), static_cast<int>(i / dims_.x / dims_.y)};
   }
   // Counting sort of `points` by cell: `start` gets cells() + 1 run starts, `order` the indices.
+  // The points' cells are found on the worker threads, the counts and the order in one pass.
   void bucket(const std::vector<glm::vec3>& points, std::vector<int>& start, std::vector<int>& order) const {
     start.assign(cells() + 1, 0);
     std::vector<int> cell_of_point(points.size());
-    for (std::size_t i = 0; i < points.size(); ++i) ++start[(cell_of_point[i] = static_cast<int>(index(coordinates(points[i])))) + 1];
+    parallel_for(points.size(), 16384, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) cell_of_point[i] = static_cast<int>(index(coordinates(points[i])));
+    });
+    for (int cell : cell_of_point) ++start[cell + 1];
     for (std::size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
     order.resize(points.size());
     std::vector<int> fill(start.begin(), start.end() - 1);
@@ -201,18 +212,20 @@ struct ElementCells {
 // The samples in the grid's cells, for nearest-sample queries.
 class SampleCells {
  public:
-  SampleCells(const CellGrid& grid, const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals)
+  // Neighbourhoods for the occupied cells of `queried`, the area elements.
+  SampleCells(const CellGrid& grid, const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
+              const ElementCells& queried)
       : grid_(grid) {
     grid.bucket(positions, start_, members_);
     // The positions again in cell order, so that a query reads a cell's samples from one run of memory.
     for (int s : members_) cell_positions_.push_back(positions[s]);
-    build_neighbourhoods(positions, normals);
+    build_neighbourhoods(positions, normals, queried);
   }
 
-  // The samples of rings 0 and 1 around a cell ([begin, end) of neighbourhood()): every other
-  // sample is more than a cell's width from any point of the cell.
-  int neighbourhood_begin(std::size_t cell) const { return near_start_[cell]; }
-  int neighbourhood_end(std::size_t cell) const { return near_start_[cell + 1]; }
+  // The samples of rings 0 and 1 around the elements' i-th occupied cell ([begin, end) of
+  // neighbourhood()): every other sample is more than a cell's width from any point of the cell.
+  int neighbourhood_begin(std::size_t i) const { return near_start_[i]; }
+  int neighbourhood_end(std::size_t i) const { return near_start_[i + 1]; }
   const PointArrays& neighbourhood() const { return near_; }
   const std::vector<int>& neighbourhood_members() const { return near_members_; }
 
@@ -254,40 +267,47 @@ class SampleCells {
   }
 
  private:
-  // For every cell, the samples of rings 0 and 1 around it: the cell's own, then its 26
-  // neighbours' in z, y, x order, each cell's in member order. Built by scattering each cell's
-  // samples to the 27 cells whose neighbourhood holds it.
-  void build_neighbourhoods(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals) {
-    std::vector<glm::ivec3> offsets = {glm::ivec3(0)};
-    for (int dz = -1; dz <= 1; ++dz)
+  // For each queried cell, the samples of rings 0 and 1 around it: the cell's own, then its 26
+  // neighbours' in z, y, x order, each cell's in member order. Gathered per queried cell on the
+  // worker threads, a count and then a copy.
+  void build_neighbourhoods(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
+                            const ElementCells& queried) {
+    std::array<glm::ivec3, 27> offsets;
+    offsets[0] = glm::ivec3(0);
+    for (int dz = -1, n = 1; dz <= 1; ++dz)
       for (int dy = -1; dy <= 1; ++dy)
         for (int dx = -1; dx <= 1; ++dx)
-          if (dx || dy || dz) offsets.push_back({dx, dy, dz});
-    const std::size_t cells = grid_.cells();
+          if (dx || dy || dz) offsets[n++] = {dx, dy, dz};
     const glm::ivec3 dims = grid_.dims();
-    std::vector<std::size_t> occupied;
-    for (std::size_t cell = 0; cell < cells; ++cell)
-      if (start_[cell] < start_[cell + 1]) occupied.push_back(cell);
-    near_start_.assign(cells + 1, 0);
-    auto for_each_placement = [&](auto&& place) {
-      for (const glm::ivec3 offset : offsets)
-        for (std::size_t source : occupied) {
-          // The cell whose neighbour at `offset` is `source`.
-          const glm::ivec3 target = grid_.cell_of(source) - offset;
-          if (glm::any(glm::lessThan(target, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(target, dims))) continue;
-          place(grid_.index(target), source);
-        }
+    // Calls visit(start, end) with each neighbour's run of members_, in neighbourhood order.
+    auto for_each_neighbour = [&](int cell, auto&& visit) {
+      const glm::ivec3 centre = grid_.cell_of(static_cast<std::size_t>(cell));
+      for (const glm::ivec3 offset : offsets) {
+        const glm::ivec3 c = centre + offset;
+        if (glm::any(glm::lessThan(c, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(c, dims))) continue;
+        const std::size_t source = grid_.index(c);
+        visit(start_[source], start_[source + 1]);
+      }
     };
-    for_each_placement([&](std::size_t target, std::size_t source) { near_start_[target + 1] += start_[source + 1] - start_[source]; });
+    const std::vector<ElementCells::Cell>& cells = queried.occupied;
+    near_start_.assign(cells.size() + 1, 0);
+    parallel_for(cells.size(), 512, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i)
+        for_each_neighbour(cells[i].cell, [&](int first, int last) { near_start_[i + 1] += last - first; });
+    });
     for (std::size_t i = 1; i < near_start_.size(); ++i) near_start_[i] += near_start_[i - 1];
     near_.resize(near_start_.back());
     near_members_.resize(near_start_.back());
-    std::vector<int> fill(near_start_.begin(), near_start_.end() - 1);
-    for_each_placement([&](std::size_t target, std::size_t source) {
-      for (int k = start_[source]; k < start_[source + 1]; ++k) {
-        const int s = members_[k], at = fill[target]++;
-        near_.set(at, positions[s], normals[s]);
-        near_members_[at] = s;
+    parallel_for(cells.size(), 512, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) {
+        int at = near_start_[i];
+        for_each_neighbour(cells[i].cell, [&](int first, int last) {
+          for (int k = first; k < last; ++k, ++at) {
+            const int s = members_[k];
+            near_.set(at, positions[s], normals[s]);
+            near_members_[at] = s;
+          }
+        });
       }
     });
   }
@@ -302,11 +322,12 @@ class SampleCells {
 // `min_cosine`), or the nearest one at all. A cell's elements are compared with the samples of its
 // neighbourhood together; an element whose nearest agreeing sample there is farther than a cell's
 // width (a few in 10^4) searches the rings of cells instead.
-std::vector<int> nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
-                                 const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
-                                 float min_cosine) {
-  std::vector<int> owner(elements.positions.size(), 0);
-  const SampleCells samples(grid, positions, normals);
+// `owner` gets each element's sample; it keeps its memory from one pass to the next.
+void nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
+                     const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals, float min_cosine,
+                     std::vector<int>& owner) {
+  owner.resize(elements.positions.size());
+  const SampleCells samples(grid, positions, normals, element_cells);
   const float reach2 = grid.cell() * grid.cell();
   using Floats = xsimd::batch<float>;
   using Ints = xsimd::batch<int32_t>;
@@ -323,7 +344,7 @@ std::vector<int> nearest_samples(const AreaElements& elements, const ElementCell
         Floats best(std::numeric_limits<float>::max());
         Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
         const PointArrays& s = samples.neighbourhood();
-        for (int k = samples.neighbourhood_begin(cell.cell); k < samples.neighbourhood_end(cell.cell); ++k) {
+        for (int k = samples.neighbourhood_begin(o); k < samples.neighbourhood_end(o); ++k) {
           // The same sums as glm::dot in the ring search, so both give the same nearest sample.
           const Floats dx = s.x[k] - ex, dy = s.y[k] - ey, dz = s.z[k] - ez;
           const Floats d2 = dx * dx + dy * dy + dz * dz;
@@ -348,7 +369,6 @@ std::vector<int> nearest_samples(const AreaElements& elements, const ElementCell
       }
     }
   });
-  return owner;
 }
 
 // The cones of nearest_samples. A picked vertex's own normal carries the bumps of a scanned
@@ -363,11 +383,16 @@ constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 // Each sample's elements, in element order (a counting sort by owner): the sums over a sample's
 // area then run in parallel over the samples and add the same terms in the same order as one
 // loop over all the elements, so they give the same bits whatever the threads.
+// Rebuilt in place after each pass of nearest_samples: fresh arrays of every element in each of
+// the five passes cost more in page faults than the sort itself.
 struct Membership {
-  Membership(const std::vector<int>& owner, std::size_t samples) : start(samples + 1, 0), element(owner.size()) {
+  explicit Membership(std::size_t samples) : start(samples + 1, 0) {}
+  void assign(const std::vector<int>& owner) {
+    std::fill(start.begin(), start.end(), 0);
     for (int s : owner) ++start[s + 1];
     for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
-    std::vector<int> fill(start.begin(), start.end() - 1);
+    element.resize(owner.size());
+    fill.assign(start.begin(), start.end() - 1);
     for (std::size_t e = 0; e < owner.size(); ++e) element[fill[owner[e]]++] = static_cast<int>(e);
   }
   std::size_t samples() const { return start.size() - 1; }
@@ -375,6 +400,9 @@ struct Membership {
     return {element.data() + start[sample], static_cast<std::size_t>(start[sample + 1] - start[sample])};
   }
   std::vector<int> start, element;
+
+ private:
+  std::vector<int> fill;
 };
 
 // Calls body(sample) for every sample from `first`, on the worker threads.
@@ -503,10 +531,16 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells element_cells(elements, grid);
-  Membership members(nearest_samples(elements, element_cells, grid, positions, normals, kThinWallCosine), positions.size());
-  take_mean_normals(elements, members, first_movable, normals);
-  members = Membership(nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine), positions.size());
-  take_mean_normals(elements, members, first_movable, normals);
+  std::vector<int> owner;
+  Membership members(positions.size());
+  // Each element to its nearest sample within the cone, then the movable samples' mean normals.
+  auto measure_areas = [&](float min_cosine) {
+    nearest_samples(elements, element_cells, grid, positions, normals, min_cosine, owner);
+    members.assign(owner);
+    take_mean_normals(elements, members, first_movable, normals);
+  };
+  measure_areas(kThinWallCosine);
+  measure_areas(kSameSideCosine);
   for (int step = 0; step < relaxation_steps; ++step) {
     for_each_sample(first_movable, positions.size(), [&](std::size_t s) {
       const std::span<const int> own = members.of(s);
@@ -524,8 +558,7 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
         if (glm::dot(d, d) < closest) closest = glm::dot(d, d), positions[s] = elements.positions[e];
       }
     });
-    members = Membership(nearest_samples(elements, element_cells, grid, positions, normals, kSameSideCosine), positions.size());
-    take_mean_normals(elements, members, first_movable, normals);
+    measure_areas(kSameSideCosine);
   }
   set.areas.assign(positions.size(), 0.0);
   for_each_sample(0, positions.size(), [&](std::size_t s) {
@@ -552,22 +585,37 @@ Grid make_grid(const BoundingBox& box, int cells) {
 }
 
 // The largest N (cells per axis) whose occupied cells fit in `capacity`. The vertices' offsets
-// from the box's corner are computed once (the same floats Grid::index computes from them); the
-// counts for a few N at a time run on the worker threads.
+// from the box's corner are computed once (the same floats Grid::index computes from them), as
+// separate arrays so that the cells of a vector of them come from vector instructions (the same
+// division, floor and clamp as Grid::index); the counts for a few N at a time run on the worker
+// threads.
 int largest_fitting_grid(const Mesh& mesh, int capacity) {
+  using Floats = xsimd::batch<float>;
+  using Ints = xsimd::batch<int32_t>;
+  constexpr std::size_t kLanes = Floats::size;
   const BoundingBox box = bounding_box(mesh.positions);
-  std::vector<glm::vec3> offsets;
-  offsets.reserve(mesh.positions.size());
-  for (glm::vec3 p : mesh.positions) offsets.push_back(p - box.lo);
+  const std::size_t n = mesh.positions.size(), padded = (n + kLanes - 1) / kLanes * kLanes;
+  // Padding lanes repeat the first vertex, which is counted anyway.
+  std::vector<float> x(padded), y(padded), z(padded);
+  for (std::size_t i = 0; i < padded; ++i) {
+    const glm::vec3 d = mesh.positions[i < n ? i : 0] - box.lo;
+    x[i] = d.x, y[i] = d.y, z[i] = d.z;
+  }
   auto occupied_cells = [&](int cells) {
     const glm::vec3 cell = make_grid(box, cells).cell;
     std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
     int count = 0;
-    for (glm::vec3 d : offsets) {
-      const glm::ivec3 c = glm::clamp(glm::ivec3(glm::floor(d / cell)), glm::ivec3(0), glm::ivec3(cells - 1));
-      const std::size_t i = static_cast<std::size_t>((c.z * cells + c.y) * cells + c.x);
-      const uint64_t bit = uint64_t{1} << (i % 64);
-      if (!(occupied[i / 64] & bit)) occupied[i / 64] |= bit, ++count;
+    const Ints last(cells - 1), zero(0), row(cells);
+    auto axis = [&](const std::vector<float>& d, std::size_t i, float size) {
+      return xsimd::min(xsimd::max(xsimd::batch_cast<int32_t>(xsimd::floor(Floats::load_unaligned(&d[i]) / Floats(size))), zero), last);
+    };
+    alignas(64) int32_t index[kLanes];
+    for (std::size_t i = 0; i < padded; i += kLanes) {
+      ((axis(z, i, cell.z) * row + axis(y, i, cell.y)) * row + axis(x, i, cell.x)).store_aligned(index);
+      for (const int32_t c : index) {
+        const uint64_t bit = uint64_t{1} << (c % 64);
+        if (!(occupied[c / 64] & bit)) occupied[c / 64] |= bit, ++count;
+      }
     }
     return count;
   };
