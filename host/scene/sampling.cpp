@@ -67,8 +67,8 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
 // error, docs/accuracy.md), and at least what keeps every sub-triangle's longest edge within two
 // elements' edges, so that a sliver is cut along its length and not given whole to the sample
 // nearest its centroid.
-AreaElements subdivided_elements(const Mesh& mesh, std::size_t samples, int per_sample) {
-  const double total = surface_area(mesh);
+// `total`: the mesh's surface area.
+AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t samples, int per_sample) {
   AreaElements elements;
   if (!(total > 0.0) || samples == 0) return elements;
   // An equilateral element of edge h has 0.43 h^2 of area.
@@ -176,7 +176,9 @@ struct PointArrays {
 
 // The area elements in cell order, each occupied cell's run padded to whole vectors of kLanes:
 // padding lanes lie beyond every sample (their distance overflows to infinity) and stand for no
-// element (-1).
+// element (-1). With each occupied cell, its neighbourhood: the cell itself, then its 26
+// neighbours that lie in the grid, in z, y, x order (the grid stays while the samples move, so
+// every pass of nearest_samples reuses them).
 struct ElementCells {
   static constexpr int kLanes = static_cast<int>(xsimd::batch<float>::size);
   ElementCells(const AreaElements& elements, const CellGrid& grid) {
@@ -200,13 +202,34 @@ struct ElementCells {
           points.set(occupied[o].first + i, elements.positions[e], elements.normals[e]);
         }
     });
+    std::array<glm::ivec3, 27> offsets;
+    offsets[0] = glm::ivec3(0);
+    int next = 1;
+    for (int dz = -1; dz <= 1; ++dz)
+      for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx)
+          if (dx || dy || dz) offsets[next++] = {dx, dy, dz};
+    neighbour_start.push_back(0);
+    for (const Cell& cell : occupied) {
+      const glm::ivec3 centre = grid.cell_of(static_cast<std::size_t>(cell.cell));
+      for (const glm::ivec3 offset : offsets) {
+        const glm::ivec3 c = centre + offset;
+        if (glm::all(glm::greaterThanEqual(c, glm::ivec3(0))) && glm::all(glm::lessThan(c, grid.dims())))
+          neighbour_cells.push_back(static_cast<int>(grid.index(c)));
+      }
+      neighbour_start.push_back(static_cast<int>(neighbour_cells.size()));
+    }
   }
   struct Cell {
     int cell, first, count;  // the grid's cell, its run's start and its element count (unpadded)
   };
+  std::span<const int> neighbours(std::size_t o) const {
+    return {neighbour_cells.data() + neighbour_start[o], static_cast<std::size_t>(neighbour_start[o + 1] - neighbour_start[o])};
+  }
   std::vector<Cell> occupied;
   std::vector<int> element;
   PointArrays points;
+  std::vector<int> neighbour_cells, neighbour_start;
 };
 
 // The samples in the grid's cells, for nearest-sample queries.
@@ -267,47 +290,28 @@ class SampleCells {
   }
 
  private:
-  // For each queried cell, the samples of rings 0 and 1 around it: the cell's own, then its 26
-  // neighbours' in z, y, x order, each cell's in member order. Gathered per queried cell on the
-  // worker threads, a count and then a copy.
+  // For each occupied cell of the elements, the samples of its neighbourhood, each cell's in
+  // member order: counted, then copied, on the worker threads.
   void build_neighbourhoods(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
                             const ElementCells& queried) {
-    std::array<glm::ivec3, 27> offsets;
-    offsets[0] = glm::ivec3(0);
-    for (int dz = -1, n = 1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (dx || dy || dz) offsets[n++] = {dx, dy, dz};
-    const glm::ivec3 dims = grid_.dims();
-    // Calls visit(start, end) with each neighbour's run of members_, in neighbourhood order.
-    auto for_each_neighbour = [&](int cell, auto&& visit) {
-      const glm::ivec3 centre = grid_.cell_of(static_cast<std::size_t>(cell));
-      for (const glm::ivec3 offset : offsets) {
-        const glm::ivec3 c = centre + offset;
-        if (glm::any(glm::lessThan(c, glm::ivec3(0))) || glm::any(glm::greaterThanEqual(c, dims))) continue;
-        const std::size_t source = grid_.index(c);
-        visit(start_[source], start_[source + 1]);
-      }
-    };
-    const std::vector<ElementCells::Cell>& cells = queried.occupied;
-    near_start_.assign(cells.size() + 1, 0);
-    parallel_for(cells.size(), 512, [&](std::size_t begin, std::size_t end) {
+    const std::size_t cells = queried.occupied.size();
+    near_start_.assign(cells + 1, 0);
+    parallel_for(cells, 512, [&](std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i)
-        for_each_neighbour(cells[i].cell, [&](int first, int last) { near_start_[i + 1] += last - first; });
+        for (const int source : queried.neighbours(i)) near_start_[i + 1] += start_[source + 1] - start_[source];
     });
     for (std::size_t i = 1; i < near_start_.size(); ++i) near_start_[i] += near_start_[i - 1];
     near_.resize(near_start_.back());
     near_members_.resize(near_start_.back());
-    parallel_for(cells.size(), 512, [&](std::size_t begin, std::size_t end) {
+    parallel_for(cells, 512, [&](std::size_t begin, std::size_t end) {
       for (std::size_t i = begin; i < end; ++i) {
         int at = near_start_[i];
-        for_each_neighbour(cells[i].cell, [&](int first, int last) {
-          for (int k = first; k < last; ++k, ++at) {
+        for (const int source : queried.neighbours(i))
+          for (int k = start_[source]; k < start_[source + 1]; ++k, ++at) {
             const int s = members_[k];
             near_.set(at, positions[s], normals[s]);
             near_members_[at] = s;
           }
-        });
       }
     });
   }
@@ -527,8 +531,9 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   std::vector<glm::vec3>& positions = set.positions;
   std::vector<glm::vec3>& normals = set.normals;
   constexpr int kElementsPerSample = 64;
-  const double spacing = std::sqrt(surface_area(mesh) / std::max<std::size_t>(positions.size(), 1));
-  const AreaElements elements = subdivided_elements(mesh, positions.size(), kElementsPerSample);
+  const double surface = surface_area(mesh);
+  const double spacing = std::sqrt(surface / std::max<std::size_t>(positions.size(), 1));
+  const AreaElements elements = subdivided_elements(mesh, surface, positions.size(), kElementsPerSample);
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells element_cells(elements, grid);
   std::vector<int> owner;

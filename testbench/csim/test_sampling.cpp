@@ -179,3 +179,50 @@ TEST_CASE("sampling: a sample's area stays on one side of a fold, so its normal 
   INFO(between << " of " << set.normals.size() << " samples lean more than 12 degrees from both faces");
   CHECK(between == 0);
 }
+
+TEST_CASE("sampling: a sample's area does not depend on how the surface is triangulated, slivers included", "[sampling]") {
+  // One square (33 x 33 vertices a quarter apart) triangulated three ways: two triangles a grid
+  // square, with the other diagonal, and each row's strip as two fans of slivers up to the
+  // square's width long. The vertices are the same, so the grid strategy picks the same ones and,
+  // without relaxation, they stay; the surface is the same, so each sample's area must be too, up
+  // to the elements' granularity along the borders between the samples' areas. Here a triangle is
+  // about two elements and stays whole, an element 1/32 of a sample's area: the flipped diagonals
+  // differ by up to 6 of them (19 %), the slivers, cut along their length, by 10 %. A sliver
+  // given whole to the sample nearest its centroid moves a row's area along it: 69 % off.
+  const int n = 33;
+  const float step = 0.25f;
+  Mesh regular;
+  for (int j = 0; j < n; ++j)
+    for (int i = 0; i < n; ++i) {
+      regular.positions.push_back({static_cast<float>(i) * step, static_cast<float>(j) * step, 0.0f});
+      regular.normals.push_back({0.0f, 0.0f, 1.0f});
+    }
+  Mesh flipped = regular, slivers = regular;
+  const unsigned row = n, last = n - 1;
+  for (unsigned j = 0; j < last; ++j) {
+    const unsigned bottom = j * row, top = bottom + row;
+    for (unsigned i = 0; i < last; ++i) {
+      regular.triangles.push_back({bottom + i, bottom + i + 1, top + i + 1});
+      regular.triangles.push_back({bottom + i, top + i + 1, top + i});
+      flipped.triangles.push_back({bottom + i, bottom + i + 1, top + i});
+      flipped.triangles.push_back({bottom + i + 1, top + i + 1, top + i});
+      slivers.triangles.push_back({bottom, top + i + 1, top + i});             // a fan from the strip's first bottom vertex
+      slivers.triangles.push_back({top + last, bottom + i, bottom + i + 1});   // and one from its last top vertex
+    }
+  }
+  AlgorithmParams params;
+  params.stl_capacity = 64;
+  params.relaxation_steps = 0;
+  const SampleSet reference = build_sample_set(regular, params);
+  REQUIRE(reference.positions.size() == 64);
+  const double mean = total(reference.areas) / 64.0;
+  for (const Mesh* other : {&flipped, &slivers}) {
+    REQUIRE(surface_area(*other) == Approx(surface_area(regular)).epsilon(1e-6));
+    const SampleSet set = build_sample_set(*other, params);
+    REQUIRE(set.positions == reference.positions);
+    double largest = 0.0;
+    for (std::size_t s = 0; s < 64; ++s) largest = std::max(largest, std::abs(set.areas[s] - reference.areas[s]) / mean);
+    INFO((other == &flipped ? "flipped diagonals" : "slivers") << ": largest difference " << 100.0 * largest << " % of the mean area");
+    CHECK(largest < 0.25);
+  }
+}
