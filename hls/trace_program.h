@@ -467,7 +467,10 @@ class TraceProgram {
   // channel) or channel c's ROM word at a lane's address (one address for all); the quantisation
   // as Quantize's fast path, and each lane it leaves out of range through hls::quantize before
   // that lane is stored (a sum may be carried in place, its result in b_c's register).
-  template <Narrow P, int N>
+  // How the channels' quantisations differ: not at all (the usual r, g and b of one format: one
+  // set of constants, so that they stay in registers; the sum signed or not), or each its own.
+  enum class Channels { SameSigned, SameUnsigned, Each };
+  template <Narrow P, int N, Channels K>
   [[gnu::always_inline]] static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
     const bool from_rom = !s.rom.empty() || N > 1;
     const uint64_t beyond = N > 1 ? s.rows.size() / 4 - 1 : from_rom ? s.rom.size() - 1 : 0;
@@ -520,16 +523,17 @@ class TraceProgram {
         }
 #pragma GCC unroll 3
         for (int c = 0; c < N; ++c) {
+          const int q = K == Channels::Each ? c : 0;  // the channel whose constants apply
           const __m256i sum = _mm256_add_epi64(
-              _mm256_add_epi64(shift_left4(load4(sums[c] + i), count_b[c]), shift_left4(product4<P>(x[c], factor[c]), count_p[c])),
-              rounding[c]);
+              _mm256_add_epi64(shift_left4(load4(sums[c] + i), count_b[q]), shift_left4(product4<P>(x[c], factor[c]), count_p[q])),
+              rounding[q]);
           __m256i v, outside;
-          if (is_signed[c]) {
-            v = shift_right_signed4(sum, count[c]);
-            outside = _mm256_or_si256(_mm256_cmpgt_epi64(v, high[c]), _mm256_cmpgt_epi64(low[c], v));
+          if (K == Channels::SameSigned || (K == Channels::Each && is_signed[c])) {
+            v = shift_right_signed4(sum, count[q]);
+            outside = _mm256_or_si256(_mm256_cmpgt_epi64(v, high[q]), _mm256_cmpgt_epi64(low[q], v));
           } else {
-            v = _mm256_srl_epi64(sum, count[c]);
-            outside = _mm256_and_si256(v, above[c]);
+            v = _mm256_srl_epi64(sum, count[q]);
+            outside = _mm256_and_si256(v, above[q]);
           }
           if (!_mm256_testz_si256(outside, outside)) [[unlikely]] {
             alignas(32) int64_t lanes[4];
@@ -547,13 +551,24 @@ class TraceProgram {
       for (int c = 0; c < N; ++c) base[s.channels[c].result + i] = v[c];
     }
   }
-  template <Narrow P>
+  template <Narrow P, Channels K>
   static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
     switch (s.channels.size()) {
-      case 1: return run_multiply_accumulate<P, 1>(s, base, active);
-      case 2: return run_multiply_accumulate<P, 2>(s, base, active);
-      default: return run_multiply_accumulate<P, 3>(s, base, active);  // find_fusions joins at most three
+      case 1: return run_multiply_accumulate<P, 1, K>(s, base, active);
+      case 2: return run_multiply_accumulate<P, 2, K>(s, base, active);
+      default: return run_multiply_accumulate<P, 3, K>(s, base, active);  // find_fusions joins at most three
     }
+  }
+  template <Narrow P>
+  static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
+    const Channel& first = s.channels.front();
+    const bool same = std::all_of(s.channels.begin(), s.channels.end(), [&](const Channel& ch) {
+      return ch.b_shift == first.b_shift && ch.product_shift == first.product_shift && ch.shift == first.shift &&
+             ch.half == first.half && ch.lo == first.lo && ch.hi == first.hi && ch.sum_shape.is_signed == first.sum_shape.is_signed;
+    });
+    if (!same) run_multiply_accumulate<P, Channels::Each>(s, base, active);
+    else if (first.sum_shape.is_signed) run_multiply_accumulate<P, Channels::SameSigned>(s, base, active);
+    else run_multiply_accumulate<P, Channels::SameUnsigned>(s, base, active);
   }
   static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
     if (s.narrow == Narrow::Unsigned) run_multiply_accumulate<Narrow::Unsigned>(s, base, active);
@@ -579,8 +594,9 @@ class TraceProgram {
     }
   }
 
-  // LaneChain: the operations one after the other on 16 lanes held in registers (four vectors of
-  // four), each operation's fast path as its own step's (the root through single precision, as
+  // LaneChain: the operations one after the other on 32 lanes held in registers (eight vectors of
+  // four: more roots in flight than with four, 5 % less of fixed mode on Zen 3 though some spill),
+  // each operation's fast path as its own step's (the root through single precision, as
   // run_rounding's 44-bit path); a strip where an operation leaves its range takes
   // lane_operation() on that operation's inputs. The last lanes go through lane_operation().
   static void run_lane_chain(const Step& s, const int64_t* in, int64_t* out, int active) {
@@ -594,28 +610,28 @@ class TraceProgram {
     }
     int i = 0;
 #if defined(__AVX2__)
-    constexpr int kVectors = 4, kStrip = 4 * kVectors;
+    constexpr int kVectors = 8, kStrip = 4 * kVectors;
     const __m256i zero = _mm256_setzero_si256();
     for (; i + kStrip <= active; i += kStrip) {
       __m256i v[kVectors];
-#pragma GCC unroll 4
+#pragma GCC unroll 8
       for (int k = 0; k < kVectors; ++k) v[k] = load4(in + i + 4 * k);
       for (const Step& op : s.chain) {
         const __m256i lo = _mm256_set1_epi64x(op.lo), hi = _mm256_set1_epi64x(op.hi);
         __m256i x[kVectors], outside = zero;
-#pragma GCC unroll 4
+#pragma GCC unroll 8
         for (int k = 0; k < kVectors; ++k) x[k] = v[k];
         switch (op.op) {
           case TraceOp::Mul: {
             const __m256i c = _mm256_set1_epi64x(op.constant);
-#pragma GCC unroll 4
+#pragma GCC unroll 8
             for (int k = 0; k < kVectors; ++k) v[k] = op.narrow == Narrow::Unsigned ? _mm256_mul_epu32(v[k], c) : _mm256_mul_epi32(v[k], c);
             break;
           }
           case TraceOp::LinearAddress: {
             const __m128i frac = shift_count(op.operand_shape.frac);
             const __m256i limit = _mm256_set1_epi64x(op.limit);
-#pragma GCC unroll 4
+#pragma GCC unroll 8
             for (int k = 0; k < kVectors; ++k) {
               const __m256i shifted = _mm256_srl_epi64(v[k], frac);
               const __m256i beyond = _mm256_or_si256(_mm256_cmpgt_epi64(zero, v[k]), _mm256_cmpgt_epi64(shifted, limit));
@@ -629,14 +645,14 @@ class TraceProgram {
             if (op.shift > 0 && !op.operand_shape.is_signed) {
               // Non-negative values: a logical shift, and v > hi exactly when v has a bit above
               // hi's (hi + 1 is a power of two), as run_rounding.
-#pragma GCC unroll 4
+#pragma GCC unroll 8
               for (int k = 0; k < kVectors; ++k) {
                 v[k] = _mm256_srl_epi64(_mm256_add_epi64(v[k], half), count);
                 outside = _mm256_or_si256(outside, _mm256_and_si256(v[k], above));
               }
               break;
             }
-#pragma GCC unroll 4
+#pragma GCC unroll 8
             for (int k = 0; k < kVectors; ++k) {
               if (op.shift <= 0) {
                 v[k] = _mm256_sll_epi64(v[k], count);
@@ -660,12 +676,12 @@ class TraceProgram {
               return _mm256_cvtepi32_ps(_mm256_inserti128_si256(_mm256_castsi128_si256(pa), pb, 1));
             };
             __m256i radicand[kVectors];
-#pragma GCC unroll 4
+#pragma GCC unroll 8
             for (int k = 0; k < kVectors; ++k) {
               const __m256i positive = _mm256_andnot_si256(_mm256_cmpgt_epi64(zero, v[k]), v[k]);
               radicand[k] = _mm256_srl_epi64(_mm256_sll_epi64(positive, left), right);
             }
-#pragma GCC unroll 2
+#pragma GCC unroll 4
             for (int k = 0; k < kVectors; k += 2) {
               const __m256 high = to_floats(_mm256_srli_epi64(radicand[k], 22), _mm256_srli_epi64(radicand[k + 1], 22));
               const __m256 low = to_floats(_mm256_and_si256(radicand[k], low_bits), _mm256_and_si256(radicand[k + 1], low_bits));
@@ -684,14 +700,14 @@ class TraceProgram {
         }
         if (!_mm256_testz_si256(outside, outside)) [[unlikely]] {
           alignas(32) int64_t inputs[kStrip], results[kStrip];
-#pragma GCC unroll 4
+#pragma GCC unroll 8
           for (int k = 0; k < kVectors; ++k) _mm256_store_si256(reinterpret_cast<__m256i*>(inputs + 4 * k), x[k]);
           for (int j = 0; j < kStrip; ++j) results[j] = lane_operation(op, inputs[j]);
-#pragma GCC unroll 4
+#pragma GCC unroll 8
           for (int k = 0; k < kVectors; ++k) v[k] = _mm256_load_si256(reinterpret_cast<const __m256i*>(results + 4 * k));
         }
       }
-#pragma GCC unroll 4
+#pragma GCC unroll 8
       for (int k = 0; k < kVectors; ++k) _mm256_storeu_si256(reinterpret_cast<__m256i*>(out + i + 4 * k), v[k]);
     }
 #endif

@@ -579,6 +579,69 @@ TEST_CASE("trace program: chains run as one step give what their operations give
   }
 }
 
+TEST_CASE("trace program: three channels at one ROM address join into one chain, whether their formats agree or not", "[trace]") {
+  // B_c = quantize(b_c + rom[a][c] * f_c) for c = r, g, b, f broadcast: the shape of the
+  // accumulator's B += flux * Rd, joined into one step. The chain keeps one set of constants
+  // when the three quantisations agree and each channel's own otherwise; both against the
+  // operations done directly with hls::Fixed, lanes out of range and past the ROM's end included.
+  const Format entry{16, 14, false}, b_format{36, 20, false}, f_format{18, 10, false}, index{8, 0, false};
+  constexpr int kWords = 40;
+  std::mt19937_64 rng(7);
+  std::vector<Rgb<Fixed>> words;
+  for (int i = 0; i < kWords; ++i) words.push_back({random_in(rng, entry, 0.0, 3.9), random_in(rng, entry, 0.0, 3.9), random_in(rng, entry, 0.0, 3.9)});
+  const Rgb<Fixed> beyond{constant<Fixed>(0.0, entry), constant<Fixed>(0.0, entry), constant<Fixed>(0.0, entry)};
+  const std::array<Format, 3> same = {Format{24, 14, false}, Format{24, 14, false}, Format{24, 14, false}};
+  const std::array<Format, 3> each = {Format{24, 14, false}, Format{26, 12, false, Quantization::Truncate},
+                                      Format{22, 16, false, Quantization::RoundHalfUp, Overflow::Wrap}};
+  for (const std::array<Format, 3>* formats : {&same, &each}) {
+    for (int lanes : {5, 64, 77}) {
+      SaturationCounter program_events, expected_events;
+      std::array<Format, 3> recorded = *formats, expected = *formats;
+      for (int c = 0; c < 3; ++c) recorded[c].counter = &program_events, expected[c].counter = &expected_events;
+      TraceGraph graph;
+      {
+        TraceScope scope(graph);
+        std::vector<Rgb<Traced>> traced_words;
+        for (const Rgb<Fixed>& w : words) traced_words.push_back({literal(w.r), literal(w.g), literal(w.b)});
+        const Rom<Rgb<Traced>> rom(traced_words, {literal(beyond.r), literal(beyond.g), literal(beyond.b)});
+        const Rgb<Traced> w = rom.read(linear_address(Traced::input("a", index), kWords));
+        for (int c = 0; c < 3; ++c)
+          quantize(Traced::input("b" + std::to_string(c), b_format) + w[c] * Traced::input("f" + std::to_string(c), f_format),
+                   recorded[c])
+              .output("next" + std::to_string(c));
+      }
+      TraceProgram program(graph, lanes);
+      CHECK(program.steps() == 2);  // the address, and the three channels as one chain
+      for (int c = 0; c < 3; ++c) program.broadcast(program.input_index("f" + std::to_string(c)));
+      TraceProgram::Registers registers = program.registers();
+      int64_t* a = program.input(registers, program.input_index("a"));
+      std::array<int64_t*, 3> b, f;
+      for (int c = 0; c < 3; ++c) {
+        b[c] = program.input(registers, program.input_index("b" + std::to_string(c)));
+        f[c] = program.input(registers, program.input_index("f" + std::to_string(c)));
+        f[c][0] = random_in(rng, f_format, 10.0, 120.0).raw();
+      }
+      std::vector<std::array<int64_t, 3>> b_in(lanes);
+      for (int lane = 0; lane < lanes; ++lane) {
+        a[lane] = std::uniform_int_distribution<int64_t>(0, kWords + 5)(rng);
+        for (int c = 0; c < 3; ++c) b[c][lane] = b_in[lane][c] = random_in(rng, b_format, 400.0, 1000.0).raw();
+      }
+      program.run(registers, lanes);
+      for (int lane = 0; lane < lanes; ++lane) {
+        const Rgb<Fixed> word = a[lane] < kWords ? words[a[lane]] : beyond;
+        for (int c = 0; c < 3; ++c) {
+          const Fixed sum = Fixed(b_in[lane][c], b_format.width, b_format.frac, false) +
+                            word[c] * Fixed(f[c][0], f_format.width, f_format.frac, false);
+          INFO((formats == &same ? "formats agree" : "formats differ") << ", lanes " << lanes << ", lane " << lane << ", channel " << c);
+          CHECK(program.output(registers, c)[lane] == quantize(sum, expected[c]).raw());
+        }
+      }
+      CHECK(expected_events.events > 0);  // sums of 400 to 1000 + 3.9 * 120 leave the 24.14 formats
+      CHECK(program_events.events == expected_events.events);
+    }
+  }
+}
+
 TEST_CASE("trace program: the accumulator's step compiles to three chains, and a chain refuses what its operations refuse",
           "[trace]") {
   // The squared distance, the Rd address and B += flux * Rd for the three channels: if a chain
