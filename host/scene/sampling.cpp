@@ -445,20 +445,34 @@ void take_own_coverage_points(SampleSet& set) {
 // follows the mesh's faces), each part represented by its element nearest to its centroid.
 // The elements' coordinates as separate arrays, so that each centre is compared with all of them
 // by vector instructions (in centre order, the first nearest winning, as a loop over the centres).
-std::vector<int> spread_elements(const AreaElements& elements, std::span<const int> members, std::size_t count) {
+// Its arrays live in `scratch`, which one worker reuses from sample to sample.
+struct KMeansScratch {
+  std::vector<float> x, y, z, nearest_distance2;
+  std::vector<int32_t> nearest;
+  std::vector<glm::vec3> centres;
+  std::vector<glm::dvec3> sum;
+  std::vector<double> weight;
+  std::vector<float> closest;
+};
+std::vector<int> spread_elements(const AreaElements& elements, std::span<const int> members, std::size_t count,
+                                 KMeansScratch& scratch) {
   using Floats = xsimd::batch<float>;
   constexpr int kSteps = 4;
   constexpr std::size_t kLanes = Floats::size;
   const std::size_t n = members.size(), padded = (n + kLanes - 1) / kLanes * kLanes;
   // Padding lanes lie beyond every centre (their distance overflows to infinity), so they keep
   // label 0 and are never read back.
-  std::vector<float> x(padded, std::numeric_limits<float>::max()), y(padded, 0.0f), z(padded, 0.0f), nearest_distance2(padded);
-  std::vector<int32_t> nearest(padded);
+  std::vector<float>&x = scratch.x, &y = scratch.y, &z = scratch.z, &nearest_distance2 = scratch.nearest_distance2;
+  x.assign(padded, std::numeric_limits<float>::max()), y.assign(padded, 0.0f), z.assign(padded, 0.0f);
+  nearest_distance2.resize(padded);
+  std::vector<int32_t>& nearest = scratch.nearest;
+  nearest.resize(padded);
   for (std::size_t i = 0; i < n; ++i) {
     const glm::vec3 p = elements.positions[members[i]];
     x[i] = p.x, y[i] = p.y, z[i] = p.z;
   }
-  std::vector<glm::vec3> centres;
+  std::vector<glm::vec3>& centres = scratch.centres;
+  centres.clear();
   for (std::size_t j = 0; j < count; ++j) centres.push_back(elements.positions[members[(2 * j + 1) * n / (2 * count)]]);
   auto assign_to_centres = [&] {
     for (std::size_t i = 0; i < padded; i += kLanes) {
@@ -478,8 +492,10 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
   };
   for (int step = 0; step < kSteps; ++step) {
     assign_to_centres();
-    std::vector<glm::dvec3> sum(count, glm::dvec3(0.0));
-    std::vector<double> weight(count, 0.0);
+    std::vector<glm::dvec3>& sum = scratch.sum;
+    std::vector<double>& weight = scratch.weight;
+    sum.assign(count, glm::dvec3(0.0));
+    weight.assign(count, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
       const int e = members[i];
       sum[nearest[i]] += elements.areas[e] * glm::dvec3(elements.positions[e]);
@@ -490,7 +506,8 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
   }
   assign_to_centres();
   std::vector<int> picked(count, members.front());
-  std::vector<float> closest(count, std::numeric_limits<float>::max());
+  std::vector<float>& closest = scratch.closest;
+  closest.assign(count, std::numeric_limits<float>::max());
   for (std::size_t i = 0; i < n; ++i)
     if (nearest_distance2[i] < closest[nearest[i]]) closest[nearest[i]] = nearest_distance2[i], picked[nearest[i]] = members[i];
   return picked;
@@ -501,10 +518,13 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
 void take_coverage_points(const AreaElements& elements, const Membership& members, int per_sample, SampleSet& set) {
   const std::size_t n = set.positions.size();
   std::vector<std::vector<int>> picked(n);
-  for_each_sample(0, n, [&](std::size_t s) {
-    const std::span<const int> own = members.of(s);
-    const std::size_t count = std::min<std::size_t>(own.size(), static_cast<std::size_t>(per_sample));
-    picked[s] = count < own.size() ? spread_elements(elements, own, count) : std::vector<int>(own.begin(), own.end());
+  parallel_for(n, 256, [&](std::size_t begin, std::size_t end) {
+    KMeansScratch scratch;
+    for (std::size_t s = begin; s < end; ++s) {
+      const std::span<const int> own = members.of(s);
+      const std::size_t count = std::min<std::size_t>(own.size(), static_cast<std::size_t>(per_sample));
+      picked[s] = count < own.size() ? spread_elements(elements, own, count, scratch) : std::vector<int>(own.begin(), own.end());
+    }
   });
   set.coverage_offsets.assign(1, 0);
   for (std::size_t s = 0; s < n; ++s) {
@@ -655,7 +675,20 @@ int normal_k(int bins) {
 std::vector<int> pick_from_groups(const std::vector<long long>& group_of, int capacity, uint64_t seed, int& groups_out) {
   std::vector<int> by_group(group_of.size());
   for (std::size_t v = 0; v < by_group.size(); ++v) by_group[v] = static_cast<int>(v);
-  std::stable_sort(by_group.begin(), by_group.end(), [&](int a, int b) { return group_of[a] < group_of[b]; });
+  // In the order of the keys (never negative), each key's members in vertex order: a radix sort,
+  // 11 bits a pass from the lowest, as many passes as the largest key has digits (two for the
+  // grid's cells); each pass a stable counting sort.
+  const long long largest = group_of.empty() ? 0 : *std::max_element(group_of.begin(), group_of.end());
+  constexpr int kDigitBits = 11;
+  std::vector<int> sorted(by_group.size());
+  for (int shift = 0; shift == 0 || (shift < 63 && (largest >> shift) != 0); shift += kDigitBits) {
+    std::array<int, (1 << kDigitBits) + 1> start{};
+    auto digit = [&](int v) { return static_cast<int>((group_of[v] >> shift) & ((1 << kDigitBits) - 1)); };
+    for (int v : by_group) ++start[digit(v) + 1];
+    for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
+    for (int v : by_group) sorted[start[digit(v)]++] = v;
+    by_group.swap(sorted);
+  }
   std::vector<std::span<int>> groups;
   for (std::size_t first = 0, last = 0; first < by_group.size(); first = last) {
     while (last < by_group.size() && group_of[by_group[last]] == group_of[by_group[first]]) ++last;
