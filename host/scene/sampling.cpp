@@ -387,8 +387,7 @@ constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 // Each sample's elements, in element order (a counting sort by owner): the sums over a sample's
 // area then run in parallel over the samples and add the same terms in the same order as one
 // loop over all the elements, so they give the same bits whatever the threads.
-// Rebuilt in place after each pass of nearest_samples: fresh arrays of every element in each of
-// the five passes cost more in page faults than the sort itself.
+// Rebuilt in place after each pass of nearest_samples, its arrays reused.
 struct Membership {
   explicit Membership(std::size_t samples) : start(samples + 1, 0) {}
   void assign(const std::vector<int>& owner) {
