@@ -63,8 +63,9 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
 // would give each sample's area a Monte-Carlo error of 1/sqrt(elements per sample) (35 % at 8),
 // which shows as blotches in the subsurface term. n is the nearest to sqrt(triangle's area /
 // element's area), so that a mesh's triangles finer than the elements stay whole (the bunny at
-// STL 2048: 49 elements a sample, not the 151 that n from the longest edge gave, for the same
-// error, docs/accuracy.md), and at least what keeps every sub-triangle's longest edge within two
+// STL 2048: 49 elements a sample, not the 151 that n from the longest edge gave; the default
+// configuration's error the same, some others' up to 0.5 points of p99 worse: docs/accuracy.md),
+// and at least what keeps every sub-triangle's longest edge within two
 // elements' edges, so that a sliver is cut along its length and not given whole to the sample
 // nearest its centroid.
 // `total`: the mesh's surface area.
