@@ -4,6 +4,7 @@
 #include "host/support/parallel.h"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <numbers>
 #include <stdexcept>
@@ -197,18 +198,32 @@ Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels
 }  // namespace
 
 double scaled_bessel_i0(double x) {
+  // Each series' term from the previous one by a product with a factor of k computed once: the
+  // Rd table's footprint evaluates this for every pair of nodes, and a division a term was most
+  // of its time.
+  struct Factors {
+    std::array<double, 60> power{};       // 1 / k^2
+    std::array<double, 30> asymptotic{};  // (2k - 1)^2 / (8 k)
+  };
+  static const Factors factors = [] {
+    Factors f;
+    for (int k = 1; k < 60; ++k) f.power[k] = 1.0 / (double(k) * k);
+    for (int k = 1; k < 30; ++k) f.asymptotic[k] = (2.0 * k - 1.0) * (2.0 * k - 1.0) / (8.0 * k);
+    return f;
+  }();
   if (x < 20.0) {
     // I0(x) = sum_k (x^2/4)^k / (k!)^2: every term positive, so no cancellation; by x = 20 the
     // terms have fallen below 1e-17 of the sum before k = 60.
     const double q = 0.25 * x * x;
     double term = 1.0, sum = 1.0;
-    for (int k = 1; k < 60 && term > 1e-17 * sum; ++k) sum += term *= q / (double(k) * k);
+    for (int k = 1; k < 60 && term > 1e-17 * sum; ++k) sum += term *= q * factors.power[k];
     return sum * std::exp(-x);
   }
   // e^-x I0(x) ~ (2 pi x)^-1/2 sum_k ((2k-1)!!)^2 / (k! (8x)^k): at x >= 20 the terms fall below
   // 1e-17 within a dozen, long before the series turns to diverge (k ~ 2x).
+  const double inverse = 1.0 / x;
   double term = 1.0, sum = 1.0;
-  for (int k = 1; k < 30 && term > 1e-17 * sum; ++k) sum += term *= (2.0 * k - 1.0) * (2.0 * k - 1.0) / (8.0 * k * x);
+  for (int k = 1; k < 30 && term > 1e-17 * sum; ++k) sum += term *= factors.asymptotic[k] * inverse;
   return sum / std::sqrt(2.0 * std::numbers::pi * x);
 }
 
