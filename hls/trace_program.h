@@ -308,6 +308,7 @@ class TraceProgram {
     unsigned broadcastable = 0;
     std::array<int, 4> sum_shifts = {};
     std::vector<Channel> channels = {};  // MultiplyAccumulate
+    bool channels_agree = false;  // MultiplyAccumulate: every channel's quantisation and alignment the first's
     std::vector<Step> chain = {};   // LaneChain: its operations, each with its parameters above; `constant` a product's literal
     int64_t constant = 0;
     std::vector<int32_t> rows = {};  // MultiplyAccumulate of several channels: their ROM words, four an address (the last unused)
@@ -339,6 +340,11 @@ class TraceProgram {
       step.channels.push_back({-1, c.b_shift, c.product_shift, quantize.shift, quantize.half, quantize.lo, quantize.hi, c.sum_shape,
                                quantize.format});
     }
+    step.channels_agree = std::all_of(step.channels.begin(), step.channels.end(), [&](const Channel& ch) {
+      const Channel& first = step.channels.front();
+      return ch.b_shift == first.b_shift && ch.product_shift == first.product_shift && ch.shift == first.shift &&
+             ch.half == first.half && ch.lo == first.lo && ch.hi == first.hi && ch.sum_shape.is_signed == first.sum_shape.is_signed;
+    });
     if (f.channels.size() == 1 && f.channels[0].rom_read >= 0) {
       const TraceNode& read = graph.nodes[f.channels[0].rom_read];
       for (int word : read.rom) step.rom.push_back(rom_word(graph, read, word));
@@ -561,13 +567,8 @@ class TraceProgram {
   }
   template <Narrow P>
   static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {
-    const Channel& first = s.channels.front();
-    const bool same = std::all_of(s.channels.begin(), s.channels.end(), [&](const Channel& ch) {
-      return ch.b_shift == first.b_shift && ch.product_shift == first.product_shift && ch.shift == first.shift &&
-             ch.half == first.half && ch.lo == first.lo && ch.hi == first.hi && ch.sum_shape.is_signed == first.sum_shape.is_signed;
-    });
-    if (!same) run_multiply_accumulate<P, Channels::Each>(s, base, active);
-    else if (first.sum_shape.is_signed) run_multiply_accumulate<P, Channels::SameSigned>(s, base, active);
+    if (!s.channels_agree) run_multiply_accumulate<P, Channels::Each>(s, base, active);
+    else if (s.channels.front().sum_shape.is_signed) run_multiply_accumulate<P, Channels::SameSigned>(s, base, active);
     else run_multiply_accumulate<P, Channels::SameUnsigned>(s, base, active);
   }
   static void run_multiply_accumulate(const Step& s, int64_t* base, int active) {

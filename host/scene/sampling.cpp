@@ -65,9 +65,8 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
 // element's area), so that a mesh's triangles finer than the elements stay whole (the bunny at
 // STL 2048: 49 elements a sample, not the 151 that n from the longest edge gave; the default
 // configuration's error the same, some others' up to 0.5 points of p99 worse: docs/accuracy.md),
-// and at least what keeps every sub-triangle's longest edge within two
-// elements' edges, so that a sliver is cut along its length and not given whole to the sample
-// nearest its centroid.
+// and at least what keeps every sub-triangle's longest edge within two elements' edges, so that a
+// sliver is cut along its length and not given whole to the sample nearest its centroid.
 // `total`: the mesh's surface area.
 AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t samples, int per_sample) {
   AreaElements elements;
@@ -462,7 +461,7 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
   const std::size_t n = members.size(), padded = (n + kLanes - 1) / kLanes * kLanes;
   // Padding lanes lie beyond every centre (their distance overflows to infinity), so they keep
   // label 0 and are never read back.
-  std::vector<float>&x = scratch.x, &y = scratch.y, &z = scratch.z, &nearest_distance2 = scratch.nearest_distance2;
+  std::vector<float> &x = scratch.x, &y = scratch.y, &z = scratch.z, &nearest_distance2 = scratch.nearest_distance2;
   x.assign(padded, std::numeric_limits<float>::max()), y.assign(padded, 0.0f), z.assign(padded, 0.0f);
   nearest_distance2.resize(padded);
   std::vector<int32_t>& nearest = scratch.nearest;
