@@ -142,13 +142,41 @@ bool channels_share_pieces(const std::array<DipoleChannel, 3>& channels, double 
   return true;
 }
 
+// The factors of scaled_bessel_i0's two series, computed once: each term follows from the one
+// before by a product (the Rd table's footprint evaluates I0 for every pair of nodes, and a
+// division a term was most of its time).
+constexpr double kBesselAsymptoticFrom = 20.0;  // x from which e^-x I0(x) takes the asymptotic series
+struct BesselFactors {
+  std::array<double, 60> power{};        // 1 / k^2: the power series' term k over term k - 1, per x^2/4
+  std::array<double, 30> asymptotic{};   // (2k - 1)^2 / (8k): the asymptotic series' term k over term k - 1, per 1/x
+  std::array<double, 30> coefficient{};  // ((2k - 1)!!)^2 / (k! 8^k): its coefficient of x^-k
+};
+const BesselFactors& bessel_factors() {
+  static const BesselFactors factors = [] {
+    BesselFactors f;
+    f.coefficient[0] = 1.0;
+    for (int k = 1; k < 60; ++k) f.power[k] = 1.0 / (double(k) * k);
+    for (int k = 1; k < 30; ++k) {
+      f.asymptotic[k] = (2.0 * k - 1.0) * (2.0 * k - 1.0) / (8.0 * k);
+      f.coefficient[k] = f.coefficient[k - 1] * f.asymptotic[k];
+    }
+    return f;
+  }();
+  return factors;
+}
+
 // Rd (its far field) of the three channels at the 8 Gauss-Legendre nodes of each piece [j h, (j + 1) h] of a
 // lattice of pieces h = sigma / 2 long (what resolving_piece gives when channels_share_pieces),
 // from r = 0 to beyond `r_max_mm` + 8 sigma: the footprint's inner integrals all take their nodes
-// from it, so that Rd is evaluated once per node rather than once per node and table bin.
+// from it, so that Rd is evaluated once per node rather than once per node and table bin. With
+// each node rho, the powers of it that the footprint's Bessel factor takes.
 struct RdLattice {
+  struct Node {
+    double rho = 0.0, inverse = 0.0, inverse_sqrt = 0.0;  // rho, 1 / rho, rho^-1/2
+  };
   double piece = 0.0;
   std::vector<std::array<Channels, kMaxGaussNodes>> rd;  // [piece][node], rho * Rd / sigma^2
+  std::vector<std::array<Node, kMaxGaussNodes>> nodes;   // [piece][node]
 };
 RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double near_radius_mm, double r_max_mm) {
   RdLattice lattice;
@@ -156,9 +184,11 @@ RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_
   const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
   const std::size_t pieces = static_cast<std::size_t>(std::ceil((r_max_mm + 8.0 * sigma_mm) / lattice.piece)) + 1;
   lattice.rd.resize(pieces);
+  lattice.nodes.resize(pieces);
   for (std::size_t j = 0; j < pieces; ++j)
     for (int k = 0; k < kMaxGaussNodes; ++k) {
       const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * lattice.piece;
+      lattice.nodes[j][k] = {rho, 1.0 / rho, 1.0 / std::sqrt(rho)};
       for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = far_field_rd(channels[c], near_radius_mm, rho) * rho / (sigma_mm * sigma_mm);
     }
   return lattice;
@@ -167,22 +197,55 @@ RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_
 // annulus_reflectance of the three channels on shared nodes (channels_share_pieces): the
 // footprint's inner integral over the lattice's pieces that meet [r - 8 sigma, r + 8 sigma] (the
 // Gaussian is below e^-32 of its peak beyond), its Gaussian and Bessel factors evaluated once for
-// the three channels.
+// the three channels, and without an exp, a division or a square root per node where x = r rho /
+// sigma^2 takes the asymptotic series (all but r within a few sigma of 0):
+//  * the Gaussian e^(-(r - rho)^2 / (2 sigma^2)) at a node from the one a piece before by a ratio
+//    (rho moves by h), the ratio from the one before by e^(-h^2 / sigma^2);
+//  * e^-x I0(x) = (2 pi x)^-1/2 P(1/x), (2 pi x)^-1/2 = sigma (2 pi r)^-1/2 rho^-1/2 and 1/x =
+//    sigma^2 / r * 1/rho from the lattice's powers of rho, P by Horner through as many terms as
+//    the window's smallest x needs.
 Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels, const RdLattice& lattice,
                                     double sigma_mm, double r0, double r1) {
   const double s2 = sigma_mm * sigma_mm;
   const double h = lattice.piece;
   const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
+  const BesselFactors& bessel = bessel_factors();
+  const double decay = std::exp(-h * h / s2);
   auto footprint = [&](double r_mm) {
     Channels sum{};
     const std::size_t first = static_cast<std::size_t>(std::max(0.0, std::floor((r_mm - 8.0 * sigma_mm) / h)));
     const std::size_t last = std::min(lattice.rd.size(), static_cast<std::size_t>(std::ceil((r_mm + 8.0 * sigma_mm) / h)));
+    if (first >= last) return sum;
+    std::array<double, kMaxGaussNodes> gaussian{}, ratio{};
+    for (int k = 0; k < kMaxGaussNodes; ++k) {
+      const double d = r_mm - lattice.nodes[first][k].rho;
+      gaussian[k] = std::exp(-d * d / (2.0 * s2));
+      ratio[k] = std::exp((2.0 * d * h - h * h) / (2.0 * s2));
+    }
+    const double x_per_rho = r_mm / s2;
+    const double inverse_x_per_inverse_rho = s2 / r_mm;
+    const double amplitude = sigma_mm / std::sqrt(2.0 * std::numbers::pi * r_mm);
+    // Terms of P: until the last is below 1e-17 at the window's smallest x (larger x need fewer).
+    const double smallest_x = std::max(kBesselAsymptoticFrom, x_per_rho * lattice.nodes[first][0].rho);
+    int terms = 1;
+    for (double term = 1.0; terms < 30 && term > 1e-17; ++terms) term *= bessel.asymptotic[terms] / smallest_x;
     for (std::size_t j = first; j < last; ++j)
       for (int k = 0; k < kMaxGaussNodes; ++k) {
-        const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * h;
-        const double factor = rule.weights[k] * 0.5 * h * std::exp(-(r_mm - rho) * (r_mm - rho) / (2.0 * s2)) *
-                              scaled_bessel_i0(r_mm * rho / s2);
+        const RdLattice::Node& node = lattice.nodes[j][k];
+        const double x = x_per_rho * node.rho;
+        double scaled_i0;
+        if (x < kBesselAsymptoticFrom) {
+          scaled_i0 = scaled_bessel_i0(x);
+        } else {
+          const double t = inverse_x_per_inverse_rho * node.inverse;
+          double series = bessel.coefficient[terms - 1];
+          for (int term = terms - 2; term >= 0; --term) series = series * t + bessel.coefficient[term];
+          scaled_i0 = amplitude * node.inverse_sqrt * series;
+        }
+        const double factor = rule.weights[k] * 0.5 * h * gaussian[k] * scaled_i0;
         for (int c = 0; c < 3; ++c) sum[c] += factor * lattice.rd[j][k][c];
+        gaussian[k] *= ratio[k];
+        ratio[k] *= decay;
       }
     return sum;
   };
@@ -198,20 +261,8 @@ Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels
 }  // namespace
 
 double scaled_bessel_i0(double x) {
-  // Each series' term from the previous one by a product with a factor of k computed once: the
-  // Rd table's footprint evaluates this for every pair of nodes, and a division a term was most
-  // of its time.
-  struct Factors {
-    std::array<double, 60> power{};       // 1 / k^2
-    std::array<double, 30> asymptotic{};  // (2k - 1)^2 / (8 k)
-  };
-  static const Factors factors = [] {
-    Factors f;
-    for (int k = 1; k < 60; ++k) f.power[k] = 1.0 / (double(k) * k);
-    for (int k = 1; k < 30; ++k) f.asymptotic[k] = (2.0 * k - 1.0) * (2.0 * k - 1.0) / (8.0 * k);
-    return f;
-  }();
-  if (x < 20.0) {
+  const BesselFactors& factors = bessel_factors();
+  if (x < kBesselAsymptoticFrom) {
     // I0(x) = sum_k (x^2/4)^k / (k!)^2: every term positive, so no cancellation; by x = 20 the
     // terms have fallen below 1e-17 of the sum before k = 60.
     const double q = 0.25 * x * x;
