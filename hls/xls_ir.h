@@ -2,9 +2,10 @@
 // XLS IR function, node by node, with the bit-exact semantics of hls/fixed.h:
 //   values are two's-complement bit vectors of their Shape's width; operands are aligned
 //   (extended, then shifted left by the fraction difference) to the result's shape before an
-//   add, sub, compare or select; products use smul/umul at the full product width (an unsigned
-//   operand of a signed product is zero-extended by one bit), or, wider than the target's
-//   multiplier, a sum of partial products that each fit it; quantize is an optional rounding
+//   add, sub, compare or select; a product is a call of a product function, one per signedness
+//   and widths, around one smul/umul at the full product width (an unsigned operand of a signed
+//   product is zero-extended by one bit), or, wider than the target's multiplier, a sum of
+//   partial products that each fit it; quantize is an optional rounding
 //   add, an arithmetic/logical shift, then saturation (two compares and selects) or wrap (a bit
 //   slice); sqrt is an unrolled digit-by-digit recurrence; log addresses are a priority chain
 //   over the bits; ROM reads are array_index into a literal array with a select for "beyond".
@@ -15,6 +16,7 @@
 
 #include <algorithm>
 #include <cstdint>
+#include <map>
 #include <set>
 #include <sstream>
 #include <stdexcept>
@@ -36,6 +38,7 @@ class XlsFunctionEmitter {
   // package's top is instead a proc `name`_stream that receives the inputs as one tuple on the
   // ready/valid channel `name`_in, applies the function and sends the tuple on `name`_out.
   std::string emit(const std::string& package, const std::string& name, bool stream) {
+    package_ = package;
     reachable_ = graph_.reachable();
     std::vector<std::string> params, param_types;
     for (std::size_t i = 0; i < graph_.nodes.size(); ++i) {
@@ -62,6 +65,7 @@ class XlsFunctionEmitter {
     input_type += ")";
     std::ostringstream out;
     out << "package " << package << "\n\n";
+    for (const auto& [product_name, function] : product_functions_) out << function << "\n";
     if (stream) {
       const char* attributes = "kind=streaming, flow_control=ready_valid, strictness=proven_mutually_exclusive";
       out << "chan " << name << "_in(" << input_type << ", id=0, ops=receive_only, " << attributes << ")\n";
@@ -328,6 +332,23 @@ class XlsFunctionEmitter {
     throw std::invalid_argument("xls front end: node " + std::to_string(id) + " has an operation it cannot lower");
   }
 
+  // a * b as `width` bits (a and b `wa` and `wb` bits wide, both signed for a signed product), as
+  // a call of the product function of that shape: through the XLS FFI, in Verilog an instance of
+  // the module <package>_<s|u>mul_<wa>x<wb>_<width> (a * b; the flow writes it from the function's
+  // name and body: scripts/flow/xls_units.py product_modules). Its delay is the flow's to set, a
+  // whole clock period, so that the scheduler gives every product a stage of its own: on an FPGA
+  // the multiplier block then has a pipeline register on each side to take in as its own, and the
+  // adds after it are not timed through it.
+  std::string multiply(bool is_signed, const std::string& a, int wa, const std::string& b, int wb, int width) {
+    const char* op = is_signed ? "smul" : "umul";
+    const std::string function = package_ + "_" + op + "_" + std::to_string(wa) + "x" + std::to_string(wb) + "_" + std::to_string(width);
+    if (!product_functions_.count(function))
+      product_functions_[function] = "#[ffi_proto(\"\"\"code_template: \"" + function + " {fn} (.a({a}), .b({b}), .p({return}))\"\n\"\"\")]\n"
+                                     "fn " + function + "(a: " + bits(wa) + ", b: " + bits(wb) + ") -> " + bits(width) + " {\n"
+                                     "  ret p: " + bits(width) + " = " + op + "(a, b)\n}\n";
+    return line(width, "invoke(" + a + ", " + b + ", to_apply=" + function + ")");
+  }
+
   // A piece of a factor: bits [offset, offset + width) of it, signed only for the top piece of
   // a signed factor (x = sum of piece * 2^offset, exactly).
   struct Piece {
@@ -364,7 +385,7 @@ class XlsFunctionEmitter {
     auto operand = [&](const Piece& p, int to) { return extend(p.name, {p.width, 0, p.is_signed}, to); };
     if (std::min(a.width, b.width) > kThinPiece) {
       const int wa = a.width + (is_signed && !a.is_signed), wb = b.width + (is_signed && !b.is_signed);
-      const std::string full = line(wa + wb, std::string(is_signed ? "smul(" : "umul(") + operand(a, wa) + ", " + operand(b, wb) + ")");
+      const std::string full = multiply(is_signed, operand(a, wa), wa, operand(b, wb), wb, wa + wb);
       return extend(full, {wa + wb, 0, is_signed}, width);
     }
     const Piece& thin = a.width <= b.width ? a : b;
@@ -388,7 +409,7 @@ class XlsFunctionEmitter {
   std::string product(const std::string& a, const Shape& as, const std::string& b, const Shape& bs, int width) {
     const bool is_signed = as.is_signed || bs.is_signed;
     if (multiplier_width_ <= 0 || (as.width <= multiplier_width_ && bs.width <= multiplier_width_))
-      return line(width, std::string(is_signed ? "smul(" : "umul(") + a + ", " + b + ")");
+      return multiply(is_signed, a, as.width, b, bs.width, width);
     std::vector<std::string> terms;
     for (const Piece& pa : pieces(a, as))
       for (const Piece& pb : pieces(b, bs)) {
@@ -420,6 +441,8 @@ class XlsFunctionEmitter {
 
   const TraceGraph& graph_;
   int multiplier_width_ = 0;
+  std::string package_;
+  std::map<std::string, std::string> product_functions_;  // by name: each product function's IR
   std::vector<bool> reachable_;
   std::vector<std::string> names_;
   std::ostringstream body_;

@@ -104,10 +104,11 @@ def waveforms_for(runs, work, prefix, command_of):
               % (prefix, label, run["first_mismatch"]["cycle"], window[0], window[1], path), flush=True)
 
 
-def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
+def cosimulate(verilog_path, name, vectors_dir, work, trace=False, free_running=False):
     """Builds the Verilator bench for one unit and replays its vector set: at full rate (for
-    throughput and latency), with random valid gaps, random backpressure and a reset in the
-    middle of the stream, and at full rate from random initial register values (X_SEEDS). Every output is compared bit for bit with the C-simulation's, and the
+    throughput and latency), with random valid gaps, random backpressure (none for a
+    `free_running` unit, which cannot stall) and a reset in the middle of the stream, and at full
+    rate from random initial register values (X_SEEDS). Every output is compared bit for bit with the C-simulation's, and the
     first mismatch of a run is reported field by field, with a waveform around it. With `trace`,
     both runs are dumped whole (work/<name>_<run>.fst)."""
     os.makedirs(work, exist_ok=True)
@@ -118,7 +119,8 @@ def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
     binary = build(trace)
     build_s = time.time() - started
     n = vectors.read(vectors_dir).manifest["streams"]["in"]["records"]
-    arguments = {"full_rate": ["1", "1", "1", "-1"], "random_gaps_backpressure_reset": ["0.7", "0.6", "2", str(n)]}
+    arguments = {"full_rate": ["1", "1", "1", "-1"],
+                 "random_gaps_backpressure_reset": ["0.7", "1" if free_running else "0.6", "2", str(n)]}
     runs = {}
     for label in RUNS:
         command = [binary, vectors_dir] + arguments[label]

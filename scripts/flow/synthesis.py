@@ -56,7 +56,11 @@ def xc7_resources(cells):
 
 
 def yosys_resources(verilog_path, top, log_path):
-    return yosys_resources_script("read_verilog %s; synth_xilinx -family xc7 -top %s" % (verilog_path, top), log_path, [verilog_path])
+    # Flattened: a unit's product modules (hls/xls_ir.h multiply) narrow with what the unit feeds
+    # them, as synth_ecp5 (which flattens by default) narrows them, and the statistics are one
+    # module's (Yosys 0.23 writes a hierarchy's as invalid JSON).
+    return yosys_resources_script("read_verilog %s; synth_xilinx -family xc7 -flatten -top %s" % (verilog_path, top), log_path,
+                                  [verilog_path])
 
 
 def module_ports(verilog):

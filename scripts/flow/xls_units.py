@@ -52,16 +52,88 @@ def stages_of(verilog):
     return 1 + max(stages, default=0)
 
 
-def codegen_options(name, clock_ps, delay_model):
-    # Ready/valid streaming ports <channel>, <channel>_vld, <channel>_rdy; a synchronous reset;
-    # registered inputs and outputs for FPGA timing; one item per cycle or a scheduling error.
-    return dict(generator="pipeline", delay_model=delay_model, clock_period_ps=clock_ps, module_name=name,
-                flop_inputs=True, flop_outputs=True, reset="rst", streaming_channel_valid_suffix="_vld",
-                streaming_channel_ready_suffix="_rdy", worst_case_throughput=1)
+def product_modules(ir_text):
+    """The Verilog modules of the IR's product functions (hls/xls_ir.h multiply): each a * b of
+    the widths and signedness in its name and body; XLS instantiates them by name."""
+    modules = []
+    node_id = r"(?:,? id=\d+)?"  # the optimiser's IR numbers every node
+    signature = r"^fn (\w+)\(a: bits\[(\d+)\]%s, b: bits\[(\d+)\]%s\) -> bits\[(\d+)\] \{\n" % (node_id, node_id)
+    body = r"  ret p: bits\[\d+\] = ([su])mul\(a, b%s\)" % node_id
+    for name, wa, wb, width, op in re.findall(signature + body, ir_text, re.M):
+        product = "$signed(a) * $signed(b)" if op == "s" else "a * b"
+        modules.append("module %s(\n  input wire [%d:0] a,\n  input wire [%d:0] b,\n  output wire [%d:0] p\n);\n"
+                       "  assign p = %s;\nendmodule\n" % (name, int(wa) - 1, int(wb) - 1, int(width) - 1, product))
+    return "\n".join(modules)
 
 
-def codegen(ir_opt, name, clock_ps, delay_model):
-    options = codegen_options(name, clock_ps, delay_model)
+def codegen_options(name, clock_ps, delay_model, free_running):
+    """A unit whose consumer in sss_top takes every output (`free_running`: pass 1 and the lanes)
+    is the function's pipeline with a valid bit beside the data and no ready: no stall signal
+    runs back through its stages (a deep unit's stall chain to every stage's enable was its
+    routed critical path). Any other is the proc's, with ready/valid streaming ports <channel>,
+    <channel>_vld, <channel>_rdy. Both: a synchronous reset, registered inputs and outputs for
+    FPGA timing, one item per cycle or a scheduling error, and a product call (the FFI) taking a
+    whole clock period (hls/xls_ir.h multiply)."""
+    common = dict(generator="pipeline", delay_model=delay_model, clock_period_ps=clock_ps, flop_inputs=True,
+                  flop_outputs=True, reset="rst", ffi_fallback_delay_ps=clock_ps)
+    if free_running:
+        return dict(common, top=name, module_name=name + "_pipeline", input_valid_signal="in_vld",
+                    output_valid_signal="out_vld")
+    return dict(common, module_name=name, streaming_channel_valid_suffix="_vld", streaming_channel_ready_suffix="_rdy",
+                worst_case_throughput=1)
+
+
+def free_running_wrapper(name, pipeline_verilog):
+    """Module `name` with the ports of the proc's streams around the function's pipeline
+    <name>_pipeline: the inputs' tuple split into the function's parameters (its first element in
+    the top bits, as XLS packs a tuple), ready always high; a simulation stops where an output is
+    not taken, which the unit cannot hold."""
+    ports = re.findall(r"^\s*(input|output) wire (\[(\d+):0\] )?(\w+),?$", pipeline_verilog[:pipeline_verilog.find(");")], re.M)
+    parameters = [(port, int(high) + 1 if high else 1) for direction, _, high, port in ports
+                  if direction == "input" and port not in ("clk", "rst", "in_vld")]
+    out_width = next(int(high) + 1 if high else 1 for direction, _, high, port in ports if port == "out")
+    in_width = sum(w for _, w in parameters)
+    connections, top = [], in_width
+    for port, width in parameters:
+        connections.append(".%s(%s_in[%d:%d])" % (port, name, top - 1, top - width))
+        top -= width
+    return "\n".join([
+        "module %s(" % name,
+        "  input wire clk,",
+        "  input wire rst,",
+        "  input wire [%d:0] %s_in," % (in_width - 1, name),
+        "  input wire %s_in_vld," % name,
+        "  input wire %s_out_rdy," % name,
+        "  output wire %s_in_rdy," % name,
+        "  output wire [%d:0] %s_out," % (out_width - 1, name),
+        "  output wire %s_out_vld" % name,
+        ");",
+        "  assign %s_in_rdy = 1'b1;" % name,
+        "  %s_pipeline pipeline(.clk(clk), .rst(rst), .in_vld(%s_in_vld), %s, .out_vld(%s_out_vld), .out(%s_out));"
+        % (name, name, ", ".join(connections), name, name),
+        "`ifndef SYNTHESIS",
+        "  always @(posedge clk)",
+        "    if (!rst && %s_out_vld && !%s_out_rdy) $fatal(1, \"%s: an output was not taken (the unit cannot stall)\");"
+        % (name, name, name),
+        "`endif",
+        "endmodule", ""])
+
+
+def unit_verilog(ir_opt, name, clock_ps, delay_model, free_running):
+    """The unit's Verilog file: module `name` (the wrapper first, when free-running), then the
+    pipeline and its product modules (named for the unit, not the file: Verilator's -Wall would
+    say so); the ROMs as block RAM."""
+    verilog = rom_to_block_ram(codegen(ir_opt, name, clock_ps, delay_model, free_running))
+    others = product_modules(ir_opt)
+    if free_running:
+        verilog, others = free_running_wrapper(name, verilog), verilog + "\n" + others
+    if not others:
+        return verilog
+    return (verilog + "\n/* verilator lint_off DECLFILENAME */\n" + others + "/* verilator lint_on DECLFILENAME */\n")
+
+
+def codegen(ir_opt, name, clock_ps, delay_model, free_running):
+    options = codegen_options(name, clock_ps, delay_model, free_running)
     try:
         return xls.parse_ir_package(ir_opt).schedule_and_codegen(**options).get_verilog_text()
     except Exception as error:  # the clock cannot be met: report the feasible period
@@ -72,13 +144,14 @@ def codegen(ir_opt, name, clock_ps, delay_model):
         raise RuntimeError("%s: scheduling at %d ps failed: %s" % (name, clock_ps, first_line(error)))
 
 
-def critical_path_ps(ir_opt, name, stages, clock_ps, delay_model):
+def critical_path_ps(ir_opt, name, stages, clock_ps, delay_model, free_running):
     """The scheduled critical path: the API returns no schedule, so this is the shortest clock
     period at which XLS still schedules the unit in the same number of stages (the longest
-    stage's delay under the delay model), found by bisection to 1 %."""
+    stage's delay under the delay model, a product's call a whole period), found by bisection
+    to 1 %."""
     def schedules(period):
         try:
-            xls.parse_ir_package(ir_opt).schedule_and_codegen(**dict(codegen_options(name, period, delay_model),
+            xls.parse_ir_package(ir_opt).schedule_and_codegen(**dict(codegen_options(name, period, delay_model, free_running),
                                                                      pipeline_stages=stages))
             return True
         except Exception:
