@@ -33,11 +33,10 @@ class XlsFunctionEmitter {
   explicit XlsFunctionEmitter(const TraceGraph& graph, int multiplier_width = 0)
       : graph_(graph), multiplier_width_(multiplier_width) {}
 
-  // The IR text of package `package` with the function `name`: parameters are the graph's
-  // inputs in order of creation, the result a tuple of the outputs in order. With `stream`, the
-  // package's top is instead a proc `name`_stream that receives the inputs as one tuple on the
-  // ready/valid channel `name`_in, applies the function and sends the tuple on `name`_out.
-  std::string emit(const std::string& package, const std::string& name, bool stream) {
+  // The IR text of package `package` with the function `name`, its top: parameters are the
+  // graph's inputs in order of creation, the result a tuple of the outputs in order; before it,
+  // the product functions it calls.
+  std::string emit(const std::string& package, const std::string& name) {
     package_ = package;
     reachable_ = graph_.reachable();
     std::vector<std::string> params, param_types;
@@ -57,39 +56,13 @@ class XlsFunctionEmitter {
       values += (k ? ", " : "") + names_[node];
     }
     type += ")";
-    std::string signature, input_type = "(";
-    for (std::size_t k = 0; k < params.size(); ++k) {
-      signature += (k ? ", " : "") + params[k] + ": " + param_types[k];
-      input_type += (k ? ", " : "") + param_types[k];
-    }
-    input_type += ")";
+    std::string signature;
+    for (std::size_t k = 0; k < params.size(); ++k) signature += (k ? ", " : "") + params[k] + ": " + param_types[k];
     std::ostringstream out;
     out << "package " << package << "\n\n";
     for (const auto& [product_name, function] : product_functions_) out << function << "\n";
-    if (stream) {
-      const char* attributes = "kind=streaming, flow_control=ready_valid, strictness=proven_mutually_exclusive";
-      out << "chan " << name << "_in(" << input_type << ", id=0, ops=receive_only, " << attributes << ")\n";
-      out << "chan " << name << "_out(" << type << ", id=1, ops=send_only, " << attributes << ")\n\n";
-    }
-    out << (stream ? "" : "top ") << "fn " << name << "(" << signature << ") -> " << type << " {\n" << body_.str();
+    out << "top fn " << name << "(" << signature << ") -> " << type << " {\n" << body_.str();
     out << "  ret result: " << type << " = tuple(" << values << ")\n}\n";
-    if (stream) {
-      out << "\ntop proc " << name << "_stream(__state: (), init={()}) {\n";
-      out << "  start: token = after_all()\n";
-      out << "  received: (token, " << input_type << ") = receive(start, channel=" << name << "_in)\n";
-      out << "  after_receive: token = tuple_index(received, index=0)\n";
-      out << "  inputs: " << input_type << " = tuple_index(received, index=1)\n";
-      std::string args;
-      for (std::size_t k = 0; k < params.size(); ++k) {
-        out << "  in" << k << ": " << param_types[k] << " = tuple_index(inputs, index=" << k << ")\n";
-        args += "in" + std::to_string(k) + ", ";
-      }
-      out << "  outputs: " << type << " = invoke(" << args << "to_apply=" << name << ")\n";
-      out << "  sent: token = send(after_receive, outputs, channel=" << name << "_out)\n";
-      out << "  old_state: () = state_read(state_element=__state)\n";
-      out << "  unchanged: () = tuple()\n";
-      out << "  new_state: () = next_value(param=__state, value=unchanged)\n}\n";
-    }
     return out.str();
   }
 
@@ -449,15 +422,11 @@ class XlsFunctionEmitter {
   int counter_ = 0;
 };
 
-inline std::string emit_xls_function(const TraceGraph& graph, const std::string& package, const std::string& name) {
-  return XlsFunctionEmitter(graph).emit(package, name, false);
-}
-
-// The function and a streaming proc around it (see XlsFunctionEmitter::emit); products wider than
-// `multiplier_width` as partial products (see XlsFunctionEmitter).
-inline std::string emit_xls_stream(const TraceGraph& graph, const std::string& package, const std::string& name,
-                                   int multiplier_width = 0) {
-  return XlsFunctionEmitter(graph, multiplier_width).emit(package, name, true);
+// The function (see XlsFunctionEmitter::emit); products wider than `multiplier_width` as partial
+// products (see XlsFunctionEmitter).
+inline std::string emit_xls_function(const TraceGraph& graph, const std::string& package, const std::string& name,
+                                     int multiplier_width = 0) {
+  return XlsFunctionEmitter(graph, multiplier_width).emit(package, name);
 }
 
 }  // namespace hls

@@ -40,14 +40,6 @@ def vectors_dir(out, unit):
     return os.path.join(out, "vectors", unit)
 
 
-def free_running_unit(pipeline, name):
-    """sss_top takes every output of the pass-1 units and of the lanes' (scripts/flow/top.py: the
-    compactor's and each lane's last unit's ready are high, and each of the others feeds the next):
-    those run free (xls_units.codegen_options). The output stage's consumer is the frame's
-    l_sss_out, which may stall."""
-    return pipeline.unit(name).stage in ("pass1", "lane")
-
-
 def write_top(out, pipeline, report, verilog_paths):
     """DIR/verilog/sss_top.v from the schema, its slots from the lane's scheduled stages; returns
     ([the top and the support modules], parameters)."""
@@ -57,10 +49,11 @@ def write_top(out, pipeline, report, verilog_paths):
     lane_latency = sum(stages[n] + 1 for n in pipeline.lane_units)
     slots = pipeline.slots_for(lane_latency)
     fifo_log2 = top.clog2(max(stages[u.name] for u in pipeline.units_of("pass1")) + 4)
+    output_fifo_log2 = top.clog2(max(stages[u.name] for u in pipeline.units_of("output")) + 4)
     path = os.path.join(out, "verilog", "sss_top.v")
-    open(path, "w").write(top.generate_top(pipeline, slots, fifo_log2))
+    open(path, "w").write(top.generate_top(pipeline, slots, fifo_log2, output_fifo_log2))
     return [path] + top.SUPPORT_MODULES, {"lanes": pipeline.top.lanes, "slots": slots, "lane_latency": lane_latency,
-                                          "fifo_depth": 1 << fifo_log2, "asl_depth": pipeline.top.asl_depth,
+                                          "fifo_depth": 1 << fifo_log2, "output_fifo_depth": 1 << output_fifo_log2, "asl_depth": pipeline.top.asl_depth,
                                           "asl_capacity": pipeline.top.asl_capacity}
 
 
@@ -93,10 +86,9 @@ def main():
             count, mismatches, first = xls_units.check_ir(ir, name, vectors.read(vectors_dir(out, name)), xls_units.JIT_VECTORS)
         except Exception as error:
             sys.exit("xls_flow: %s: the IR does not parse or run: %s" % (name, xls_units.first_line(error)))
-        free_running = free_running_unit(pipeline, name)
-        ir_opt = xls.optimize_ir(ir, name if free_running else name + "_stream")
+        ir_opt = xls.optimize_ir(ir, name)
         open(os.path.join(out, "ir", name + ".opt.ir"), "w").write(ir_opt)
-        verilog = xls_units.unit_verilog(ir_opt, name, clock_ps, delay_model, free_running)
+        verilog = xls_units.unit_verilog(ir_opt, name, clock_ps, delay_model)
         path = os.path.join(out, "verilog", name + ".v")
         open(path, "w").write(verilog)
         verilog_paths[name] = path
@@ -104,8 +96,8 @@ def main():
         report["units"][name] = {
             "description": pipeline.unit(name).description, "trace_nodes": traced["trace_nodes"],
             "ir_check": {"vectors": count, "mismatches": mismatches, "first_mismatch": first},
-            "stages": stages, "ii": 1, "clock_ps": clock_ps, "free_running": free_running,
-            "critical_path_ps": xls_units.critical_path_ps(ir_opt, name, stages, clock_ps, delay_model, free_running),
+            "stages": stages, "ii": 1, "clock_ps": clock_ps,
+            "critical_path_ps": xls_units.critical_path_ps(ir_opt, name, stages, clock_ps, delay_model),
             "critical_path_note": "the shortest clock at which XLS schedules the unit in the same stages (%s); the "
                                   "API returns no schedule" % delay_model,
             "verilog": os.path.relpath(path, out), "lint": synthesis.lint(path, name)}
@@ -138,7 +130,7 @@ def main():
         synthesised = {name: pool.submit(synthesis.yosys_resources, path, name, os.path.join(out, "yosys", name + ".log"))
                        for name, path in verilog_paths.items()}
         unit_benches = {name: pool.submit(benches.cosimulate, path, name, vectors_dir(out, name), os.path.join(out, "cosim", name),
-                                          name == trace, report["units"][name]["free_running"])
+                                          name == trace)
                         for name, path in verilog_paths.items()} if flow.get("cosim", True) else {}
         routed = {name: pool.submit(synthesis.ecp5_place_and_route, path, name, os.path.join(out, "ecp5", name))
                   for name, path in verilog_paths.items()} if flow.get("ecp5", True) else {}

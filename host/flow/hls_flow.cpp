@@ -61,7 +61,7 @@ void run_hls_flow(const std::string& out, const PreparedFrame& model, const Prof
       {"units", nlohmann::json::array()}};
   for (const TracedUnit& traced : units) {
     const std::string& name = traced.unit.name;
-    write_text_file(out + "/ir/" + name + ".ir", hls::emit_xls_stream(traced.graph, name, name, settings.multiplier_width));
+    write_text_file(out + "/ir/" + name + ".ir", hls::emit_xls_function(traced.graph, name, name, settings.multiplier_width));
     std::vector<std::vector<hls::Fixed>> inputs, outputs;
     const std::size_t in_count = traced.unit.inputs.size();
     for (const auto& row : traced.vectors) {

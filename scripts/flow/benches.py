@@ -1,7 +1,7 @@
 """Verilator co-simulation benches: one unit against its vector set (testbench/cosim/stream_tb.cpp)
 and the whole pipeline, or its AXI4-Stream wrapper, against a frame's vector set
 (testbench/cosim/top_tb.cpp), bit for bit with the C-simulation, at full rate and under random
-valid gaps, backpressure and a reset.
+valid gaps and a reset (the top also under backpressure on its output; a unit cannot stall).
 
 Waveforms: a bench built with --trace-fst (-DTB_TRACE) writes an FST file of a window of cycles.
 The normal benches are built without tracing, so a mismatch-free run pays nothing for it; when a
@@ -23,7 +23,7 @@ TOP_TESTBENCH = os.path.join(SOURCE_DIR, "testbench", "cosim", "top_tb.cpp")
 # item's way through the unit, or the last ASL entries a pixel's sum took in the top.
 WINDOW_BEFORE, WINDOW_AFTER = 2000, 50
 WHOLE_RUN = (0, 1 << 62)
-RUNS = ("full_rate", "random_gaps_backpressure_reset")
+RUNS = ("full_rate", "random_gaps_reset")  # a unit's; the top's has backpressure on l_sss_out too
 # Runs at full rate with every register and memory starting from random bits (Verilator
 # --x-initial unique --x-assign unique, one seed each): the outputs after reset must still be the
 # C-simulation's, bit for bit.
@@ -104,11 +104,11 @@ def waveforms_for(runs, work, prefix, command_of):
               % (prefix, label, run["first_mismatch"]["cycle"], window[0], window[1], path), flush=True)
 
 
-def cosimulate(verilog_path, name, vectors_dir, work, trace=False, free_running=False):
+def cosimulate(verilog_path, name, vectors_dir, work, trace=False):
     """Builds the Verilator bench for one unit and replays its vector set: at full rate (for
-    throughput and latency), with random valid gaps, random backpressure (none for a
-    `free_running` unit, which cannot stall) and a reset in the middle of the stream, and at full
-    rate from random initial register values (X_SEEDS). Every output is compared bit for bit with the C-simulation's, and the
+    throughput and latency), with random valid gaps (no backpressure: a unit cannot stall,
+    xls_units.codegen_options) and a reset in the middle of the stream, and at full rate from
+    random initial register values (X_SEEDS). Every output is compared bit for bit with the C-simulation's, and the
     first mismatch of a run is reported field by field, with a waveform around it. With `trace`,
     both runs are dumped whole (work/<name>_<run>.fst)."""
     os.makedirs(work, exist_ok=True)
@@ -119,8 +119,7 @@ def cosimulate(verilog_path, name, vectors_dir, work, trace=False, free_running=
     binary = build(trace)
     build_s = time.time() - started
     n = vectors.read(vectors_dir).manifest["streams"]["in"]["records"]
-    arguments = {"full_rate": ["1", "1", "1", "-1"],
-                 "random_gaps_backpressure_reset": ["0.7", "1" if free_running else "0.6", "2", str(n)]}
+    arguments = {"full_rate": ["1", "1", "1", "-1"], "random_gaps_reset": ["0.7", "1", "2", str(n)]}
     runs = {}
     for label in RUNS:
         command = [binary, vectors_dir] + arguments[label]

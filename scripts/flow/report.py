@@ -274,8 +274,8 @@ def describe_mismatch(first):
 
 def cosimulation_section(summary):
     lines = ["", "## Co-simulation (Verilator against the C-simulation, bit for bit)", "",
-             "Each bench runs at full rate (cycles, latency and items/cycle below), with random valid gaps, random "
-             "backpressure and a reset mid-stream, and at full rate from random initial register and memory values "
+             "Each bench runs at full rate (cycles, latency and items/cycle below), with random valid gaps and a "
+             "reset mid-stream (the top with random backpressure on l_sss_out too; a unit has no ready to stall it), and at full rate from random initial register and memory values "
              "(Verilator --x-initial unique --x-assign unique; seeds %s for a unit, %s for the top); mismatches count every "
              "run." % (",".join(map(str, benches.X_SEEDS)), ",".join(map(str, benches.X_SEEDS[:2]))), "",
              "| unit | vectors | mismatches | latency (cycles) | items/cycle | cycles | waveforms |", "|---|---|---|---|---|---|---|"]

@@ -86,6 +86,7 @@ class Top:
     pipeline: object
     slots: int
     fifo_log2_depth: int
+    output_fifo_log2_depth: int
     lines: list = dataclasses.field(default_factory=list)
 
     def w(self, text=""):
@@ -381,14 +382,26 @@ def output_stage(top):
     sources = dict(slices("out_sum", sum_record.fields, key=lambda f: "sum." + f.name))
     sources.update(slices("out_pixel", fields, key=lambda f: "pixel." + f.name))
     w("  assign output_in = %s;" % pack(output.inputs, sources, output.name))
-    w("  assign output_in_vld = state == OUTPUT && out_index != group_size;")
-    w("  wire output_fire = output_in_vld && output_in_rdy;")
     l_sss = p.record("l_sss")
     if [f.origin for f in l_sss.fields] != ["%s.%s" % (output.name, f.name) for f in output.outputs]:
         raise ValueError("pipeline top: l_sss must be the outputs of %s in order" % output.name)
-    w("  assign l_sss_out = output_out;")
-    w("  assign l_sss_out_vld = output_out_vld;")
-    w("  assign output_out_rdy = l_sss_out_rdy;")
+    # The output stage runs free (it cannot stall: scripts/xls_flow.py free_running_unit), and
+    # l_sss_out may: its results go into a FIFO, and a pixel enters the stage only with a credit,
+    # one for each place in the FIFO that no pixel already in the stage or the FIFO holds.
+    depth_bits = top.output_fifo_log2_depth
+    w("  // Credits: the output FIFO's places not owed to a pixel in the output stage or held in it.")
+    w("  reg [%d:0] output_credit;" % depth_bits)
+    w("  wire output_pop = l_sss_out_vld && l_sss_out_rdy;")
+    w("  assign output_in_vld = state == OUTPUT && out_index != group_size && output_credit != 0;")
+    w("  wire output_fire = output_in_vld && output_in_rdy;")
+    w("  always @(posedge clk)")
+    w("    if (rst) output_credit <= %d'd%d;" % (depth_bits + 1, 1 << depth_bits))
+    w("    else output_credit <= output_credit - {%d'd0, output_fire} + {%d'd0, output_pop};" % (depth_bits, depth_bits))
+    top.fifo_wires("output_results", total(output.outputs))
+    top.fifo("output_results", total(output.outputs), "output_out_vld", "output_out", "output_pop", log2_depth=depth_bits)
+    w("  assign output_out_rdy = 1'b1;")
+    w("  assign l_sss_out = output_results_head;")
+    w("  assign l_sss_out_vld = !output_results_empty;")
     w()
     return produced
 
@@ -459,12 +472,14 @@ def sequencer(top, pass1_done):
     w("endmodule")
 
 
-def generate_top(pipeline, slots, fifo_log2_depth):
-    """The Verilog text of sss_top (the units' modules and hls/rtl are separate files)."""
+def generate_top(pipeline, slots, fifo_log2_depth, output_fifo_log2_depth):
+    """The Verilog text of sss_top (the units' modules and hls/rtl are separate files); the
+    pass-1 FIFOs 2^fifo_log2_depth deep, the output FIFO 2^output_fifo_log2_depth (at least the
+    output stage's latency, for one pixel a cycle)."""
     if slots < 2 or slots & (slots - 1) or pipeline.top.lanes < 1 or pipeline.top.asl_capacity > pipeline.top.asl_depth:
         raise ValueError("pipeline top: lanes %d, slots %d, ASL capacity %d of depth %d"
                          % (pipeline.top.lanes, slots, pipeline.top.asl_capacity, pipeline.top.asl_depth))
-    top = Top(pipeline, slots, fifo_log2_depth)
+    top = Top(pipeline, slots, fifo_log2_depth, output_fifo_log2_depth)
     module_header(top)
     pass1_done = pass1(top)
     entry = asl_ram(top)

@@ -46,7 +46,7 @@ def rom_to_block_ram(verilog):
 
 
 def stages_of(verilog):
-    """The API returns only the Verilog; a proc pipeline names its stage registers pN_inputs_valid,
+    """The API returns only the Verilog; a pipeline names its stage registers pN_inputs_valid,
     so the stage count is 1 + the largest N (the measured latency comes from co-simulation)."""
     stages = [int(n) for n in re.findall(r"reg p(\d+)_inputs_valid", verilog)]
     return 1 + max(stages, default=0)
@@ -66,28 +66,22 @@ def product_modules(ir_text):
     return "\n".join(modules)
 
 
-def codegen_options(name, clock_ps, delay_model, free_running):
-    """A unit whose consumer in sss_top takes every output (`free_running`: pass 1 and the lanes)
-    is the function's pipeline with a valid bit beside the data and no ready: no stall signal
-    runs back through its stages (a deep unit's stall chain to every stage's enable was its
-    routed critical path). Any other is the proc's, with ready/valid streaming ports <channel>,
-    <channel>_vld, <channel>_rdy. Both: a synchronous reset, registered inputs and outputs for
-    FPGA timing, one item per cycle or a scheduling error, and a product call (the FFI) taking a
-    whole clock period (hls/xls_ir.h multiply)."""
-    common = dict(generator="pipeline", delay_model=delay_model, clock_period_ps=clock_ps, flop_inputs=True,
-                  flop_outputs=True, reset="rst", ffi_fallback_delay_ps=clock_ps)
-    if free_running:
-        return dict(common, top=name, module_name=name + "_pipeline", input_valid_signal="in_vld",
-                    output_valid_signal="out_vld")
-    return dict(common, module_name=name, streaming_channel_valid_suffix="_vld", streaming_channel_ready_suffix="_rdy",
-                worst_case_throughput=1)
+def codegen_options(name, clock_ps, delay_model):
+    """A unit is its function's pipeline, a valid bit beside the data and no ready: sss_top takes
+    every output of every unit (scripts/flow/top.py), so no stall signal has to run back through
+    the stages (a deep unit's stall chain to every stage's enable was its routed critical path).
+    A synchronous reset, registered inputs and outputs for FPGA timing, and a product's call
+    (the FFI) taking a whole clock period (hls/xls_ir.h multiply)."""
+    return dict(generator="pipeline", delay_model=delay_model, clock_period_ps=clock_ps, top=name,
+                module_name=name + "_pipeline", input_valid_signal="in_vld", output_valid_signal="out_vld",
+                flop_inputs=True, flop_outputs=True, reset="rst", ffi_fallback_delay_ps=clock_ps)
 
 
-def free_running_wrapper(name, pipeline_verilog):
-    """Module `name` with the ports of the proc's streams around the function's pipeline
-    <name>_pipeline: the inputs' tuple split into the function's parameters (its first element in
-    the top bits, as XLS packs a tuple), ready always high; a simulation stops where an output is
-    not taken, which the unit cannot hold."""
+def stream_wrapper(name, pipeline_verilog):
+    """Module `name` with ready/valid stream ports <name>_in and <name>_out (what sss_top and the
+    benches connect) around the pipeline <name>_pipeline: the input record split into the
+    function's parameters (its first field in the top bits, as a tuple packs), ready always high;
+    a simulation stops where an output is not taken, which the unit cannot hold."""
     ports = re.findall(r"^\s*(input|output) wire (\[(\d+):0\] )?(\w+),?$", pipeline_verilog[:pipeline_verilog.find(");")], re.M)
     parameters = [(port, int(high) + 1 if high else 1) for direction, _, high, port in ports
                   if direction == "input" and port not in ("clk", "rst", "in_vld")]
@@ -119,21 +113,17 @@ def free_running_wrapper(name, pipeline_verilog):
         "endmodule", ""])
 
 
-def unit_verilog(ir_opt, name, clock_ps, delay_model, free_running):
-    """The unit's Verilog file: module `name` (the wrapper first, when free-running), then the
-    pipeline and its product modules (named for the unit, not the file: Verilator's -Wall would
-    say so); the ROMs as block RAM."""
-    verilog = rom_to_block_ram(codegen(ir_opt, name, clock_ps, delay_model, free_running))
-    others = product_modules(ir_opt)
-    if free_running:
-        verilog, others = free_running_wrapper(name, verilog), verilog + "\n" + others
-    if not others:
-        return verilog
-    return (verilog + "\n/* verilator lint_off DECLFILENAME */\n" + others + "/* verilator lint_on DECLFILENAME */\n")
+def unit_verilog(ir_opt, name, clock_ps, delay_model):
+    """The unit's Verilog file: module `name` (stream_wrapper), then the pipeline and its product
+    modules (named for the unit, not the file: Verilator's -Wall would say so); the ROMs as block
+    RAM."""
+    pipeline = rom_to_block_ram(codegen(ir_opt, name, clock_ps, delay_model))
+    return (stream_wrapper(name, pipeline) + "\n/* verilator lint_off DECLFILENAME */\n" + pipeline + "\n" +
+            product_modules(ir_opt) + "/* verilator lint_on DECLFILENAME */\n")
 
 
-def codegen(ir_opt, name, clock_ps, delay_model, free_running):
-    options = codegen_options(name, clock_ps, delay_model, free_running)
+def codegen(ir_opt, name, clock_ps, delay_model):
+    options = codegen_options(name, clock_ps, delay_model)
     try:
         return xls.parse_ir_package(ir_opt).schedule_and_codegen(**options).get_verilog_text()
     except Exception as error:  # the clock cannot be met: report the feasible period
@@ -144,14 +134,14 @@ def codegen(ir_opt, name, clock_ps, delay_model, free_running):
         raise RuntimeError("%s: scheduling at %d ps failed: %s" % (name, clock_ps, first_line(error)))
 
 
-def critical_path_ps(ir_opt, name, stages, clock_ps, delay_model, free_running):
+def critical_path_ps(ir_opt, name, stages, clock_ps, delay_model):
     """The scheduled critical path: the API returns no schedule, so this is the shortest clock
     period at which XLS still schedules the unit in the same number of stages (the longest
     stage's delay under the delay model, a product's call a whole period), found by bisection
     to 1 %."""
     def schedules(period):
         try:
-            xls.parse_ir_package(ir_opt).schedule_and_codegen(**dict(codegen_options(name, period, delay_model, free_running),
+            xls.parse_ir_package(ir_opt).schedule_and_codegen(**dict(codegen_options(name, period, delay_model),
                                                                      pipeline_stages=stages))
             return True
         except Exception:

@@ -335,10 +335,10 @@ TEST_CASE("xls front end: products wider than the multiplier become partial prod
       return found;
     };
     INFO(fa.width << " x " << fb.width);
-    const auto whole = multiplies(emit_xls_stream(graph, "p", "p", 0));
+    const auto whole = multiplies(emit_xls_function(graph, "p", "p", 0));
     REQUIRE(whole.size() == 1);
     CHECK(std::max(whole[0].first, whole[0].second) > 18);
-    const auto split = multiplies(emit_xls_stream(graph, "p", "p", 18));
+    const auto split = multiplies(emit_xls_function(graph, "p", "p", 18));
     CHECK(split.size() >= 1);
     for (const auto& [wa, wb] : split) CHECK((wa <= 18 && wb <= 18));
   }

@@ -74,7 +74,7 @@ import os, sys
 from flow import benches
 d = sys.argv[1]
 r = benches.cosimulate(os.path.join(d, "unreset", "compactor.v"), "compactor", os.path.join(d, "vectors", "compactor"),
-                       os.path.join(d, "unreset", "cosim"), free_running=True)
+                       os.path.join(d, "unreset", "cosim"))
 runs = {label: run["mismatches"] for label, run in r["runs"].items()}
 assert runs["full_rate"] == 0, runs
 assert sum(runs["x_initial_seed_%d" % s] for s in benches.X_SEEDS) > 0, runs
