@@ -5,7 +5,8 @@
 //   add, sub, compare or select; a product is a call of a product function, one per signedness
 //   and widths, around one smul/umul at the full product width (an unsigned operand of a signed
 //   product is zero-extended by one bit), or, wider than the target's multiplier, a sum of
-//   partial products that each fit it; quantize is an optional rounding
+//   partial products that each fit it (a factor or piece of at most 4 bits: shifted adds instead);
+//   quantize is an optional rounding
 //   add, an arithmetic/logical shift, then saturation (two compares and selects) or wrap (a bit
 //   slice); sqrt is an unrolled digit-by-digit recurrence; log addresses are a priority chain
 //   over the bits; ROM reads are array_index into a literal array with a select for "beyond".
@@ -381,8 +382,12 @@ class XlsFunctionEmitter {
   // pieces' partial products (exact modulo 2^width, as the product itself is).
   std::string product(const std::string& a, const Shape& as, const std::string& b, const Shape& bs, int width) {
     const bool is_signed = as.is_signed || bs.is_signed;
-    if (multiplier_width_ <= 0 || (as.width <= multiplier_width_ && bs.width <= multiplier_width_))
+    if (multiplier_width_ <= 0 || (as.width <= multiplier_width_ && bs.width <= multiplier_width_)) {
+      // A thin factor's product as its shifted adds, which the scheduler spreads over stages like
+      // any others (as a product's call it would be one stage of LUT adders).
+      if (std::min(as.width, bs.width) <= kThinPiece) return partial({a, as.width, as.is_signed, 0}, {b, bs.width, bs.is_signed, 0}, width);
       return multiply(is_signed, a, as.width, b, bs.width, width);
+    }
     std::vector<std::string> terms;
     for (const Piece& pa : pieces(a, as))
       for (const Piece& pb : pieces(b, bs)) {

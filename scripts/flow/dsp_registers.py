@@ -7,7 +7,9 @@ next register, are routed across the part (docs/realtime.md). With the registers
 those wires leave the register-to-register paths.
 
 A DSP's input registers are absorbed when every bit of A and of B is driven straight by a
-TRELLIS_FF (or is a constant 0) and each port's flip-flops share one clock, clock enable and reset (the DSP's registers
+TRELLIS_FF or is a constant, and each port's flip-flops share one clock, clock enable and reset;
+a port that is all constant (a product by a constant) takes no register, having no path to time,
+and its other port takes its own (the DSP's registers
 reset to 0, synchronously or not as RESETMODE says, the reset over the enable, as SRMODE
 LSR_OVER_CE). The DSP then takes the flip-flops' D inputs, and a flip-flop that drives nothing else
 is removed. An output register is absorbed when each used P bit drives one flip-flop's D and
@@ -119,14 +121,13 @@ def _unregistered(cell):
 
 
 def _input_flip_flops(net, cell, side):
-    """The flip-flops driving `side` (A or B) of the DSP, bit by bit (None for a constant 0 bit),
-    and their common control; None when the port cannot take its register."""
+    """The flip-flops driving `side` (A or B) of the DSP, bit by bit (None for a constant bit),
+    and their common control (None for a port of constants); None when the port cannot take its
+    register."""
     flops, control = [], None
     for i in range(WIDTH):
         bit = cell["connections"]["%s%d" % (side, i)][0]
         if isinstance(bit, str):
-            if bit != "0":
-                return None
             flops.append(None)
             continue
         name, port = net.driver.get(bit, (None, None))
@@ -138,19 +139,23 @@ def _input_flip_flops(net, cell, side):
             return None
         control = this
         flops.append(name)
-    return (flops, control) if control is not None else None
+    return flops, control
 
 
 def pack_inputs(net, slots):
-    """Both input registers of each DSP whose A and B can take theirs. One side alone is left in
-    the fabric: nextpnr-ecp5 times a MULT18X18D with one input register as if it had none, so the
-    logic before the moved register would join the multiplier's path."""
+    """Both input registers of each DSP whose A and B can take theirs, or the one of a port beside
+    a port of constants. One side alone beside logic is left in the fabric: nextpnr-ecp5 times a
+    MULT18X18D with one input register as if it had none, so the logic before the other port
+    would join the multiplier's path."""
     packed = 0
     for name, cell in list(net.cells.items()):
         if cell["type"] != "MULT18X18D" or not _unregistered(cell):
             continue
         sides = {side: _input_flip_flops(net, cell, side) for side in ("A", "B")}
         if any(found is None for found in sides.values()):
+            continue
+        sides = {side: found for side, found in sides.items() if found[1] is not None}
+        if not sides:
             continue
         trial = copy.deepcopy(slots[name])
         if any(trial.take(control) is None for _, control in sides.values()):

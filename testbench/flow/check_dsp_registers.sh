@@ -4,7 +4,9 @@
 #      an input register also read by other logic stays in the fabric as well;
 #   2. a signed product whose inputs have different enables: both packed, on two CE pins;
 #   3. one factor straight from a port and a product bit read beside its register: nothing packed
-#      (an input register alone would be timed by nextpnr as if absent; the output has two loads).
+#      (an input register alone would be timed by nextpnr as if absent; the output has two loads);
+#   4. a registered factor times a constant: its input register and the output's packed, the
+#      constant side without one (it has no path to time).
 # The packed netlist is then proven equal to synth_ecp5's own, cycle by cycle for 6 cycles from
 # reset-free zero state, by Yosys's SAT solver on a miter. The MULT18X18D has no simulation model
 # in Yosys; the one below is written from Lattice TN1267 (ECP5 sysDSP): each register on CLK0 with
@@ -18,7 +20,7 @@ module cases(input wire clk, input wire rst, input wire en, input wire en2,
              input wire [6:0] a, input wire [6:0] b, input wire signed [5:0] c, input wire signed [5:0] d,
              input wire [5:0] e, input wire [5:0] f,
              output reg [13:0] p, output wire [6:0] a_seen, output reg signed [11:0] q,
-             output reg [11:0] r, output wire r_parity);
+             output reg [11:0] r, output wire r_parity, input wire [6:0] g, output reg [13:0] s);
   reg [6:0] a_q, b_q;
   always @(posedge clk)
     if (rst) begin a_q <= 0; b_q <= 0; p <= 0; end
@@ -34,6 +36,8 @@ module cases(input wire clk, input wire rst, input wire en, input wire en2,
   wire [11:0] ef = e_q * f;
   always @(posedge clk) begin e_q <= e; r <= ef; end
   assign r_parity = ^ef[3:0];
+  reg [6:0] g_q;
+  always @(posedge clk) begin g_q <= g; s <= g_q * 7'd93; end
 endmodule
 VERILOG
 "$source_dir/.venv/bin/python" - "$work" "$source_dir" <<'PY'
@@ -51,12 +55,13 @@ def run(script):
 run("read_verilog cases.v; %s; write_json synth.json" % synthesis.ecp5_synthesis_script("cases"))
 netlist = json.load(open(os.path.join(work, "synth.json")))
 dsps = [c for c in netlist["modules"]["cases"]["cells"].values() if c["type"] == "MULT18X18D"]
-assert len(dsps) == 3, len(dsps)
+assert len(dsps) == 4, len(dsps)
 packed = json.loads(json.dumps(netlist))
 totals = dsp_registers.pack_dsp_registers(packed)
-assert totals["input_registers"] == 4 and totals["output_registers"] == 2, totals
+assert totals["input_registers"] == 5 and totals["output_registers"] == 3, totals
 params = [c["parameters"] for c in packed["modules"]["cases"]["cells"].values() if c["type"] == "MULT18X18D"]
-assert sorted(p.get("REG_OUTPUT_CLK", "NONE") for p in params) == ["CLK0", "CLK0", "NONE"], params
+assert sorted(p.get("REG_OUTPUT_CLK", "NONE") for p in params) == ["CLK0", "CLK0", "CLK0", "NONE"], params
+assert sum(p.get("REG_INPUTA_CLK", "NONE") != p.get("REG_INPUTB_CLK", "NONE") for p in params) == 1, params  # case 4
 assert any(p.get("REG_INPUTA_CE", "CE0") != p.get("REG_INPUTB_CE", "CE0") for p in params), params  # case 2's two enables
 kept = [n for n, c in packed["modules"]["cases"]["cells"].items() if c["type"] == "TRELLIS_FF"]
 assert len(kept) < len([c for c in netlist["modules"]["cases"]["cells"].values() if c["type"] == "TRELLIS_FF"])
