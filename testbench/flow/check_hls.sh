@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The open HLS flow end to end on the default scene and profile: every kernel's IR matches the
 # C-simulation (XLS JIT), lints clean, co-simulates bit for bit on 100,000 random vectors plus the
-# frame's own under random valid gaps, backpressure and a mid-stream reset, and has resources
-# from Yosys; the whole pipeline (sss_top) lints clean and co-simulates a 64x64 frame bit for bit.
+# frame's own under random valid gaps and a mid-stream reset, has resources from Yosys and every
+# multiplier's output in its own register; the whole pipeline (sss_top) lints clean and
+# co-simulates a 64x64 frame bit for bit (also under backpressure on its output).
 set -euo pipefail
 sss="$1"
 out="$(mktemp -d)"
@@ -35,6 +36,10 @@ for name, u in report["units"].items():
     assert path["logic_ns"] > 0 and path["routing_ns"] > 0 and abs(path["logic_ns"] + path["routing_ns"] - path["total_ns"]) < 0.01, path
     assert e["lut4"] > 0 and abs(e["utilisation_percent"]["lut4"] - 100.0 * e["lut4"] / 83640) < 0.01, (name, e)
     assert abs(e["utilisation_percent"]["mult18x18d"] - 100.0 * e["mult18x18d"] / 156) < 0.01, (name, e)
+    # Every product has a stage of its own (hls/xls_ir.h multiply): each MULT18X18D's output
+    # drives one register only, which the DSP takes in as its own.
+    packed = e["dsp_registers"]
+    assert packed["dsps"] == e["mult18x18d"] and packed["output_registers"] == packed["dsps"], (name, packed)
     assert os.path.exists(os.path.join(d, e["report"])) and os.path.exists(os.path.join(d, e["log"])), e
 assert report["frame_model"]["estimated"] == [], report["frame_model"]["estimated"]  # routed clock, co-simulated latencies
 
