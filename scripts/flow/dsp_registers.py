@@ -8,8 +8,7 @@ those wires leave the register-to-register paths.
 
 A DSP's input registers are absorbed when every bit of A and of B is driven straight by a
 TRELLIS_FF or is a constant, and each port's flip-flops share one clock, clock enable and reset;
-a port that is all constant (a product by a constant) takes no register, having no path to time,
-and its other port takes its own (the DSP's registers
+a port that is all constant (a product by a constant) takes a register on the other port's (the DSP's registers
 reset to 0, synchronously or not as RESETMODE says, the reset over the enable, as SRMODE
 LSR_OVER_CE). The DSP then takes the flip-flops' D inputs, and a flip-flop that drives nothing else
 is removed. An output register is absorbed when each used P bit drives one flip-flop's D and
@@ -143,9 +142,9 @@ def _input_flip_flops(net, cell, side):
 
 
 def pack_inputs(net, slots):
-    """Both input registers of each DSP whose A and B can take theirs, or the one of a port beside
-    a port of constants. One side alone beside logic is left in the fabric: nextpnr-ecp5 times a
-    MULT18X18D with one input register as if it had none, so the logic before the other port
+    """Both input registers of each DSP whose A and B can take theirs (a port of constants
+    takes the other's control). One side alone is left in the fabric: nextpnr-ecp5 times a
+    MULT18X18D with one input register as if it had none, so the logic before the moved register
     would join the multiplier's path."""
     packed = 0
     for name, cell in list(net.cells.items()):
@@ -154,9 +153,13 @@ def pack_inputs(net, slots):
         sides = {side: _input_flip_flops(net, cell, side) for side in ("A", "B")}
         if any(found is None for found in sides.values()):
             continue
-        sides = {side: found for side, found in sides.items() if found[1] is not None}
-        if not sides:
+        controls = [control for _, control in sides.values() if control is not None]
+        if not controls:
             continue
+        # A port of constants takes a register on the other port's clock enable and reset: it
+        # holds the constant whenever the other holds a value (both start from zero), and the
+        # DSP is timed as registered (nextpnr-ecp5 times mixed input registers as none).
+        sides = {side: (flops, control or controls[0]) for side, (flops, control) in sides.items()}
         trial = copy.deepcopy(slots[name])
         if any(trial.take(control) is None for _, control in sides.values()):
             continue

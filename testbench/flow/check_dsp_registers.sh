@@ -5,8 +5,8 @@
 #   2. a signed product whose inputs have different enables: both packed, on two CE pins;
 #   3. one factor straight from a port and a product bit read beside its register: nothing packed
 #      (an input register alone would be timed by nextpnr as if absent; the output has two loads);
-#   4. a registered factor times a constant: its input register and the output's packed, the
-#      constant side without one (it has no path to time).
+#   4. a registered factor times a constant: both input registers (the constant's on the
+#      factor's enable) and the output's packed.
 # The packed netlist is then proven equal to synth_ecp5's own, cycle by cycle for 6 cycles from
 # reset-free zero state, by Yosys's SAT solver on a miter. The MULT18X18D has no simulation model
 # in Yosys; the one below is written from Lattice TN1267 (ECP5 sysDSP): each register on CLK0 with
@@ -58,10 +58,10 @@ dsps = [c for c in netlist["modules"]["cases"]["cells"].values() if c["type"] ==
 assert len(dsps) == 4, len(dsps)
 packed = json.loads(json.dumps(netlist))
 totals = dsp_registers.pack_dsp_registers(packed)
-assert totals["input_registers"] == 5 and totals["output_registers"] == 3, totals
+assert totals["input_registers"] == 6 and totals["output_registers"] == 3, totals
 params = [c["parameters"] for c in packed["modules"]["cases"]["cells"].values() if c["type"] == "MULT18X18D"]
 assert sorted(p.get("REG_OUTPUT_CLK", "NONE") for p in params) == ["CLK0", "CLK0", "CLK0", "NONE"], params
-assert sum(p.get("REG_INPUTA_CLK", "NONE") != p.get("REG_INPUTB_CLK", "NONE") for p in params) == 1, params  # case 4
+assert all(p.get("REG_INPUTA_CLK", "NONE") == p.get("REG_INPUTB_CLK", "NONE") for p in params), params  # never one alone
 assert any(p.get("REG_INPUTA_CE", "CE0") != p.get("REG_INPUTB_CE", "CE0") for p in params), params  # case 2's two enables
 kept = [n for n, c in packed["modules"]["cases"]["cells"].items() if c["type"] == "TRELLIS_FF"]
 assert len(kept) < len([c for c in netlist["modules"]["cases"]["cells"].values() if c["type"] == "TRELLIS_FF"])
