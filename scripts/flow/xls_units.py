@@ -1,8 +1,11 @@
 """XLS on one unit: the IR checked against the C-simulation's vectors in the JIT, optimisation,
-scheduling and pipelined Verilog with ready/valid streams, and the scheduled critical path."""
+scheduling and pipelined Verilog (the function's valid-only pipeline behind ready/valid stream
+ports, with its product modules), and the scheduled critical path."""
 import re
 
 import xls
+
+from .synthesis import module_ports
 
 
 def first_line(error):
@@ -82,10 +85,10 @@ def stream_wrapper(name, pipeline_verilog):
     benches connect) around the pipeline <name>_pipeline: the input record split into the
     function's parameters (its first field in the top bits, as a tuple packs), ready always high;
     a simulation stops where an output is not taken, which the unit cannot hold."""
-    ports = re.findall(r"^\s*(input|output) wire (\[(\d+):0\] )?(\w+),?$", pipeline_verilog[:pipeline_verilog.find(");")], re.M)
-    parameters = [(port, int(high) + 1 if high else 1) for direction, _, high, port in ports
+    ports = module_ports(pipeline_verilog)
+    parameters = [(port, width) for direction, port, width in ports
                   if direction == "input" and port not in ("clk", "rst", "in_vld")]
-    out_width = next(int(high) + 1 if high else 1 for direction, _, high, port in ports if port == "out")
+    out_width = next(width for _, port, width in ports if port == "out")
     in_width = sum(w for _, w in parameters)
     connections, top = [], in_width
     for port, width in parameters:
