@@ -68,22 +68,23 @@ for name, u in report["units"].items():
 assert all(t["runs"]["x_initial_seed_%d" % s]["mismatches"] == 0 for s in (1, 2)), t["runs"].keys()
 assert top["four_state_reset"]["clean"] and "done" in top["four_state_reset"]["watched"], top["four_state_reset"]
 PY
-# The random initial values find what a 2-state run from zeros does not: the compactor with its
-# reset taken out passes at full rate from zeros, and fails from random initial values.
+# The random initial values find what a 2-state run from zeros does not: the sampler with its
+# reset taken out passes at full rate from zeros, and fails from random initial values (its valid
+# bits, deeper than the bench's reset is long, come out as outputs nobody asked for).
 mkdir -p "$out/unreset"
-sed 's/if (rst) begin/if (1'"'"'b0) begin/' "$out/verilog/compactor.v" > "$out/unreset/compactor.v"
-cmp -s "$out/verilog/compactor.v" "$out/unreset/compactor.v" && { echo "check_hls: the compactor has no 'if (rst)' to take out"; exit 1; }
+sed 's/if (rst) begin/if (1'"'"'b0) begin/' "$out/verilog/sampler.v" > "$out/unreset/sampler.v"
+cmp -s "$out/verilog/sampler.v" "$out/unreset/sampler.v" && { echo "check_hls: the sampler has no 'if (rst)' to take out"; exit 1; }
 source_dir="$(cd "$(dirname "$0")/../.." && pwd)"
 (cd "$source_dir/scripts" && "$source_dir/.venv/bin/python" - "$out" <<'PY'
 import os, sys
 from flow import benches
 d = sys.argv[1]
-r = benches.cosimulate(os.path.join(d, "unreset", "compactor.v"), "compactor", os.path.join(d, "vectors", "compactor"),
+r = benches.cosimulate(os.path.join(d, "unreset", "sampler.v"), "sampler", os.path.join(d, "vectors", "sampler"),
                        os.path.join(d, "unreset", "cosim"))
 runs = {label: run["mismatches"] for label, run in r["runs"].items()}
 assert runs["full_rate"] == 0, runs
 assert sum(runs["x_initial_seed_%d" % s] for s in benches.X_SEEDS) > 0, runs
-print("check_hls: the unreset compactor passes from zeros and fails from random initial values:", runs)
+print("check_hls: the unreset sampler passes from zeros and fails from random initial values:", runs)
 PY
 )
 echo "check_hls: all checks passed"
