@@ -1,6 +1,7 @@
-// Co-simulation bench for one XLS-generated streaming kernel (a proc with ready/valid channels
-// TB_IN and TB_OUT): replays test vectors whose expected outputs come from the C-simulation,
-// with random valid gaps on the input, random backpressure on the output and, optionally, a
+// Co-simulation bench for one XLS-generated streaming kernel (ready/valid stream ports TB_IN and
+// TB_OUT: scripts/flow/xls_units.py stream_wrapper): replays test vectors whose expected outputs
+// come from the C-simulation, with random valid gaps on the input, random backpressure on the
+// output (P_READY; the flow's units cannot stall, so it runs them with 1) and, optionally, a
 // reset in the middle of the stream, and compares every output bit for bit.
 //
 // Built per kernel with -DTB_TOP=V<kernel> -DTB_HDR='"V<kernel>.h"' -DTB_IN=<kernel>_in
