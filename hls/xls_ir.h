@@ -6,10 +6,10 @@
 //   and widths, around one smul/umul at the full product width (an unsigned operand of a signed
 //   product is zero-extended by one bit), or, wider than the target's multiplier, a sum of
 //   partial products that each fit it (a factor or piece of at most 4 bits: shifted adds instead);
-//   quantize is an optional rounding
-//   add, an arithmetic/logical shift, then saturation (two compares and selects) or wrap (a bit
-//   slice); sqrt is an unrolled digit-by-digit recurrence; log addresses are a priority chain
-//   over the bits; ROM reads are array_index into a literal array with a select for "beyond".
+//   quantize is an optional rounding add, an arithmetic/logical shift, then saturation (two
+//   compares and selects) or wrap (a bit slice); sqrt is an unrolled digit-by-digit recurrence;
+//   log addresses are a priority chain over the bits; ROM reads are array_index into a literal
+//   array with a select for "beyond".
 // Anything it cannot lower is a std::invalid_argument naming the node.
 #pragma once
 

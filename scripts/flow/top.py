@@ -385,7 +385,7 @@ def output_stage(top):
     l_sss = p.record("l_sss")
     if [f.origin for f in l_sss.fields] != ["%s.%s" % (output.name, f.name) for f in output.outputs]:
         raise ValueError("pipeline top: l_sss must be the outputs of %s in order" % output.name)
-    # The output stage runs free (it cannot stall: scripts/xls_flow.py free_running_unit), and
+    # The output stage runs free (it cannot stall: scripts/flow/xls_units.py codegen_options), and
     # l_sss_out may: its results go into a FIFO, and a pixel enters the stage only with a credit,
     # one for each place in the FIFO that no pixel already in the stage or the FIFO holds.
     depth_bits = top.output_fifo_log2_depth
