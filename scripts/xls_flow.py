@@ -49,7 +49,9 @@ def write_top(out, pipeline, report, verilog_paths):
     lane_latency = sum(stages[n] + 1 for n in pipeline.lane_units)
     slots = pipeline.slots_for(lane_latency)
     fifo_log2 = top.clog2(max(stages[u.name] for u in pipeline.units_of("pass1")) + 4)
-    output_fifo_log2 = top.clog2(max(stages[u.name] for u in pipeline.units_of("output")) + 4)
+    # The output FIFO holds every pixel issued and not yet taken: on their way (the reads, then the
+    # output stage) and in it.
+    output_fifo_log2 = top.clog2(top.OUTPUT_READ_CYCLES + max(stages[u.name] for u in pipeline.units_of("output")) + 4)
     path = os.path.join(out, "verilog", "sss_top.v")
     open(path, "w").write(top.generate_top(pipeline, slots, fifo_log2, output_fifo_log2))
     return [path] + top.SUPPORT_MODULES, {"lanes": pipeline.top.lanes, "slots": slots, "lane_latency": lane_latency,

@@ -54,10 +54,11 @@ auto group_storage(const Config& config) {
 }
 
 // The slots a lane needs: B of a pixel comes back `lane_cycles` after it was issued (the lane's
-// registered stages plus the flopped input of each unit), plus the cycle that writes it; a power
-// of two so that an index within a group splits into lane and slot bits; at least 4.
+// registered stages plus the flopped input of each unit); the loop around it adds the lane's copy
+// of the item, the register that returns the credit, the credit counter, and a cycle to spare; a
+// power of two so that an index within a group splits into lane and slot bits; at least 4.
 constexpr int kMinimumSlots = 4;
-constexpr int kSlotLatencyMargin = 2;
+constexpr int kSlotLatencyMargin = 4;
 inline int slots_for_lane_latency(int lane_cycles) {
   int slots = kMinimumSlots;
   while (slots < lane_cycles + kSlotLatencyMargin) slots *= 2;
@@ -121,20 +122,23 @@ struct Phase {
 // The top level's states (scripts/flow/top.py, module sss_top), as phases.
 inline std::vector<Phase> top_phases() {
   return {
-      // The STL streams through, then the last entry leaves the compactor; two cycles hand over.
-      {"stream_stl", false, false, 2, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
+      // The top's copies of the reset, then the STL streams through, then the last entry leaves
+      // the compactor; two cycles hand over.
+      {"stream_stl", false, false, 3, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
       // LOAD: a pixel a cycle, and the cycle that sees the group complete.
       {"load", true, false, 1, 0, 1, 0, {}, "pass2"},
       // FETCH: the first ASL word is read.
       {"fetch", true, false, 1, 0, 0, 0, {}, "pass2"},
       // ACCUMULATE: every entry to every slot.
       {"accumulate", true, true, 0, 0, 0, 1, {}, "pass2"},
-      // DRAIN: the last item leaves the lane's chain, and its B is written.
-      {"drain", true, true, 1, 0, 0, 0, {"lane"}, "pass2"},
+      // DRAIN: the last item reaches the lanes (their copies of it) and leaves their chain, and its
+      // credit returns (through a register) to the counter.
+      {"drain", true, true, 3, 0, 0, 0, {"lane"}, "pass2"},
       // OUTPUT: a pixel a cycle into the output stage, and the cycle that sees the group done.
       {"output", true, false, 1, 0, 1, 0, {}, "pass2"},
-      // The last pixel leaves the output stage.
-      {"last_output", false, false, 0, 0, 0, 0, {"accumulator_output"}, "pass2"},
+      // The last pixel reaches the output stage (OUTPUT_READ_CYCLES in scripts/flow/top.py) and
+      // leaves it.
+      {"last_output", false, false, 3, 0, 0, 0, {"accumulator_output"}, "pass2"},
   };
 }
 

@@ -74,15 +74,18 @@ def harness_module(verilog, name):
     on a harness, module <name>_harness: a shift register loads every input bit from one pin, and
     a second one, loaded in parallel from every output bit, shifts them out through one pin (each
     bit stays observable, so synthesis keeps all of the kernel). The kernel's ports are registered
-    inside, so the harness adds no logic to the kernel's own timing paths. `verilog` is the text
-    of module `name` (its ports are read from it)."""
+    inside, so the harness adds no logic to the kernel's own timing paths. rst is registered too:
+    sss_top starts each frame with a reset, so its net is a timed path of the design (from a pin,
+    nextpnr leaves it untimed). `verilog` is the text of module `name` (its ports are read from it)."""
     ports = module_ports(verilog)
     inputs = [(name_, width) for direction, name_, width in ports if direction == "input" and name_ not in ("clk", "rst")]
     outputs = [(name_, width) for direction, name_, width in ports if direction == "output"]
     total_in, total_out = sum(w for _, w in inputs), sum(w for _, w in outputs)
     lines = ["module %s_harness(input wire clk, input wire rst, input wire din, output wire dout);" % name,
              "  reg [%d:0] chain;" % total_in,
-             "  always @(posedge clk) chain <= {chain[%d:0], din};" % (total_in - 1)]
+             "  always @(posedge clk) chain <= {chain[%d:0], din};" % (total_in - 1),
+             "  reg rst_in;",
+             "  always @(posedge clk) rst_in <= rst;"]
     offset = 0
     for port, width in inputs:
         lines.append("  wire [%d:0] h_%s = chain[%d:%d];" % (width - 1, port, offset + width - 1, offset))
@@ -90,7 +93,7 @@ def harness_module(verilog, name):
     for port, width in outputs:
         lines.append("  wire [%d:0] h_%s;" % (width - 1, port))
     connections = ", ".join(".%s(h_%s)" % (p, p) for p, _ in inputs + outputs)
-    lines.append("  %s kernel(.clk(clk), .rst(rst), %s);" % (name, connections))
+    lines.append("  %s kernel(.clk(clk), .rst(rst_in), %s);" % (name, connections))
     lines.append("  reg [%d:0] shift_out;" % (total_out - 1))
     lines.append("  always @(posedge clk) shift_out <= chain[%d] ? {%s} : shift_out >> 1;"
                  % (total_in, ", ".join("h_" + p for p, _ in outputs)))

@@ -92,16 +92,17 @@ class Top:
     def w(self, text=""):
         self.lines.append(text)
 
-    def unit(self, name, instance, indent="  "):
-        """Wires and the instance of one XLS-generated unit (ports <name>_in/_out with _vld/_rdy)."""
+    def unit(self, name, instance, reset, indent="  "):
+        """Wires and the instance of one XLS-generated unit (ports <name>_in/_out with _vld/_rdy),
+        reset from the copy `reset` (reset_copy)."""
         u = self.pipeline.unit(name)
         w = self.w
         w("%swire [%d:0] %s_in;" % (indent, total(u.inputs) - 1, instance))
         w("%swire %s_in_vld, %s_in_rdy;" % (indent, instance, instance))
         w("%swire [%d:0] %s_out;" % (indent, total(u.outputs) - 1, instance))
         w("%swire %s_out_vld, %s_out_rdy;" % (indent, instance, instance))
-        w("%s%s %s_unit(.clk(clk), .rst(rst), .%s_in(%s_in), .%s_in_vld(%s_in_vld), .%s_in_rdy(%s_in_rdy),"
-          % (indent, name, instance, name, instance, name, instance, name, instance))
+        w("%s%s %s_unit(.clk(clk), .rst(%s), .%s_in(%s_in), .%s_in_vld(%s_in_vld), .%s_in_rdy(%s_in_rdy),"
+          % (indent, name, instance, reset, name, instance, name, instance, name, instance))
         w("%s  .%s_out(%s_out), .%s_out_vld(%s_out_vld), .%s_out_rdy(%s_out_rdy));"
           % (indent, name, instance, name, instance, name, instance))
         return slices(instance + "_out", u.outputs, key=lambda f: name + "." + f.name)
@@ -110,11 +111,24 @@ class Top:
         self.w("%swire %s_full, %s_empty;" % (indent, name, name))
         self.w("%swire [%d:0] %s_head;" % (indent, width - 1, name))
 
-    def fifo(self, name, width, push, data, pop, indent="  ", log2_depth=None):
-        """An sss_fifo; its wires come first (fifo_wires)."""
-        self.w("%ssss_fifo #(.WIDTH(%d), .LOG2_DEPTH(%s)) %s_fifo(.clk(clk), .rst(rst), .push(%s), .push_data(%s),"
-               % (indent, width, log2_depth or self.fifo_log2_depth, name, push, data))
+    def fifo(self, name, width, push, data, pop, reset, indent="  ", log2_depth=None):
+        """An sss_fifo reset from the copy `reset`; its wires come first (fifo_wires)."""
+        self.w("%ssss_fifo #(.WIDTH(%d), .LOG2_DEPTH(%s)) %s_fifo(.clk(clk), .rst(%s), .push(%s), .push_data(%s),"
+               % (indent, width, log2_depth or self.fifo_log2_depth, name, reset, push, data))
         self.w("%s  .pop(%s), .head(%s_head), .full(%s_full), .empty(%s_empty));" % (indent, pop, name, name, name))
+
+    def copy_register(self, declaration, assignments, indent="  "):
+        """Registers that repeat a signal near its consumers: `declaration` (e.g. "reg r;") and the
+        nonblocking `assignments` ("r <= x;"). (* keep *) on the always block keeps each copy a
+        flip-flop of its own: Yosys merges registers of equal inputs (opt_merge), which would
+        put the fanout this copy splits back on one net."""
+        self.w("%s%s" % (indent, declaration))
+        self.w("%s(* keep *) always @(posedge clk) begin %s end" % (indent, " ".join(assignments)))
+
+    def reset_copy(self, name, indent="  "):
+        """A copy of rst for one region of the top (copy_register). Every copy is rst one cycle
+        late, so the whole top sees one reset: in_reset holds the ports' handshakes meanwhile."""
+        self.copy_register("reg %s;" % name, ["%s <= rst;" % name], indent)
 
 
 def module_header(top):
@@ -156,9 +170,13 @@ def module_header(top):
     w("  localparam [SLOT_BITS-1:0] LAST_SLOT = LAST_SLOT_WORD[SLOT_BITS-1:0];")
     w("  reg [2:0] state;")
     w("  reg [31:0] stl_accepted, stl_finished, kept, dropped, pixels_loaded, pixels_out, group_size, load_index, out_index;")
+    w("  // rst reaches every unit's valid bits: one net across the part. Each region takes a copy of")
+    w("  // its own (reset_copy), a cycle late; until the copies are set the ports take nothing.")
+    top.reset_copy("control_reset")
+    w("  wire in_reset = rst || control_reset;")
     w("  assign asl_count = kept;")
     w("  assign asl_overflow = dropped;")
-    w("  assign done = state == FINISHED && pixels_out == pixel_count;")
+    w("  assign done = !in_reset && state == FINISHED && pixels_out == pixel_count;")
     w()
 
 
@@ -181,16 +199,18 @@ def pass1(top):
     top.fifo_wires("pending", total(pending_fields))
     top.fifo_wires("carried", total(carried_fields))
     w("  wire compactor_in_fire;")
+    top.reset_copy("sampler_reset")
+    top.reset_copy("compactor_reset")
     sources = dict(slices("stl_in", stl.fields, key=lambda f: "stl." + f.name))
-    produced = top.unit(sampler, sampler)
-    w("  wire stl_more = state == PASS1 && stl_accepted != stl_count;")
+    produced = top.unit(sampler, sampler, "sampler_reset")
+    w("  wire stl_more = !in_reset && state == PASS1 && stl_accepted != stl_count;")
     w("  assign %s_in = %s;" % (sampler, pack(p.unit(sampler).inputs, sources, sampler)))
     w("  assign %s_in_vld = stl_more && stl_in_vld;" % sampler)
     w("  assign stl_in_rdy = stl_more && %s_in_rdy;" % sampler)
     w("  wire stl_fire = stl_in_vld && stl_in_rdy;")
     top.fifo("pending", total(pending_fields), "stl_fire", pack([dataclasses.replace(f, origin="stl." + f.name) for f in pending_fields],
-                                                                  sources, "pending FIFO"), "compactor_in_fire")
-    produced.update(top.unit(compactor, compactor))
+                                                                  sources, "pending FIFO"), "compactor_in_fire", "sampler_reset")
+    produced.update(top.unit(compactor, compactor, "compactor_reset"))
     sources = dict(pending, **produced)
     w("  assign %s_in = %s;" % (compactor, pack(p.unit(compactor).inputs, sources, compactor)))
     w("  assign %s_in_vld = %s_out_vld;" % (compactor, sampler))
@@ -198,7 +218,7 @@ def pass1(top):
     w("  assign compactor_in_fire = %s_in_vld && %s_in_rdy;" % (compactor, compactor))
     top.fifo("carried", total(carried_fields), "compactor_in_fire",
              pack([dataclasses.replace(f, origin="stl." + f.name) for f in carried_fields], pending, "carried FIFO"),
-             "%s_out_vld" % compactor)
+             "%s_out_vld" % compactor, "compactor_reset")
     w("  assign %s_out_rdy = 1'b1;" % compactor)
     sources = dict(carried, **produced)
     if p.asl_write_enable not in sources:
@@ -211,7 +231,7 @@ def pass1(top):
 
 
 def asl_ram(top):
-    """The ASL RAM and the registered entry every lane reads; returns the entry's slices."""
+    """The ASL RAM and the registered entry, `entry`, every lane takes a copy of."""
     asl, w = top.pipeline.record("asl"), top.w
     w("  // The ASL: written in pass 1, read in pass 2 (registered read: block RAM).")
     w("  wire [%d:0] entry;" % (total(asl.fields) - 1))
@@ -222,7 +242,6 @@ def asl_ram(top):
     w("    .write(asl_write), .write_address(kept[ASL_BITS-1:0]), .write_data(asl_word),")
     w("    .read(entry_read), .read_address(entry_read_index[ASL_BITS-1:0]), .read_data(entry));")
     w()
-    return slices("entry", asl.fields, key=lambda f: "asl." + f.name)
 
 
 def group_indexing(top):
@@ -233,16 +252,21 @@ def group_indexing(top):
     pixel = p.record("pixel")
     w("  // Pass 2. Slot s of lane l holds pixel l * SLOTS + s of the group; `slot` is the slot being issued.")
     w("  reg [SLOT_BITS-1:0] slot;")
-    w("  // The lanes run in lockstep: they are copies of one chain whose last ready is tied high, so none")
-    w("  // of them stalls, each takes the item (its slot's pixel against the current entry) in the cycle")
+    w("  // The lanes run in lockstep: they are copies of one chain of free-running units, so none of")
+    w("  // them stalls, each takes the item (its slot's pixel against the current entry) in the cycle")
     w("  // it is offered and returns its sum the same number of cycles later. One credit counter (slots")
     w("  // whose sum is not in flight) therefore stands for every lane, here beside the ASL RAM: the")
     w("  // item advances on it alone, with no AND over the lanes' own counters across the part (the")
-    w("  // routed top's critical path, docs/realtime.md). The simulation checks the lockstep.")
+    w("  // routed top's critical path, docs/realtime.md). Each lane takes the item from registers of")
+    w("  // its own a cycle later (lanes), and lane 0's result returns the credit through a register:")
+    w("  // no net crosses the part between two registers with logic on it. The simulation checks the")
+    w("  // lockstep.")
     w("  reg [SLOT_BITS:0] credit;")
     w("  wire advance = state == ACCUMULATE && credit != 0;")
     w("  wire lanes_idle = credit == SLOTS_WORD[SLOT_BITS:0];")
-    w("  wire [LANES-1:0] lane_ready, lane_result;  // each lane's first ready and last valid")
+    w("  wire [LANES-1:0] lane_issue, lane_ready, lane_result;  // each lane's first valid and ready, and last valid")
+    w("  reg result_returned;")
+    w("  always @(posedge clk) result_returned <= lane_result[0];")
     w("  wire [%d:0] lane_sum [0:LANES-1];" % (total(p.record("sum").fields) - 1))
     for name in ("load", "out"):
         w("  wire [LANE_BITS-1:0] %s_lane = %s_index[SLOT_BITS+LANE_BITS-1:SLOT_BITS];" % (name, name))
@@ -252,26 +276,27 @@ def group_indexing(top):
     w("  // the group RAM through pixel_fire (the 12-lane top's critical path, docs/realtime.md).")
     w("  // pixels_loaded moves only on pixel_fire, and pixel_count is held from reset on.")
     w("  reg group_full, all_pixels_loaded;")
-    w("  assign pixel_in_rdy = state == LOAD && !group_full && !all_pixels_loaded;")
+    w("  assign pixel_in_rdy = !in_reset && state == LOAD && !group_full && !all_pixels_loaded;")
     w("  wire pixel_fire = pixel_in_vld && pixel_in_rdy;")
     w("  wire group_start = state == LOAD && (group_full || all_pixels_loaded);")
-    w("  always @(posedge clk) all_pixels_loaded <= (rst ? 32'd0 : pixels_loaded + {31'd0, pixel_fire}) == pixel_count;")
+    w("  always @(posedge clk) all_pixels_loaded <= (control_reset ? 32'd0 : pixels_loaded + {31'd0, pixel_fire}) == pixel_count;")
     w("`ifndef SYNTHESIS")
     w("  always @(posedge clk)")
-    w("    if (!rst && (group_full != (load_index == GROUP) || all_pixels_loaded != (pixels_loaded == pixel_count)))")
+    w("    if (!in_reset && (group_full != (load_index == GROUP) || all_pixels_loaded != (pixels_loaded == pixel_count)))")
     w("      $fatal(1, \"sss_top: a load flag left its counter (group_full %b, all_pixels_loaded %b)\", group_full, all_pixels_loaded);")
     w("`endif")
-    w("  // The lanes restart a cycle after group_start, in FETCH, where none of them issues: from a")
-    w("  // register, not from the group counters' comparators, as it fans out to every lane.")
+    w("  // The lanes restart a cycle after group_start, in FETCH, where none of them issues (each lane")
+    w("  // from its own copy, a cycle later still: before its first item, in ACCUMULATE's first")
+    w("  // cycle): from a register, not from the group counters' comparators.")
     w("  reg lanes_restart;")
-    w("  always @(posedge clk) lanes_restart <= rst || group_start;")
+    w("  always @(posedge clk) lanes_restart <= control_reset || group_start;")
     w("  always @(posedge clk)")
-    w("    if (rst || lanes_restart) credit <= SLOTS_WORD[SLOT_BITS:0];")
-    w("    else credit <= credit - {{SLOT_BITS{1'b0}}, advance} + {{SLOT_BITS{1'b0}}, lane_result[0]};")
+    w("    if (control_reset || lanes_restart) credit <= SLOTS_WORD[SLOT_BITS:0];")
+    w("    else credit <= credit - {{SLOT_BITS{1'b0}}, advance} + {{SLOT_BITS{1'b0}}, result_returned};")
     w("`ifndef SYNTHESIS")
     w("  always @(posedge clk)")
-    w("    if (!rst && ((advance && !(&lane_ready)) || lane_result != {LANES{lane_result[0]}}))")
-    w("      $fatal(1, \"sss_top: the lanes left lockstep (ready %b, result %b)\", lane_ready, lane_result);")
+    w("    if (!in_reset && ((lane_issue & ~lane_ready) != 0 || lane_result != {LANES{lane_result[0]}}))")
+    w("      $fatal(1, \"sss_top: the lanes left lockstep (issue %b, ready %b, result %b)\", lane_issue, lane_ready, lane_result);")
     w("`endif")
     pixel_slices = slices("pixel_in", pixel.fields, key=lambda f: "pixel." + f.name)
     output = p.units_of("output")[0]
@@ -279,16 +304,17 @@ def group_indexing(top):
     w("  reg [%d:0] group_pixels [0:GROUP-1];  // %s, for the output stage" % (total(fields) - 1, ", ".join(f.name for f in fields)))
     w("  always @(posedge clk) if (pixel_fire) group_pixels[load_index[INDEX_BITS-1:0]] <= %s;"
       % pack([dataclasses.replace(f, origin="pixel." + f.name) for f in fields], pixel_slices, "the group's pixels"))
-    w("  // The lanes' slot buffers are written a cycle after the pixel is taken, from registers: the")
-    w("  // write enable fans out to every lane, and from pixel_in_rdy's comparators it was the routed")
-    w("  // top's critical path (docs/realtime.md). The lanes read their slots from FETCH on, at least")
-    w("  // two cycles after the last pixel is taken (group_start, then lanes_restart).")
+    w("  // The lanes' slot buffers are written from registers, here a cycle after the pixel is taken")
+    w("  // and in each lane a cycle later (lanes): the write enable fans out to every lane, and from")
+    w("  // pixel_in_rdy's comparators it was the routed top's critical path (docs/realtime.md). The last")
+    w("  // pixel is in its slot two cycles after it is taken; the lanes first read their slots four")
+    w("  // cycles after (group_start, FETCH, ACCUMULATE's first advance, then a lane's copy of it).")
     w("  reg lane_pixel_write;")
     w("  reg [LANE_BITS-1:0] lane_pixel_lane;")
     w("  reg [SLOT_BITS-1:0] lane_pixel_slot;")
     w("  reg [%d:0] lane_pixel_in;" % (total(pixel.fields) - 1))
     w("  always @(posedge clk) begin")
-    w("    lane_pixel_write <= pixel_fire && !rst;")
+    w("    lane_pixel_write <= pixel_fire && !control_reset;")
     w("    lane_pixel_lane <= load_lane;")
     w("    lane_pixel_slot <= load_slot;")
     w("    lane_pixel_in <= pixel_in;")
@@ -297,7 +323,7 @@ def group_indexing(top):
     return slices("lane_pixel_in", pixel.fields, key=lambda f: "pixel." + f.name)
 
 
-def lanes(top, entry, pixel_slices):
+def lanes(top, pixel_slices):
     """LANES copies of the lane: its slots' pixel fields, its units chained by origin, a FIFO that
     carries the entry's fields to the units after the first, and the slots' running sums."""
     p, w = top.pipeline, top.w
@@ -312,29 +338,41 @@ def lanes(top, entry, pixel_slices):
     for u in chain[1:]:
         if origins_from(u.inputs, "pixel"):
             raise ValueError("pipeline top: lane unit %s takes pixel fields; only the lane's first unit can" % u.name)
+    pixel_width, entry_width = total(lane_pixel_fields), total(asl.fields)
     w("  genvar lane;")
     w("  generate for (lane = 0; lane < LANES; lane = lane + 1) begin : lanes")
-    w("%sreg [%d:0] pixels [0:SLOTS-1];  // %s of each slot's pixel" % (i, total(lane_pixel_fields) - 1,
-                                                                       ", ".join(f.name for f in lane_pixel_fields)))
+    w("%s// This lane's copies of what every lane takes: its reset and restart, the pixel written into" % i)
+    w("%s// a slot, and the item issued (the entry, the slot and its valid), each a cycle late." % i)
     w("%slocalparam [31:0] LANE_WORD = lane;" % i)
-    w("%salways @(posedge clk) if (lane_pixel_write && lane_pixel_lane == LANE_WORD[LANE_BITS-1:0]) pixels[lane_pixel_slot] <= %s;"
-      % (i, pack([dataclasses.replace(f, origin="pixel." + f.name) for f in lane_pixel_fields], pixel_slices, "a lane's pixels")))
+    top.reset_copy("lane_reset", indent=i)
+    top.copy_register("reg lane_restart;", ["lane_restart <= lanes_restart;"], indent=i)
+    top.copy_register("reg slot_write; reg [SLOT_BITS-1:0] slot_write_index; reg [%d:0] slot_write_pixel;" % (pixel_width - 1),
+                      ["slot_write <= lane_pixel_write && lane_pixel_lane == LANE_WORD[LANE_BITS-1:0];",
+                       "slot_write_index <= lane_pixel_slot;",
+                       "slot_write_pixel <= %s;" % pack([dataclasses.replace(f, origin="pixel." + f.name) for f in lane_pixel_fields],
+                                                        pixel_slices, "a lane's pixels")], indent=i)
+    top.copy_register("reg issue; reg [SLOT_BITS-1:0] issue_index; reg [%d:0] issue_entry;" % (entry_width - 1),
+                      ["issue <= advance;", "issue_index <= slot;", "issue_entry <= entry;"], indent=i)
+    w("%sreg [%d:0] pixels [0:SLOTS-1];  // %s of each slot's pixel" % (i, pixel_width - 1, ", ".join(f.name for f in lane_pixel_fields)))
+    w("%salways @(posedge clk) if (slot_write) pixels[slot_write_index] <= slot_write_pixel;" % i)
     sources = {}
     for u in chain:
-        sources.update(top.unit(u.name, u.name, indent=i))
-    w("%swire [%d:0] slot_pixel = pixels[slot];" % (i, total(lane_pixel_fields) - 1))
-    first_sources = dict(entry, **slices("slot_pixel", lane_pixel_fields, key=lambda f: "pixel." + f.name))
+        sources.update(top.unit(u.name, u.name, "lane_reset", indent=i))
+    w("%swire [%d:0] slot_pixel = pixels[issue_index];" % (i, pixel_width - 1))
+    lane_entry = slices("issue_entry", asl.fields, key=lambda f: "asl." + f.name)
+    first_sources = dict(lane_entry, **slices("slot_pixel", lane_pixel_fields, key=lambda f: "pixel." + f.name))
     w("%sassign %s_in = %s;" % (i, first.name, pack(first.inputs, first_sources, first.name)))
-    w("%sassign %s_in_vld = advance;" % (i, first.name))
+    w("%sassign %s_in_vld = issue;" % (i, first.name))
+    w("%sassign lane_issue[lane] = issue;" % i)
     w("%sassign lane_ready[lane] = %s_in_rdy;" % (i, first.name))
     w("%sassign lane_result[lane] = %s_out_vld;" % (i, last.name))
     w("%swire last_fire = %s_in_vld && %s_in_rdy;" % (i, last.name, last.name))
     later = dict(sources)
     if later_asl_fields:
         top.fifo_wires("entry", total(later_asl_fields), indent=i)
-        top.fifo("entry", total(later_asl_fields), "advance",
-                 pack([dataclasses.replace(f, origin="asl." + f.name) for f in later_asl_fields], entry, "a lane's entry FIFO"),
-                 "last_fire", indent=i, log2_depth="SLOT_BITS")
+        top.fifo("entry", total(later_asl_fields), "issue",
+                 pack([dataclasses.replace(f, origin="asl." + f.name) for f in later_asl_fields], lane_entry, "a lane's entry FIFO"),
+                 "last_fire", "lane_reset", indent=i, log2_depth="SLOT_BITS")
         later.update(slices("entry_head", later_asl_fields, key=lambda f: "asl." + f.name))
     w("%sreg [%d:0] sums [0:SLOTS-1];" % (i, total(sum_record.fields) - 1))
     w("%sreg [SLOT_BITS-1:0] issue_slot, result_slot;" % i)
@@ -346,10 +384,14 @@ def lanes(top, entry, pixel_slices):
         w("%sassign %s_in_vld = %s_out_vld;" % (i, downstream.name, upstream.name))
         w("%sassign %s_out_rdy = %s_in_rdy;" % (i, upstream.name, downstream.name))
     w("%sassign %s_out_rdy = 1'b1;" % (i, last.name))
-    w("%sassign lane_sum[lane] = sums[out_slot];" % i)
+    w("%s// The output stage reads the sums through this lane's copy of the slot, into a register." % i)
+    top.copy_register("reg [SLOT_BITS-1:0] read_slot;", ["read_slot <= out_slot;"], indent=i)
+    w("%sreg [%d:0] read_sum;" % (i, total(sum_record.fields) - 1))
+    w("%sassign lane_sum[lane] = read_sum;" % i)
     w("%salways @(posedge clk) begin" % i)
+    w("%s  read_sum <= sums[read_slot];" % i)
     w("%s  if (%s_out_vld) sums[result_slot] <= %s_out;" % (i, last.name, last.name))
-    w("%s  if (rst || lanes_restart) begin" % i)
+    w("%s  if (lane_reset || lane_restart) begin" % i)
     w("%s    issue_slot <= 0;" % i)
     w("%s    result_slot <= 0;" % i)
     w("%s    first_entry <= 1'b1;" % i)
@@ -365,43 +407,73 @@ def lanes(top, entry, pixel_slices):
     w()
 
 
+# The cycles from a pixel's issue in OUTPUT to the output stage's input: a lane's copy of the slot,
+# the lane's registered read of its sum, the registered lane multiplexer. hls/pipeline/schedule.h
+# counts them (phase last_output), and the output FIFO holds them (scripts/xls_flow.py).
+OUTPUT_READ_CYCLES = 3
+
+
 def output_stage(top):
-    """The output stage, shared by the lanes: each pixel's sum and pixel fields, in pixel order."""
+    """The output stage, shared by the lanes: each pixel's sum and pixel fields, in pixel order.
+    A pixel is issued in OUTPUT (out_index) and reaches the stage OUTPUT_READ_CYCLES later: the
+    12-lane top's critical path ran from out_index through a lane's sum RAM and the multiplexer of
+    the lanes to the stage (1.4 ns of logic, 14.7 of routing, docs/realtime.md)."""
     p, w = top.pipeline, top.w
     output, pixel, sum_record = p.units_of("output")[0], p.record("pixel"), p.record("sum")
     w("  // The output stage, shared by the lanes: the sum and pixel fields of each pixel in pixel order.")
-    produced = top.unit(output.name, "output")
+    top.reset_copy("output_reset")
+    produced = top.unit(output.name, "output", "output_reset")
     width = total(sum_record.fields)
+    fields, _ = record_slice(pixel, origins_from(output.inputs, "pixel"), "")
+    pixel_width = total(fields)
+    # The output stage runs free (it cannot stall: scripts/flow/xls_units.py codegen_options), and
+    # l_sss_out may: its results go into a FIFO, and a pixel is issued only with a credit, one for
+    # each place in the FIFO that no pixel already on its way or held there takes.
+    depth_bits = top.output_fifo_log2_depth
+    w("  // Credits: the output FIFO's places not owed to a pixel on its way to it or held in it.")
+    w("  reg [%d:0] output_credit;" % depth_bits)
+    w("  wire output_pop = l_sss_out_vld && l_sss_out_rdy;")
+    w("  wire output_issue = state == OUTPUT && out_index != group_size && output_credit != 0;")
+    w("  always @(posedge clk)")
+    w("    if (control_reset) output_credit <= %d'd%d;" % (depth_bits + 1, 1 << depth_bits))
+    w("    else output_credit <= output_credit - {%d'd0, output_issue} + {%d'd0, output_pop};" % (depth_bits, depth_bits))
     w("  // kept is final once pass 1 is over, cycles before any OUTPUT: its comparison with zero comes")
     w("  // from a register, not from a 32-bit comparator in front of the lanes' multiplexer.")
     w("  reg asl_empty;")
     w("  always @(posedge clk) asl_empty <= kept == 0;")
-    w("  wire [%d:0] out_sum = asl_empty ? %d'd0 : lane_sum[out_lane];" % (width - 1, width))
-    fields, _ = record_slice(pixel, origins_from(output.inputs, "pixel"), "")
-    w("  wire [%d:0] out_pixel = group_pixels[out_index[INDEX_BITS-1:0]];" % (total(fields) - 1))
+    w("  // Issued (cycle 0), each lane's read_slot (1), its read_sum (2), the multiplexed sum (3). The")
+    w("  // group's sums and pixels stay until the next group's LOAD, after the last pixel is issued.")
+    w("  reg [%d:1] read_valid;" % OUTPUT_READ_CYCLES)
+    w("  reg [LANE_BITS-1:0] read_lane [1:2];")
+    w("  reg [%d:0] read_pixel [1:%d];" % (pixel_width - 1, OUTPUT_READ_CYCLES))
+    w("  reg [%d:0] out_sum;" % (width - 1))
+    w("  always @(posedge clk) begin")
+    w("    read_valid <= output_reset ? %d'd0 : {read_valid[%d:1], output_issue};" % (OUTPUT_READ_CYCLES, OUTPUT_READ_CYCLES - 1))
+    w("    read_lane[1] <= out_lane;")
+    w("    read_lane[2] <= read_lane[1];")
+    w("    read_pixel[1] <= group_pixels[out_index[INDEX_BITS-1:0]];")
+    w("    read_pixel[2] <= read_pixel[1];")
+    w("    read_pixel[3] <= read_pixel[2];")
+    w("    out_sum <= asl_empty ? %d'd0 : lane_sum[read_lane[2]];" % width)
+    w("  end")
+    w("  wire [%d:0] out_pixel = read_pixel[%d];" % (pixel_width - 1, OUTPUT_READ_CYCLES))
     sources = dict(slices("out_sum", sum_record.fields, key=lambda f: "sum." + f.name))
     sources.update(slices("out_pixel", fields, key=lambda f: "pixel." + f.name))
     w("  assign output_in = %s;" % pack(output.inputs, sources, output.name))
+    w("  assign output_in_vld = read_valid[%d];" % OUTPUT_READ_CYCLES)
+    w("`ifndef SYNTHESIS")
+    w("  always @(posedge clk)")
+    w("    if (!in_reset && output_in_vld && !output_in_rdy) $fatal(1, \"sss_top: the output stage did not take a pixel\");")
+    w("`endif")
     l_sss = p.record("l_sss")
     if [f.origin for f in l_sss.fields] != ["%s.%s" % (output.name, f.name) for f in output.outputs]:
         raise ValueError("pipeline top: l_sss must be the outputs of %s in order" % output.name)
-    # The output stage runs free (it cannot stall: scripts/flow/xls_units.py codegen_options), and
-    # l_sss_out may: its results go into a FIFO, and a pixel enters the stage only with a credit,
-    # one for each place in the FIFO that no pixel already in the stage or the FIFO holds.
-    depth_bits = top.output_fifo_log2_depth
-    w("  // Credits: the output FIFO's places not owed to a pixel in the output stage or held in it.")
-    w("  reg [%d:0] output_credit;" % depth_bits)
-    w("  wire output_pop = l_sss_out_vld && l_sss_out_rdy;")
-    w("  assign output_in_vld = state == OUTPUT && out_index != group_size && output_credit != 0;")
-    w("  wire output_fire = output_in_vld && output_in_rdy;")
-    w("  always @(posedge clk)")
-    w("    if (rst) output_credit <= %d'd%d;" % (depth_bits + 1, 1 << depth_bits))
-    w("    else output_credit <= output_credit - {%d'd0, output_fire} + {%d'd0, output_pop};" % (depth_bits, depth_bits))
     top.fifo_wires("output_results", total(output.outputs))
-    top.fifo("output_results", total(output.outputs), "output_out_vld", "output_out", "output_pop", log2_depth=depth_bits)
+    top.fifo("output_results", total(output.outputs), "output_out_vld", "output_out", "output_pop", "output_reset",
+             log2_depth=depth_bits)
     w("  assign output_out_rdy = 1'b1;")
     w("  assign l_sss_out = output_results_head;")
-    w("  assign l_sss_out_vld = !output_results_empty;")
+    w("  assign l_sss_out_vld = !in_reset && !output_results_empty;")
     w()
     return produced
 
@@ -417,7 +489,7 @@ def sequencer(top, pass1_done):
     w("  assign entry_read = (state == FETCH && kept != 0) || (advance && slot == LAST_SLOT && !on_last_entry);")
     w("  assign entry_read_index = state == FETCH ? 32'd0 : entry_index + 1;")
     w("  always @(posedge clk) begin")
-    w("    if (rst) begin")
+    w("    if (control_reset) begin")
     w("      state <= PASS1;")
     for counter in ("stl_accepted", "stl_finished", "kept", "dropped", "pixels_loaded", "pixels_out", "load_index", "out_index",
                     "group_size", "entry_index", "slot", "on_last_entry", "group_full"):
@@ -458,7 +530,7 @@ def sequencer(top, pass1_done):
     w("        end")
     w("        DRAIN: if (lanes_idle) state <= OUTPUT;")
     w("        OUTPUT: begin")
-    w("          if (output_fire) out_index <= out_index + 1;")
+    w("          if (output_issue) out_index <= out_index + 1;")
     w("          if (out_index == group_size) begin")
     w("            load_index <= 0;")
     w("            group_full <= 0;")
@@ -482,9 +554,9 @@ def generate_top(pipeline, slots, fifo_log2_depth, output_fifo_log2_depth):
     top = Top(pipeline, slots, fifo_log2_depth, output_fifo_log2_depth)
     module_header(top)
     pass1_done = pass1(top)
-    entry = asl_ram(top)
+    asl_ram(top)
     pixel_slices = group_indexing(top)
-    lanes(top, entry, pixel_slices)
+    lanes(top, pixel_slices)
     output_stage(top)
     sequencer(top, pass1_done)
     return "\n".join(top.lines) + "\n"
