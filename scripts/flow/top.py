@@ -18,9 +18,10 @@ in the description reaches its RAM, FIFO and consumers without a change here.
            pixel sums the entries in ASL order, as the C-simulation does. Then the shared
            output stage turns each pixel's sum into l_sss_out, in pixel order.
 
-Frame protocol: after reset, hold stl_count and pixel_count; stream stl_count records into
-stl_in, then pixel_count records into pixel_in (accepted once pass 1 is over); pixel_count
-records leave l_sss_out; `done` rises after the last. A new frame starts with a reset.
+Frame protocol: set stl_count and pixel_count while rst is high and hold them through the frame;
+stream stl_count records into stl_in, then pixel_count records into pixel_in (accepted once pass
+1 is over); pixel_count records leave l_sss_out; `done` rises after the last. A new frame starts
+with a reset (at least one cycle); the ports open in the second cycle after rst falls.
 
 Each function below emits one block of the hardware, in the order of the data flow.
 """
@@ -127,7 +128,7 @@ class Top:
 
     def reset_copy(self, name, indent="  "):
         """A copy of rst for one region of the top (copy_register). Every copy is rst one cycle
-        late, so the whole top sees one reset: in_reset holds the ports' handshakes meanwhile."""
+        late, so the whole top sees one reset, a cycle after rst."""
         self.copy_register("reg %s;" % name, ["%s <= rst;" % name], indent)
 
 
@@ -171,12 +172,15 @@ def module_header(top):
     w("  reg [2:0] state;")
     w("  reg [31:0] stl_accepted, stl_finished, kept, dropped, pixels_loaded, pixels_out, group_size, load_index, out_index;")
     w("  // rst reaches every unit's valid bits: one net across the part. Each region takes a copy of")
-    w("  // its own (reset_copy), a cycle late; until the copies are set the ports take nothing.")
+    w("  // its own (reset_copy), a cycle late. The ports take and give nothing while the copies are")
+    w("  // set; what they exchange while rst is high, the copies then clear.")
     top.reset_copy("control_reset")
-    w("  wire in_reset = rst || control_reset;")
+    w("`ifndef SYNTHESIS")
+    w("  wire in_reset = rst || control_reset;  // the checks below wait for the copies")
+    w("`endif")
     w("  assign asl_count = kept;")
     w("  assign asl_overflow = dropped;")
-    w("  assign done = !in_reset && state == FINISHED && pixels_out == pixel_count;")
+    w("  assign done = !control_reset && state == FINISHED && pixels_out == pixel_count;")
     w()
 
 
@@ -203,11 +207,22 @@ def pass1(top):
     top.reset_copy("compactor_reset")
     sources = dict(slices("stl_in", stl.fields, key=lambda f: "stl." + f.name))
     produced = top.unit(sampler, sampler, "sampler_reset")
-    w("  wire stl_more = !in_reset && state == PASS1 && stl_accepted != stl_count;")
+    w("  // \"An STL record is still to come\" (PASS1, stl_accepted != stl_count) from a register: its")
+    w("  // 32-bit comparator reached every input enable of the sampler (the routed 12-lane top's")
+    w("  // critical path, docs/realtime.md). Set as the reset's copies fall, cleared on the last record.")
+    w("  reg stl_more;")
+    w("  wire stl_fire;")
+    w("  always @(posedge clk)")
+    w("    stl_more <= !rst && (control_reset ? stl_count != 0 : stl_more && !(stl_fire && stl_accepted + 1 == stl_count));")
+    w("`ifndef SYNTHESIS")
+    w("  always @(posedge clk)")
+    w("    if (!in_reset && stl_more != (state == PASS1 && stl_accepted != stl_count))")
+    w("      $fatal(1, \"sss_top: stl_more left its counter\");")
+    w("`endif")
     w("  assign %s_in = %s;" % (sampler, pack(p.unit(sampler).inputs, sources, sampler)))
     w("  assign %s_in_vld = stl_more && stl_in_vld;" % sampler)
     w("  assign stl_in_rdy = stl_more && %s_in_rdy;" % sampler)
-    w("  wire stl_fire = stl_in_vld && stl_in_rdy;")
+    w("  assign stl_fire = stl_in_vld && stl_in_rdy;")
     top.fifo("pending", total(pending_fields), "stl_fire", pack([dataclasses.replace(f, origin="stl." + f.name) for f in pending_fields],
                                                                   sources, "pending FIFO"), "compactor_in_fire", "sampler_reset")
     produced.update(top.unit(compactor, compactor, "compactor_reset"))
@@ -276,7 +291,7 @@ def group_indexing(top):
     w("  // the group RAM through pixel_fire (the 12-lane top's critical path, docs/realtime.md).")
     w("  // pixels_loaded moves only on pixel_fire, and pixel_count is held from reset on.")
     w("  reg group_full, all_pixels_loaded;")
-    w("  assign pixel_in_rdy = !in_reset && state == LOAD && !group_full && !all_pixels_loaded;")
+    w("  assign pixel_in_rdy = !control_reset && state == LOAD && !group_full && !all_pixels_loaded;")
     w("  wire pixel_fire = pixel_in_vld && pixel_in_rdy;")
     w("  wire group_start = state == LOAD && (group_full || all_pixels_loaded);")
     w("  always @(posedge clk) all_pixels_loaded <= (control_reset ? 32'd0 : pixels_loaded + {31'd0, pixel_fire}) == pixel_count;")
@@ -473,7 +488,7 @@ def output_stage(top):
              log2_depth=depth_bits)
     w("  assign output_out_rdy = 1'b1;")
     w("  assign l_sss_out = output_results_head;")
-    w("  assign l_sss_out_vld = !in_reset && !output_results_empty;")
+    w("  assign l_sss_out_vld = !control_reset && !output_results_empty;")
     w()
     return produced
 
