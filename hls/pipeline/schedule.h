@@ -123,12 +123,12 @@ struct Phase {
 inline std::vector<Phase> top_phases() {
   return {
       // The top's copies of the reset, then the STL streams through, then the last entry leaves
-      // the compactor; two cycles hand over.
-      {"stream_stl", false, false, 3, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
+      // the compactor (taken from the sampler through a register); two cycles hand over.
+      {"stream_stl", false, false, 4, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
       // LOAD: a pixel a cycle, and the cycle that sees the group complete.
       {"load", true, false, 1, 0, 1, 0, {}, "pass2"},
-      // FETCH: the first ASL word is read.
-      {"fetch", true, false, 1, 0, 0, 0, {}, "pass2"},
+      // FETCH: the first ASL word is read; FETCH_AHEAD: it is taken, and the second one read.
+      {"fetch", true, false, 2, 0, 0, 0, {}, "pass2"},
       // ACCUMULATE: every entry to every slot.
       {"accumulate", true, true, 0, 0, 0, 1, {}, "pass2"},
       // DRAIN: the last item reaches the lanes (their copies of it) and leaves their chain, and its

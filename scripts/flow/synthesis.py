@@ -73,10 +73,14 @@ def harness_module(verilog, name):
     """A standalone kernel has more ports than an ECP5 package has pins, so place and route runs
     on a harness, module <name>_harness: a shift register loads every input bit from one pin, and
     a second one, loaded in parallel from every output bit, shifts them out through one pin (each
-    bit stays observable, so synthesis keeps all of the kernel). The kernel's ports are registered
-    inside, so the harness adds no logic to the kernel's own timing paths. rst is registered too:
-    sss_top starts each frame with a reset, so its net is a timed path of the design (from a pin,
-    nextpnr leaves it untimed). `verilog` is the text of module `name` (its ports are read from it)."""
+    bit stays observable, so synthesis keeps all of the kernel). Each port of the kernel has a
+    register of its own between it and the shift registers, which run along the part's edge: a
+    path from a port to the kernel's logic then starts (or ends) at a register the placer puts
+    beside that logic, as an integration's registered ports would be, and not at a bit of the
+    chain across the part. The harness adds no logic to the kernel's timing paths. rst is
+    registered too: sss_top starts each frame with a reset, so its net is a timed path of the
+    design (from a pin, nextpnr leaves it untimed). `verilog` is the text of module `name` (its
+    ports are read from it)."""
     ports = module_ports(verilog)
     inputs = [(name_, width) for direction, name_, width in ports if direction == "input" and name_ not in ("clk", "rst")]
     outputs = [(name_, width) for direction, name_, width in ports if direction == "output"]
@@ -88,11 +92,14 @@ def harness_module(verilog, name):
              "  always @(posedge clk) rst_in <= rst;"]
     offset = 0
     for port, width in inputs:
-        lines.append("  wire [%d:0] h_%s = chain[%d:%d];" % (width - 1, port, offset + width - 1, offset))
+        lines.append("  reg [%d:0] h_%s;" % (width - 1, port))
+        lines.append("  always @(posedge clk) h_%s <= chain[%d:%d];" % (port, offset + width - 1, offset))
         offset += width
     for port, width in outputs:
-        lines.append("  wire [%d:0] h_%s;" % (width - 1, port))
-    connections = ", ".join(".%s(h_%s)" % (p, p) for p, _ in inputs + outputs)
+        lines.append("  wire [%d:0] k_%s;" % (width - 1, port))
+        lines.append("  reg [%d:0] h_%s;" % (width - 1, port))
+        lines.append("  always @(posedge clk) h_%s <= k_%s;" % (port, port))
+    connections = ", ".join([".%s(h_%s)" % (p, p) for p, _ in inputs] + [".%s(k_%s)" % (p, p) for p, _ in outputs])
     lines.append("  %s kernel(.clk(clk), .rst(rst_in), %s);" % (name, connections))
     lines.append("  reg [%d:0] shift_out;" % (total_out - 1))
     lines.append("  always @(posedge clk) shift_out <= chain[%d] ? {%s} : shift_out >> 1;"

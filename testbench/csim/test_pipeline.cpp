@@ -170,15 +170,16 @@ TEST_CASE("pipeline: the cycle model follows the top's sequence", "[pipeline]") 
     return pipeline::frame_cycles(phases, latency, lane, {stl, asl, pixels}, {lanes, slots});
   };
   // The closed form of scripts/flow/top.py's sequence, which the flow's frame co-simulation of sss_top
-  // checks (check_hls, check_route): the reset copies, the lanes' copies of the item and the
-  // returned credit, and the output stage's reads are the constants beside the counts.
+  // checks (check_hls, check_route): the reset copies, the compactor's registered input, the ASL
+  // read ahead, the lanes' copies of the item and the returned credit, and the output stage's
+  // reads are the constants beside the counts.
   SECTION("the closed form of the top's sequence") {
     for (const auto& [stl, asl, pixels, lanes, slots] :
          std::vector<std::tuple<long, long, long, int, int>>{{2048, 1500, 711, 4, 16}, {100, 1, 1, 1, 4}, {5000, 333, 4096, 7, 32}}) {
       const long groups = (pixels + lanes * slots - 1) / (lanes * slots);
       const pipeline::FrameCycles c = cycles(stl, asl, pixels, lanes, slots);
-      CHECK(c.pass1 == stl + latency.at("sampler") + latency.at("compactor") + 3);
-      CHECK(c.pass2 == groups * (asl * slots + lane_latency + 6) + 2 * pixels + latency.at("accumulator_output") + 3);
+      CHECK(c.pass1 == stl + latency.at("sampler") + latency.at("compactor") + 4);
+      CHECK(c.pass2 == groups * (asl * slots + lane_latency + 7) + 2 * pixels + latency.at("accumulator_output") + 3);
     }
   }
   SECTION("each ASL entry costs every group `slots` cycles; pass 1 does not see the pixels") {
@@ -189,7 +190,7 @@ TEST_CASE("pipeline: the cycle model follows the top's sequence", "[pipeline]") 
   }
   SECTION("an empty ASL skips the accumulation and the drain") {
     const long groups = (1000 + 63) / 64;
-    CHECK(cycles(300, 0, 1000, 4, 16).pass2 == groups * 3 + 2 * 1000 + latency.at("accumulator_output") + 3);
+    CHECK(cycles(300, 0, 1000, 4, 16).pass2 == groups * 4 + 2 * 1000 + latency.at("accumulator_output") + 3);
   }
   SECTION("the slots hold the lane's loop") {
     CHECK(pipeline::slots_for_lane_latency(10) == 16);
