@@ -13,9 +13,13 @@ module sss_fifo #(parameter WIDTH = 1, parameter LOG2_DEPTH = 4) (
   assign full = write_ptr == {~read_ptr[LOG2_DEPTH], read_ptr[LOG2_DEPTH-1:0]};
 `ifndef SYNTHESIS
   // Where the top relies on a FIFO's depth rather than its full flag (pass 1), an overflow is a
-  // design error: stop the simulation rather than lose an item.
+  // design error: stop the simulation rather than lose an item. Checked once the FIFO has been
+  // reset: sss_top resets it from a copy of rst a cycle late, and from random initial values its
+  // pointers and pushes are arbitrary until then.
+  reg was_reset = 1'b0;
+  always @(posedge clk) if (rst) was_reset <= 1'b1;
   always @(posedge clk)
-    if (!rst && push && full && !pop) $fatal(1, "sss_fifo %m: push into a full FIFO");
+    if (was_reset && !rst && push && full && !pop) $fatal(1, "sss_fifo %m: push into a full FIFO");
 `endif
   always @(posedge clk) begin
     if (push) storage[write_ptr[LOG2_DEPTH-1:0]] <= push_data;
