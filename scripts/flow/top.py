@@ -343,8 +343,6 @@ def group_indexing(top):
     w("`ifndef SYNTHESIS")
     w("  always @(posedge clk)")
     w("    if (!in_reset && advance != (state == ACCUMULATE && credit != 0)) $fatal(1, \"sss_top: advance left the state and the credit\");")
-    w("`endif")
-    w("`ifndef SYNTHESIS")
     w("  always @(posedge clk)")
     w("    if (!in_reset && ((lane_issue & ~lane_ready) != 0 || lane_result != {LANES{lane_result[0]}}))")
     w("      $fatal(1, \"sss_top: the lanes left lockstep (issue %b, ready %b, result %b)\", lane_issue, lane_ready, lane_result);")

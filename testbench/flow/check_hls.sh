@@ -58,7 +58,9 @@ ports = lambda unit, side: json.load(open(os.path.join(d, "vectors", unit, "mani
 word = sum(p["width"] for p in ports("sampler", "in")[:3]) + sum(p["width"] for p in ports("compactor", "out")[1:])
 assert top["glue_xc7"]["bram"] >= math.ceil(top["parameters"]["asl_depth"] * word / 18432), (top["glue_xc7"], word)
 check = report["frame_model"]["cycle_model_check"]
-assert abs(check["error_percent"]) < 1.0, check
+# The phase table counts each cycle of the top's sequence (the reset copies, the reads ahead, the
+# lanes' copies, the output stage's reads): within 2 cycles of the co-simulated frame, not 1 %.
+assert abs(check["modelled_cycles"] - check["cycles"]) <= 2, check
 # Every unit and the top ran from random initial register values (several seeds) and passed the
 # 4-state reset check.
 for name, u in report["units"].items():

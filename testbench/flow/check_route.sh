@@ -24,6 +24,6 @@ path = routed["critical_path"]
 assert path["from"] and path["to"] and path["logic_ns"] + path["routing_ns"] > 0, path
 # The frame model runs at the routed clock, and its cycles match the co-simulated top.
 assert model["clock_mhz"] == routed["fmax_mhz"] and "whole top" in model["clock_source"], model["clock_source"]
-assert abs(model["cycle_model_check"]["error_percent"]) < 1.0, model["cycle_model_check"]
+assert abs(model["cycle_model_check"]["modelled_cycles"] - model["cycle_model_check"]["cycles"]) <= 2, model["cycle_model_check"]
 print("check_route: all checks passed (%.1f MHz, %.0f s)" % (routed["fmax_mhz"], routed["seconds"]))
 PY
