@@ -11,6 +11,8 @@
 #include <numbers>
 #include <random>
 #include <span>
+#include <type_traits>
+#include <utility>
 #include <stdexcept>
 
 #include <xsimd/xsimd.hpp>
@@ -85,7 +87,9 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
       const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
       area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
       if (area[t] > 0.0) {
-        const double longest = std::max({glm::length(p1 - p0), glm::length(p2 - p1), glm::length(p0 - p2)});
+        // The root of the longest squared edge: the longest edge's length, with one square root.
+        const double longest =
+            std::sqrt(std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p1, p2 - p1), glm::dot(p0 - p2, p0 - p2)}));
         const double by_area = std::round(std::sqrt(area[t] / element_area)), by_length = std::ceil(longest / (2.0 * edge));
         cuts[t] = std::clamp(static_cast<int>(std::max(by_area, by_length)), 1, 256);
       }
@@ -103,14 +107,17 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
       const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
       const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
       const int c = cuts[t];
-      const glm::vec3 geometric = glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+      const double element_area = area[t] / (c * c);
       std::size_t next = first[t];
       auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
         const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
         elements.positions[next] = w * p[0] + u * p[1] + v * p[2];
         const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
-        elements.normals[next] = glm::length(normal) > 0.0f ? glm::normalize(normal) : geometric;
-        elements.areas[next++] = area[t] / (c * c);
+        // glm::normalize's arithmetic, its length tested once.
+        const float length2 = glm::dot(normal, normal);
+        elements.normals[next] = length2 > 0.0f ? normal * (1.0f / std::sqrt(length2))
+                                                : glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
+        elements.areas[next++] = element_area;
       };
       for (int i = 0; i < c; ++i)
         for (int j = 0; i + j < c; ++j) {
@@ -176,9 +183,10 @@ struct PointArrays {
 
 // The area elements in cell order, each occupied cell's run padded to whole vectors of kLanes:
 // padding lanes lie beyond every sample (their distance overflows to infinity) and stand for no
-// element (-1). With each occupied cell, its neighbourhood: the cell itself, then its 26
-// neighbours that lie in the grid, in z, y, x order (the grid stays while the samples move, so
-// every pass of nearest_samples reuses them).
+// element (-1). With each occupied cell, its neighbourhood: the cell and its 26 neighbours that
+// lie in the grid, as up to 9 rows along x of up to 3 cells (each row one run of the grid's
+// cells, and so of the samples bucketed by cell), in z, y order. The grid stays while the samples
+// move, so every pass of nearest_samples reuses them.
 struct ElementCells {
   static constexpr int kLanes = static_cast<int>(xsimd::batch<float>::size);
   ElementCells(const AreaElements& elements, const CellGrid& grid) {
@@ -202,55 +210,49 @@ struct ElementCells {
           points.set(occupied[o].first + i, elements.positions[e], elements.normals[e]);
         }
     });
-    std::array<glm::ivec3, 27> offsets;
-    offsets[0] = glm::ivec3(0);
-    int next = 1;
-    for (int dz = -1; dz <= 1; ++dz)
-      for (int dy = -1; dy <= 1; ++dy)
-        for (int dx = -1; dx <= 1; ++dx)
-          if (dx || dy || dz) offsets[next++] = {dx, dy, dz};
-    neighbour_start.push_back(0);
+    row_start.push_back(0);
     for (const Cell& cell : occupied) {
       const glm::ivec3 centre = grid.cell_of(static_cast<std::size_t>(cell.cell));
-      for (const glm::ivec3 offset : offsets) {
-        const glm::ivec3 c = centre + offset;
-        if (glm::all(glm::greaterThanEqual(c, glm::ivec3(0))) && glm::all(glm::lessThan(c, grid.dims())))
-          neighbour_cells.push_back(static_cast<int>(grid.index(c)));
-      }
-      neighbour_start.push_back(static_cast<int>(neighbour_cells.size()));
+      const int x_lo = std::max(centre.x - 1, 0), x_hi = std::min(centre.x + 1, grid.dims().x - 1);
+      for (int z = std::max(centre.z - 1, 0); z <= std::min(centre.z + 1, grid.dims().z - 1); ++z)
+        for (int y = std::max(centre.y - 1, 0); y <= std::min(centre.y + 1, grid.dims().y - 1); ++y)
+          rows.push_back({static_cast<int>(grid.index({x_lo, y, z})), static_cast<int>(grid.index({x_hi, y, z})) + 1});
+      row_start.push_back(static_cast<int>(rows.size()));
     }
   }
   struct Cell {
     int cell, first, count;  // the grid's cell, its run's start and its element count (unpadded)
   };
-  std::span<const int> neighbours(std::size_t o) const {
-    return {neighbour_cells.data() + neighbour_start[o], static_cast<std::size_t>(neighbour_start[o + 1] - neighbour_start[o])};
+  struct Row {
+    int first, end;  // the grid's cells [first, end)
+  };
+  std::span<const Row> neighbourhood(std::size_t o) const {
+    return {rows.data() + row_start[o], static_cast<std::size_t>(row_start[o + 1] - row_start[o])};
   }
   std::vector<Cell> occupied;
   std::vector<int> element;
   PointArrays points;
-  std::vector<int> neighbour_cells, neighbour_start;
+  std::vector<Row> rows;
+  std::vector<int> row_start;
 };
 
-// The samples in the grid's cells, for nearest-sample queries.
+// The samples in the grid's cells, for nearest-sample queries: their positions and normals in
+// cell order as separate arrays, so that a cell's samples are one run of memory, each broadcast
+// from there to a vector of elements.
 class SampleCells {
  public:
-  // Neighbourhoods for the occupied cells of `queried`, the area elements.
-  SampleCells(const CellGrid& grid, const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
-              const ElementCells& queried)
+  SampleCells(const CellGrid& grid, const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals)
       : grid_(grid) {
     grid.bucket(positions, start_, members_);
-    // The positions again in cell order, so that a query reads a cell's samples from one run of memory.
-    for (int s : members_) cell_positions_.push_back(positions[s]);
-    build_neighbourhoods(positions, normals, queried);
+    points_.resize(members_.size());
+    for (std::size_t k = 0; k < members_.size(); ++k) points_.set(k, positions[members_[k]], normals[members_[k]]);
   }
 
-  // The samples of rings 0 and 1 around the elements' i-th occupied cell ([begin, end) of
-  // neighbourhood()): every other sample is more than a cell's width from any point of the cell.
-  int neighbourhood_begin(std::size_t i) const { return near_start_[i]; }
-  int neighbourhood_end(std::size_t i) const { return near_start_[i + 1]; }
-  const PointArrays& neighbourhood() const { return near_; }
-  const std::vector<int>& neighbourhood_members() const { return near_members_; }
+  // The run of points() and members() that holds the samples of grid cells [first, end).
+  int run_begin(int first) const { return start_[first]; }
+  int run_end(int end) const { return start_[end]; }
+  const PointArrays& points() const { return points_; }
+  const std::vector<int>& members() const { return members_; }
 
   // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
   // closer one can remain.
@@ -268,7 +270,7 @@ class SampleCells {
       auto visit = [&](int x0, int y, int z) {
         const std::size_t i = grid_.index({x0, y, z});
         for (int k = start_[i]; k < start_[i + 1]; ++k) {
-          const glm::vec3 d = cell_positions_[k] - x;
+          const glm::vec3 d = glm::vec3(points_.x[k], points_.y[k], points_.z[k]) - x;
           const float d2 = glm::dot(d, d);
           if (d2 < best && accept(members_[k])) best = d2, found = members_[k];
         }
@@ -290,87 +292,80 @@ class SampleCells {
   }
 
  private:
-  // For each occupied cell of the elements, the samples of its neighbourhood, each cell's in
-  // member order: counted, then copied, on the worker threads.
-  void build_neighbourhoods(const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals,
-                            const ElementCells& queried) {
-    const std::size_t cells = queried.occupied.size();
-    near_start_.assign(cells + 1, 0);
-    parallel_for(cells, 512, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t i = begin; i < end; ++i)
-        for (const int source : queried.neighbours(i)) near_start_[i + 1] += start_[source + 1] - start_[source];
-    });
-    for (std::size_t i = 1; i < near_start_.size(); ++i) near_start_[i] += near_start_[i - 1];
-    near_.resize(near_start_.back());
-    near_members_.resize(near_start_.back());
-    parallel_for(cells, 512, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t i = begin; i < end; ++i) {
-        int at = near_start_[i];
-        for (const int source : queried.neighbours(i))
-          for (int k = start_[source]; k < start_[source + 1]; ++k, ++at) {
-            const int s = members_[k];
-            near_.set(at, positions[s], normals[s]);
-            near_members_[at] = s;
-          }
-      }
-    });
-  }
   const CellGrid& grid_;
   std::vector<int> start_, members_;
-  std::vector<glm::vec3> cell_positions_;
-  std::vector<int> near_start_, near_members_;
-  PointArrays near_;
+  PointArrays points_;
 };
 
 // Each element's sample: the nearest whose normal is within a cone of the element's (cos above
 // `min_cosine`), or the nearest one at all. A cell's elements are compared with the samples of its
 // neighbourhood together; an element whose nearest agreeing sample there is farther than a cell's
-// width (a few in 10^4) searches the rings of cells instead.
+// width (about 1 in 200 on the bunny) searches the rings of cells instead.
 // `owner` gets each element's sample; it keeps its memory from one pass to the next.
 void nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
                      const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals, float min_cosine,
                      std::vector<int>& owner) {
   owner.resize(elements.positions.size());
-  const SampleCells samples(grid, positions, normals, element_cells);
+  const SampleCells samples(grid, positions, normals);
   const float reach2 = grid.cell() * grid.cell();
   using Floats = xsimd::batch<float>;
   using Ints = xsimd::batch<int32_t>;
   parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
     for (std::size_t o = begin; o < end; ++o) {
       const ElementCells::Cell& cell = element_cells.occupied[o];
-      for (int first = cell.first; first < cell.first + cell.count; first += ElementCells::kLanes) {
-        // kLanes elements against every sample of the neighbourhood, in its order.
+      // V vectors of kLanes elements against every sample of the neighbourhood, in its order: up
+      // to four at a time, so that their chains of comparisons (each waits for the last) overlap
+      // and each row of cells (a branch the predictor often misses) is walked once for them all.
+      auto compare = [&]<int V>(int first, std::integral_constant<int, V>) {
         const PointArrays& e = element_cells.points;
-        const Floats ex = Floats::load_unaligned(&e.x[first]), ey = Floats::load_unaligned(&e.y[first]),
-                     ez = Floats::load_unaligned(&e.z[first]);
-        const Floats enx = Floats::load_unaligned(&e.nx[first]), eny = Floats::load_unaligned(&e.ny[first]),
-                     enz = Floats::load_unaligned(&e.nz[first]);
-        Floats best(std::numeric_limits<float>::max());
-        Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
-        const PointArrays& s = samples.neighbourhood();
-        for (int k = samples.neighbourhood_begin(o); k < samples.neighbourhood_end(o); ++k) {
-          // The same sums as glm::dot in the ring search, so both give the same nearest sample.
-          const Floats dx = s.x[k] - ex, dy = s.y[k] - ey, dz = s.z[k] - ez;
-          const Floats d2 = dx * dx + dy * dy + dz * dz;
-          const auto closer = (d2 < best) & (s.nx[k] * enx + s.ny[k] * eny + s.nz[k] * enz > min_cosine);
-          best = xsimd::select(closer, d2, best);
-          found = xsimd::select(closer, Floats(std::bit_cast<float>(samples.neighbourhood_members()[k])), found);
+        Floats ex[V], ey[V], ez[V], enx[V], eny[V], enz[V], best[V], found[V];
+        for (int v = 0; v < V; ++v) {
+          const int at = first + v * ElementCells::kLanes;
+          ex[v] = Floats::load_unaligned(&e.x[at]), ey[v] = Floats::load_unaligned(&e.y[at]), ez[v] = Floats::load_unaligned(&e.z[at]);
+          enx[v] = Floats::load_unaligned(&e.nx[at]), eny[v] = Floats::load_unaligned(&e.ny[at]), enz[v] = Floats::load_unaligned(&e.nz[at]);
+          best[v] = Floats(std::numeric_limits<float>::max());
+          found[v] = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
         }
-        alignas(64) float best_d2[ElementCells::kLanes];
-        alignas(64) int32_t best_sample[ElementCells::kLanes];
-        best.store_aligned(best_d2);
-        xsimd::bitwise_cast<Ints>(found).store_aligned(best_sample);
-        for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - first); ++i) {
-          const int element = element_cells.element[first + i];
-          if (best_sample[i] >= 0 && best_d2[i] <= reach2) {
-            owner[element] = best_sample[i];
-            continue;
+        const PointArrays& s = samples.points();
+        for (const ElementCells::Row row : element_cells.neighbourhood(o))
+          for (int k = samples.run_begin(row.first); k < samples.run_end(row.end); ++k) {
+            const Floats sx(s.x[k]), sy(s.y[k]), sz(s.z[k]), snx(s.nx[k]), sny(s.ny[k]), snz(s.nz[k]);
+            const Floats sample(std::bit_cast<float>(samples.members()[k]));
+            for (int v = 0; v < V; ++v) {
+              // The same sums as glm::dot in the ring search, so both give the same nearest sample.
+              const Floats dx = sx - ex[v], dy = sy - ey[v], dz = sz - ez[v];
+              const Floats d2 = dx * dx + dy * dy + dz * dz;
+              const auto closer = (d2 < best[v]) & (snx * enx[v] + sny * eny[v] + snz * enz[v] > min_cosine);
+              best[v] = xsimd::select(closer, d2, best[v]);
+              found[v] = xsimd::select(closer, sample, found[v]);
+            }
           }
-          const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
-          const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
-          owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
+        for (int v = 0; v < V; ++v) {
+          const int at = first + v * ElementCells::kLanes;
+          alignas(64) float best_d2[ElementCells::kLanes];
+          alignas(64) int32_t best_sample[ElementCells::kLanes];
+          best[v].store_aligned(best_d2);
+          xsimd::bitwise_cast<Ints>(found[v]).store_aligned(best_sample);
+          for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - at); ++i) {
+            const int element = element_cells.element[at + i];
+            if (best_sample[i] >= 0 && best_d2[i] <= reach2) {
+              owner[element] = best_sample[i];
+              continue;
+            }
+            const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
+            const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
+            owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
+          }
         }
-      }
+      };
+      const int end_of_cell = cell.first + cell.count;
+      int first = cell.first;
+      for (; first + 3 * ElementCells::kLanes < end_of_cell; first += 4 * ElementCells::kLanes)
+        compare(first, std::integral_constant<int, 4>());
+      const int left = (end_of_cell - first + ElementCells::kLanes - 1) / ElementCells::kLanes;
+      if (left == 3) compare(first, std::integral_constant<int, 3>());
+      if (left == 2) compare(first, std::integral_constant<int, 2>());
+      if (left == 1) compare(first, std::integral_constant<int, 1>());
     }
   });
 }
@@ -387,16 +382,38 @@ constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 // Each sample's elements, in element order (a counting sort by owner): the sums over a sample's
 // area then run in parallel over the samples and add the same terms in the same order as one
 // loop over all the elements, so they give the same bits whatever the threads.
-// Rebuilt in place after each pass of nearest_samples, its arrays reused.
+// Rebuilt in place after each pass of nearest_samples, its arrays reused. The sort runs over
+// kParts runs of the elements on the worker threads: each run's count per sample, then each
+// run's first place in a sample's list (after the runs before it), then each run's elements put
+// there in their order; the result is the one stable order, whatever the runs.
 struct Membership {
-  explicit Membership(std::size_t samples) : start(samples + 1, 0) {}
+  static constexpr std::size_t kParts = 16;
+  explicit Membership(std::size_t samples) : start(samples + 1, 0), place(kParts * samples) {}
   void assign(const std::vector<int>& owner) {
-    std::fill(start.begin(), start.end(), 0);
-    for (int s : owner) ++start[s + 1];
-    for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
+    const std::size_t n = samples(), part = (owner.size() + kParts - 1) / kParts;
+    auto part_range = [&](std::size_t p) {
+      return std::pair{std::min(p * part, owner.size()), std::min((p + 1) * part, owner.size())};
+    };
+    std::fill(place.begin(), place.end(), 0);
+    parallel_for(kParts, 1, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p) {
+        const auto [first, last] = part_range(p);
+        for (std::size_t e = first; e < last; ++e) ++place[p * n + owner[e]];
+      }
+    });
+    start[0] = 0;
+    for (std::size_t s = 0; s < n; ++s) {
+      int next = start[s];
+      for (std::size_t p = 0; p < kParts; ++p) next += std::exchange(place[p * n + s], next);
+      start[s + 1] = next;
+    }
     element.resize(owner.size());
-    fill.assign(start.begin(), start.end() - 1);
-    for (std::size_t e = 0; e < owner.size(); ++e) element[fill[owner[e]]++] = static_cast<int>(e);
+    parallel_for(kParts, 1, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t p = begin; p < end; ++p) {
+        const auto [first, last] = part_range(p);
+        for (std::size_t e = first; e < last; ++e) element[place[p * n + owner[e]]++] = static_cast<int>(e);
+      }
+    });
   }
   std::size_t samples() const { return start.size() - 1; }
   std::span<const int> of(std::size_t sample) const {
@@ -405,7 +422,7 @@ struct Membership {
   std::vector<int> start, element;
 
  private:
-  std::vector<int> fill;
+  std::vector<int> place;  // per run and sample: its count, then where its next element goes
 };
 
 // Calls body(sample) for every sample from `first`, on the worker threads.
@@ -628,7 +645,6 @@ int largest_fitting_grid(const Mesh& mesh, int capacity) {
   auto occupied_cells = [&](int cells) {
     const glm::vec3 cell = make_grid(box, cells).cell;
     std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
-    int count = 0;
     const Ints last(cells - 1), zero(0), row(cells);
     auto axis = [&](const std::vector<float>& d, std::size_t i, float size) {
       return xsimd::min(xsimd::max(xsimd::batch_cast<int32_t>(xsimd::floor(Floats::load_unaligned(&d[i]) / Floats(size))), zero), last);
@@ -636,11 +652,11 @@ int largest_fitting_grid(const Mesh& mesh, int capacity) {
     alignas(64) int32_t index[kLanes];
     for (std::size_t i = 0; i < padded; i += kLanes) {
       ((axis(z, i, cell.z) * row + axis(y, i, cell.y)) * row + axis(x, i, cell.x)).store_aligned(index);
-      for (const int32_t c : index) {
-        const uint64_t bit = uint64_t{1} << (c % 64);
-        if (!(occupied[c / 64] & bit)) occupied[c / 64] |= bit, ++count;
-      }
+      for (const int32_t c : index) occupied[c / 64] |= uint64_t{1} << (c % 64);
     }
+    // Counted at the end: a test before each set was a branch the predictor missed half the time.
+    int count = 0;
+    for (const uint64_t word : occupied) count += std::popcount(word);
     return count;
   };
   constexpr int kLargest = 512, kBatch = 8;
