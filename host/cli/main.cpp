@@ -2,6 +2,7 @@
 #include "host/cli/commands.h"
 #include "host/support/errors.h"
 #include "host/support/install_paths.h"
+#include "host/support/process_memory.h"
 #include "host/support/provenance.h"
 
 #include <cstdio>
@@ -27,6 +28,7 @@ constexpr const char* kUsage =
 }  // namespace
 
 int main(int argc, char** argv) {
+  sss::keep_freed_memory();
   sss::record_command_line(argc, argv);
   const std::vector<std::string> args(argv + 1, argv + argc);
   if (!args.empty() && args[0] == "--version") {

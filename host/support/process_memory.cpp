@@ -1,11 +1,21 @@
 #include "host/support/process_memory.h"
 
+#include <malloc.h>
+
 #include <fstream>
 #include <string>
 
 namespace sss {
 
+void keep_freed_memory() {
+  // 32 MiB is the largest block glibc lets its heap serve (HEAP_MAX_SIZE / 2 on 64-bit); larger
+  // ones stay separate mappings, returned when freed.
+  mallopt(M_MMAP_THRESHOLD, 32 << 20);
+  mallopt(M_TRIM_THRESHOLD, 1 << 30);
+}
+
 bool reset_peak_resident_memory() {
+  malloc_trim(0);
   std::ofstream clear_refs("/proc/self/clear_refs");
   clear_refs << "5";
   clear_refs.flush();
