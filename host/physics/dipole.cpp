@@ -11,6 +11,8 @@
 #include <string>
 #include <tuple>
 
+#include <xsimd/xsimd.hpp>
+
 namespace sss {
 
 double diffuse_fresnel_reflectance(double eta) {
@@ -171,12 +173,10 @@ const BesselFactors& bessel_factors() {
 // from it, so that Rd is evaluated once per node rather than once per node and table bin. With
 // each node rho, the powers of it that the footprint's Bessel factor takes.
 struct RdLattice {
-  struct Node {
-    double rho = 0.0, inverse = 0.0, inverse_sqrt = 0.0;  // rho, 1 / rho, rho^-1/2
-  };
+  using Nodes = std::array<double, kMaxGaussNodes>;  // a piece's nodes, as vectors
   double piece = 0.0;
   std::vector<std::array<Channels, kMaxGaussNodes>> rd;  // [piece][node], rho * Rd / sigma^2
-  std::vector<std::array<Node, kMaxGaussNodes>> nodes;   // [piece][node]
+  std::vector<Nodes> rho, inverse, inverse_sqrt;          // [piece][node]: rho, 1 / rho, rho^-1/2
 };
 RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double near_radius_mm, double r_max_mm) {
   RdLattice lattice;
@@ -184,11 +184,11 @@ RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_
   const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
   const std::size_t pieces = static_cast<std::size_t>(std::ceil((r_max_mm + 8.0 * sigma_mm) / lattice.piece)) + 1;
   lattice.rd.resize(pieces);
-  lattice.nodes.resize(pieces);
+  for (std::vector<RdLattice::Nodes>* v : {&lattice.rho, &lattice.inverse, &lattice.inverse_sqrt}) v->resize(pieces);
   for (std::size_t j = 0; j < pieces; ++j)
     for (int k = 0; k < kMaxGaussNodes; ++k) {
       const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * lattice.piece;
-      lattice.nodes[j][k] = {rho, 1.0 / rho, 1.0 / std::sqrt(rho)};
+      lattice.rho[j][k] = rho, lattice.inverse[j][k] = 1.0 / rho, lattice.inverse_sqrt[j][k] = 1.0 / std::sqrt(rho);
       for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = far_field_rd(channels[c], near_radius_mm, rho) * rho / (sigma_mm * sigma_mm);
     }
   return lattice;
@@ -211,42 +211,58 @@ Channels annulus_reflectance_shared(const std::array<DipoleChannel, 3>& channels
   const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
   const BesselFactors& bessel = bessel_factors();
   const double decay = std::exp(-h * h / s2);
+  // A piece's 8 nodes as vectors of doubles: the same operations on each node, in the same
+  // order, as one node at a time (so the same bits), but the Horner steps of P, each waiting for
+  // the last, run for 4 nodes at once.
+  using Doubles = xsimd::batch<double>;
+  constexpr std::size_t kLanes = Doubles::size;
+  static_assert(kMaxGaussNodes % kLanes == 0);
   auto footprint = [&](double r_mm) {
     Channels sum{};
     const std::size_t first = static_cast<std::size_t>(std::max(0.0, std::floor((r_mm - 8.0 * sigma_mm) / h)));
     const std::size_t last = std::min(lattice.rd.size(), static_cast<std::size_t>(std::ceil((r_mm + 8.0 * sigma_mm) / h)));
     if (first >= last) return sum;
-    std::array<double, kMaxGaussNodes> gaussian{}, ratio{};
+    alignas(64) std::array<double, kMaxGaussNodes> gaussian{};
+    alignas(64) std::array<double, kMaxGaussNodes> ratio{};
+    alignas(64) std::array<double, kMaxGaussNodes> weight{};
+    alignas(64) std::array<double, kMaxGaussNodes> factor{};
     for (int k = 0; k < kMaxGaussNodes; ++k) {
-      const double d = r_mm - lattice.nodes[first][k].rho;
+      const double d = r_mm - lattice.rho[first][k];
       gaussian[k] = std::exp(-d * d / (2.0 * s2));
       ratio[k] = std::exp((2.0 * d * h - h * h) / (2.0 * s2));
+      weight[k] = rule.weights[k] * 0.5 * h;
     }
     const double x_per_rho = r_mm / s2;
     const double inverse_x_per_inverse_rho = s2 / r_mm;
     const double amplitude = sigma_mm / std::sqrt(2.0 * std::numbers::pi * r_mm);
     // Terms of P: until the last is below 1e-17 at the window's smallest x (larger x need fewer).
-    const double smallest_x = std::max(kBesselAsymptoticFrom, x_per_rho * lattice.nodes[first][0].rho);
+    const double smallest_x = std::max(kBesselAsymptoticFrom, x_per_rho * lattice.rho[first][0]);
     int terms = 1;
     for (double term = 1.0; terms < 30 && term > 1e-17; ++terms) term *= bessel.asymptotic[terms] / smallest_x;
-    for (std::size_t j = first; j < last; ++j)
-      for (int k = 0; k < kMaxGaussNodes; ++k) {
-        const RdLattice::Node& node = lattice.nodes[j][k];
-        const double x = x_per_rho * node.rho;
-        double scaled_i0;
-        if (x < kBesselAsymptoticFrom) {
-          scaled_i0 = scaled_bessel_i0(x);
-        } else {
-          const double t = inverse_x_per_inverse_rho * node.inverse;
-          double series = bessel.coefficient[terms - 1];
-          for (int term = terms - 2; term >= 0; --term) series = series * t + bessel.coefficient[term];
-          scaled_i0 = amplitude * node.inverse_sqrt * series;
+    for (std::size_t j = first; j < last; ++j) {
+      for (std::size_t k = 0; k < kMaxGaussNodes; k += kLanes) {
+        const Doubles x = x_per_rho * Doubles::load_unaligned(&lattice.rho[j][k]);
+        const Doubles t = inverse_x_per_inverse_rho * Doubles::load_unaligned(&lattice.inverse[j][k]);
+        Doubles series(bessel.coefficient[terms - 1]);
+        for (int term = terms - 2; term >= 0; --term) series = series * t + bessel.coefficient[term];
+        Doubles scaled_i0 = amplitude * Doubles::load_unaligned(&lattice.inverse_sqrt[j][k]) * series;
+        if (xsimd::any(x < kBesselAsymptoticFrom)) {
+          alignas(64) std::array<double, kLanes> xs;
+          alignas(64) std::array<double, kLanes> exact;
+          x.store_aligned(xs.data());
+          scaled_i0.store_aligned(exact.data());
+          for (std::size_t lane = 0; lane < kLanes; ++lane)
+            if (xs[lane] < kBesselAsymptoticFrom) exact[lane] = scaled_bessel_i0(xs[lane]);
+          scaled_i0 = Doubles::load_aligned(exact.data());
         }
-        const double factor = rule.weights[k] * 0.5 * h * gaussian[k] * scaled_i0;
-        for (int c = 0; c < 3; ++c) sum[c] += factor * lattice.rd[j][k][c];
-        gaussian[k] *= ratio[k];
-        ratio[k] *= decay;
+        Doubles g = Doubles::load_aligned(&gaussian[k]), q = Doubles::load_aligned(&ratio[k]);
+        (Doubles::load_aligned(&weight[k]) * g * scaled_i0).store_aligned(&factor[k]);
+        (g * q).store_aligned(&gaussian[k]);
+        (q * decay).store_aligned(&ratio[k]);
       }
+      for (int k = 0; k < kMaxGaussNodes; ++k)
+        for (int c = 0; c < 3; ++c) sum[c] += factor[k] * lattice.rd[j][k][c];
+    }
     return sum;
   };
   auto length = [&](double r) { return resolving_piece(channels[0], sigma_mm, r); };
