@@ -48,6 +48,27 @@ def rom_to_block_ram(verilog):
     return verilog
 
 
+def free_running_data_registers(verilog):
+    """XLS loads a stage's data registers only while the stage holds a valid item, or in reset
+    (`assign en = pN_inputs_valid | rst;` and `r <= en ? d : r;`), so rst and each valid bit
+    fan out to every data register of their stage: the sampler's 77 stages' 1,379 registers,
+    its routed critical path (the reset through a valid bit into a register's enable). A unit
+    here never stalls and its consumers take an output only with its valid bit (sss_top and the
+    benches), so every data register loads every cycle instead: the valid bits and their reset
+    are untouched, an item reaches the output in the same cycle with the same bits, and between
+    items the data registers carry what is not valid. Each enable is used only by its stage's
+    registers (checked: anything else makes this stop)."""
+    for enable in re.findall(r"^\s*assign (\w+) = \w+ \| rst;\s*$", verilog, re.M):
+        uses = len(re.findall(r"\b%s\b" % enable, verilog))
+        load = r"^(\s*)(\w+) <= %s \? (.+) : \2;\s*$" % enable
+        loads = len(re.findall(load, verilog, re.M))
+        if uses != loads + 2:  # its declaration, its assignment and the loads
+            raise RuntimeError("free_running_data_registers: %s has other uses than its stage's loads" % enable)
+        verilog = re.sub(load, r"\1\2 <= \3;", verilog, flags=re.M)
+        verilog = re.sub(r"^\s*(?:wire|assign) %s\b[^;]*;\s*\n" % enable, "", verilog, flags=re.M)
+    return verilog
+
+
 def stages_of(verilog):
     """The API returns only the Verilog; a pipeline names its stage registers pN_inputs_valid,
     so the stage count is 1 + the largest N (the measured latency comes from co-simulation)."""
@@ -120,7 +141,7 @@ def unit_verilog(ir_opt, name, clock_ps, delay_model):
     """The unit's Verilog file: module `name` (stream_wrapper), then the pipeline and its product
     modules (named for the unit, not the file: Verilator's -Wall would say so); the ROMs as block
     RAM."""
-    pipeline = rom_to_block_ram(codegen(ir_opt, name, clock_ps, delay_model))
+    pipeline = rom_to_block_ram(free_running_data_registers(codegen(ir_opt, name, clock_ps, delay_model)))
     return (stream_wrapper(name, pipeline) + "\n/* verilator lint_off DECLFILENAME */\n" + pipeline + "\n" +
             product_modules(ir_opt) + "/* verilator lint_on DECLFILENAME */\n")
 
