@@ -11,8 +11,6 @@
 #include <numbers>
 #include <random>
 #include <span>
-#include <type_traits>
-#include <utility>
 #include <stdexcept>
 
 #include <xsimd/xsimd.hpp>
@@ -313,59 +311,40 @@ void nearest_samples(const AreaElements& elements, const ElementCells& element_c
   parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
     for (std::size_t o = begin; o < end; ++o) {
       const ElementCells::Cell& cell = element_cells.occupied[o];
-      // V vectors of kLanes elements against every sample of the neighbourhood, in its order: up
-      // to four at a time, so that their chains of comparisons (each waits for the last) overlap
-      // and each row of cells (a branch the predictor often misses) is walked once for them all.
-      auto compare = [&]<int V>(int first, std::integral_constant<int, V>) {
+      for (int first = cell.first; first < cell.first + cell.count; first += ElementCells::kLanes) {
+        // kLanes elements against every sample of the neighbourhood, in its order.
         const PointArrays& e = element_cells.points;
-        Floats ex[V], ey[V], ez[V], enx[V], eny[V], enz[V], best[V], found[V];
-        for (int v = 0; v < V; ++v) {
-          const int at = first + v * ElementCells::kLanes;
-          ex[v] = Floats::load_unaligned(&e.x[at]), ey[v] = Floats::load_unaligned(&e.y[at]), ez[v] = Floats::load_unaligned(&e.z[at]);
-          enx[v] = Floats::load_unaligned(&e.nx[at]), eny[v] = Floats::load_unaligned(&e.ny[at]), enz[v] = Floats::load_unaligned(&e.nz[at]);
-          best[v] = Floats(std::numeric_limits<float>::max());
-          found[v] = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
-        }
+        const Floats ex = Floats::load_unaligned(&e.x[first]), ey = Floats::load_unaligned(&e.y[first]),
+                     ez = Floats::load_unaligned(&e.z[first]);
+        const Floats enx = Floats::load_unaligned(&e.nx[first]), eny = Floats::load_unaligned(&e.ny[first]),
+                     enz = Floats::load_unaligned(&e.nz[first]);
+        Floats best(std::numeric_limits<float>::max());
+        Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
         const PointArrays& s = samples.points();
         for (const ElementCells::Row row : element_cells.neighbourhood(o))
           for (int k = samples.run_begin(row.first); k < samples.run_end(row.end); ++k) {
-            const Floats sx(s.x[k]), sy(s.y[k]), sz(s.z[k]), snx(s.nx[k]), sny(s.ny[k]), snz(s.nz[k]);
-            const Floats sample(std::bit_cast<float>(samples.members()[k]));
-            for (int v = 0; v < V; ++v) {
-              // The same sums as glm::dot in the ring search, so both give the same nearest sample.
-              const Floats dx = sx - ex[v], dy = sy - ey[v], dz = sz - ez[v];
-              const Floats d2 = dx * dx + dy * dy + dz * dz;
-              const auto closer = (d2 < best[v]) & (snx * enx[v] + sny * eny[v] + snz * enz[v] > min_cosine);
-              best[v] = xsimd::select(closer, d2, best[v]);
-              found[v] = xsimd::select(closer, sample, found[v]);
-            }
+            // The same sums as glm::dot in the ring search, so both give the same nearest sample.
+            const Floats dx = s.x[k] - ex, dy = s.y[k] - ey, dz = s.z[k] - ez;
+            const Floats d2 = dx * dx + dy * dy + dz * dz;
+            const auto closer = (d2 < best) & (s.nx[k] * enx + s.ny[k] * eny + s.nz[k] * enz > min_cosine);
+            best = xsimd::select(closer, d2, best);
+            found = xsimd::select(closer, Floats(std::bit_cast<float>(samples.members()[k])), found);
           }
-        for (int v = 0; v < V; ++v) {
-          const int at = first + v * ElementCells::kLanes;
-          alignas(64) float best_d2[ElementCells::kLanes];
-          alignas(64) int32_t best_sample[ElementCells::kLanes];
-          best[v].store_aligned(best_d2);
-          xsimd::bitwise_cast<Ints>(found[v]).store_aligned(best_sample);
-          for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - at); ++i) {
-            const int element = element_cells.element[at + i];
-            if (best_sample[i] >= 0 && best_d2[i] <= reach2) {
-              owner[element] = best_sample[i];
-              continue;
-            }
-            const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
-            const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
-            owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
+        alignas(64) float best_d2[ElementCells::kLanes];
+        alignas(64) int32_t best_sample[ElementCells::kLanes];
+        best.store_aligned(best_d2);
+        xsimd::bitwise_cast<Ints>(found).store_aligned(best_sample);
+        for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - first); ++i) {
+          const int element = element_cells.element[first + i];
+          if (best_sample[i] >= 0 && best_d2[i] <= reach2) {
+            owner[element] = best_sample[i];
+            continue;
           }
+          const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
+          const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
+          owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
         }
-      };
-      const int end_of_cell = cell.first + cell.count;
-      int first = cell.first;
-      for (; first + 3 * ElementCells::kLanes < end_of_cell; first += 4 * ElementCells::kLanes)
-        compare(first, std::integral_constant<int, 4>());
-      const int left = (end_of_cell - first + ElementCells::kLanes - 1) / ElementCells::kLanes;
-      if (left == 3) compare(first, std::integral_constant<int, 3>());
-      if (left == 2) compare(first, std::integral_constant<int, 2>());
-      if (left == 1) compare(first, std::integral_constant<int, 1>());
+      }
     }
   });
 }
@@ -382,38 +361,16 @@ constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 // Each sample's elements, in element order (a counting sort by owner): the sums over a sample's
 // area then run in parallel over the samples and add the same terms in the same order as one
 // loop over all the elements, so they give the same bits whatever the threads.
-// Rebuilt in place after each pass of nearest_samples, its arrays reused. The sort runs over
-// kParts runs of the elements on the worker threads: each run's count per sample, then each
-// run's first place in a sample's list (after the runs before it), then each run's elements put
-// there in their order; the result is the one stable order, whatever the runs.
+// Rebuilt in place after each pass of nearest_samples, its arrays reused.
 struct Membership {
-  static constexpr std::size_t kParts = 16;
-  explicit Membership(std::size_t samples) : start(samples + 1, 0), place(kParts * samples) {}
+  explicit Membership(std::size_t samples) : start(samples + 1, 0) {}
   void assign(const std::vector<int>& owner) {
-    const std::size_t n = samples(), part = (owner.size() + kParts - 1) / kParts;
-    auto part_range = [&](std::size_t p) {
-      return std::pair{std::min(p * part, owner.size()), std::min((p + 1) * part, owner.size())};
-    };
-    std::fill(place.begin(), place.end(), 0);
-    parallel_for(kParts, 1, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t p = begin; p < end; ++p) {
-        const auto [first, last] = part_range(p);
-        for (std::size_t e = first; e < last; ++e) ++place[p * n + owner[e]];
-      }
-    });
-    start[0] = 0;
-    for (std::size_t s = 0; s < n; ++s) {
-      int next = start[s];
-      for (std::size_t p = 0; p < kParts; ++p) next += std::exchange(place[p * n + s], next);
-      start[s + 1] = next;
-    }
+    std::fill(start.begin(), start.end(), 0);
+    for (int s : owner) ++start[s + 1];
+    for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
     element.resize(owner.size());
-    parallel_for(kParts, 1, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t p = begin; p < end; ++p) {
-        const auto [first, last] = part_range(p);
-        for (std::size_t e = first; e < last; ++e) element[place[p * n + owner[e]]++] = static_cast<int>(e);
-      }
-    });
+    fill.assign(start.begin(), start.end() - 1);
+    for (std::size_t e = 0; e < owner.size(); ++e) element[fill[owner[e]]++] = static_cast<int>(e);
   }
   std::size_t samples() const { return start.size() - 1; }
   std::span<const int> of(std::size_t sample) const {
@@ -422,7 +379,7 @@ struct Membership {
   std::vector<int> start, element;
 
  private:
-  std::vector<int> place;  // per run and sample: its count, then where its next element goes
+  std::vector<int> fill;
 };
 
 // Calls body(sample) for every sample from `first`, on the worker threads.

@@ -3,8 +3,6 @@
 #include <unistd.h>
 
 #include <algorithm>
-#include <condition_variable>
-#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -49,91 +47,13 @@ void Progress::advance(std::size_t done) {
   printed_ = true;
 }
 
-namespace {
-
-// Threads kept from one parallel_for to the next. A frame's pass 1 makes some 30 calls of a
-// millisecond or less each; starting and joining threads for each one (a clone, a fresh stack
-// faulted in, an madvise at exit) took a large part of the bunny's STL build on this 2-core VM.
-// One job runs at a time: the caller and the first `helpers` workers, each running the same job
-// function (which hands out the chunks); run() returns when all of them have returned.
-class WorkerPool {
- public:
-  ~WorkerPool() {
-    {
-      std::lock_guard<std::mutex> lock(mutex_);
-      stopping_ = true;
-    }
-    wake_.notify_all();
-    for (std::thread& t : threads_) t.join();
-  }
-
-  void run(int helpers, const std::function<void()>& job) {
-    std::lock_guard<std::mutex> one_job(job_mutex_);
-    std::unique_lock<std::mutex> lock(mutex_);
-    while (static_cast<int>(threads_.size()) < helpers) {
-      const int index = static_cast<int>(threads_.size());
-      threads_.emplace_back([this, index, seen = generation_] { work(index, seen); });
-    }
-    job_ = &job;
-    helpers_ = helpers;
-    running_ = helpers;
-    ++generation_;
-    lock.unlock();
-    wake_.notify_all();
-    job();
-    lock.lock();
-    done_.wait(lock, [&] { return running_ == 0; });
-    job_ = nullptr;
-  }
-
- private:
-  void work(int index, std::uint64_t seen) {
-    in_job = true;
-    std::unique_lock<std::mutex> lock(mutex_);
-    for (;;) {
-      wake_.wait(lock, [&] { return stopping_ || generation_ != seen; });
-      if (stopping_) return;
-      seen = generation_;
-      if (index >= helpers_) continue;
-      const std::function<void()>* job = job_;
-      lock.unlock();
-      (*job)();
-      lock.lock();
-      if (--running_ == 0) done_.notify_all();
-    }
-  }
-
- public:
-  // Set on the pool's threads and on a caller while its job runs: a parallel_for inside a job
-  // runs on its own thread (the pool is busy with the outer one).
-  static thread_local bool in_job;
-
- private:
-  std::mutex job_mutex_, mutex_;
-  std::condition_variable wake_, done_;
-  std::vector<std::thread> threads_;
-  const std::function<void()>* job_ = nullptr;
-  int helpers_ = 0, running_ = 0;
-  std::uint64_t generation_ = 0;
-  bool stopping_ = false;
-};
-
-thread_local bool WorkerPool::in_job = false;
-
-WorkerPool& worker_pool() {
-  static WorkerPool pool;
-  return pool;
-}
-
-}  // namespace
-
 void parallel_for(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body,
                   Progress* progress) {
   grain = std::max<std::size_t>(grain, 1);
   std::atomic<std::size_t> next{0};
   std::exception_ptr failure;
   std::mutex failure_mutex;
-  const std::function<void()> worker = [&] {
+  auto worker = [&] {
     for (;;) {
       const std::size_t begin = next.fetch_add(grain);
       if (begin >= count) return;
@@ -150,13 +70,10 @@ void parallel_for(std::size_t count, std::size_t grain, const std::function<void
     }
   };
   const int threads = static_cast<int>(std::min<std::size_t>(worker_count(), (count + grain - 1) / grain));
-  if (threads <= 1 || WorkerPool::in_job) {
-    worker();
-  } else {
-    WorkerPool::in_job = true;
-    worker_pool().run(threads - 1, worker);
-    WorkerPool::in_job = false;
-  }
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
+  worker();
+  for (std::thread& t : pool) t.join();
   if (failure) std::rethrow_exception(failure);
 }
 

@@ -35,8 +35,7 @@ class Progress {
 
 // Calls body(begin, end) over [0, count) in chunks of `grain`, on worker_count() threads.
 // Each index is visited exactly once; chunks are handed out dynamically. The first exception
-// thrown by a body is re-thrown on the caller's thread after all workers stop. The threads
-// are kept for the next call; a parallel_for inside a body runs on that body's thread.
+// thrown by a body is re-thrown on the caller's thread after all workers stop.
 void parallel_for(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body,
                   Progress* progress = nullptr);
 

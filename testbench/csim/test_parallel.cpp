@@ -1,5 +1,5 @@
-// parallel_for on the kept worker threads: every index once, whatever the thread count from one
-// call to the next, inside another call's body, and after a body threw.
+// parallel_for: every index once, whatever the thread count from one call to the next, inside
+// another call's body, and after a body threw.
 #include "host/support/parallel.h"
 
 #include <catch2/catch.hpp>
@@ -37,7 +37,7 @@ TEST_CASE("parallel: every index once, from call to call and thread count to thr
   unsetenv("SSS_THREADS");
 }
 
-TEST_CASE("parallel: a parallel_for inside a body runs, on that body's thread", "[parallel]") {
+TEST_CASE("parallel: a parallel_for inside a body visits every index once", "[parallel]") {
   setenv("SSS_THREADS", "3", 1);
   std::vector<std::atomic<int>> seen(40 * 25);
   parallel_for(40, 1, [&](std::size_t begin, std::size_t end) {
@@ -50,7 +50,7 @@ TEST_CASE("parallel: a parallel_for inside a body runs, on that body's thread", 
   for (const auto& s : seen) CHECK(s.load() == 1);
 }
 
-TEST_CASE("parallel: a body's exception reaches the caller and the threads still work", "[parallel]") {
+TEST_CASE("parallel: a body's exception reaches the caller, and the next call visits every index", "[parallel]") {
   setenv("SSS_THREADS", "2", 1);
   CHECK_THROWS_AS(parallel_for(100, 1,
                                [](std::size_t begin, std::size_t) {
