@@ -138,6 +138,8 @@ add_test(NAME four_state_reset_check COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/
 add_test(NAME ecp5_thin_products COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_thin_products.sh ${CMAKE_SOURCE_DIR})
 # The registers around each multiplier moved into the MULT18X18D, equal to synth_ecp5's netlist.
 add_test(NAME ecp5_dsp_registers COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_dsp_registers.sh ${CMAKE_SOURCE_DIR})
+# Several placements of one netlist, the fastest kept; a stopped route is no route.
+add_test(NAME ecp5_route_seeds COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_route_seeds.sh ${CMAKE_SOURCE_DIR})
 add_test(NAME rtl_render COMMAND bash ${CMAKE_SOURCE_DIR}/testbench/flow/check_rtl.sh $<TARGET_FILE:sss>)
 set_tests_properties(rtl_render PROPERTIES TIMEOUT 1200)
 # The whole top at one lane, placed and routed on the LFE5U-85F (a few minutes).
@@ -187,5 +189,5 @@ set_tests_properties(cosim_mismatch_report axi_stream_wrapper rtl_render route_t
 # each). `ctest --preset quick` runs unit and cli; CI runs everything.
 set_tests_properties(layers_refuse_upward_include trace_rejects_data_dependent_branch tool_cache PROPERTIES LABELS unit)
 set_tests_properties(cli_render cli_help accuracy_small install_relocatable bench_table1 PROPERTIES LABELS cli)
-set_tests_properties(hls_flow cosim_mismatch_report axi_stream_wrapper four_state_reset_check ecp5_thin_products ecp5_dsp_registers rtl_render route_top_small sweep_quick fit_default fit_bunny
+set_tests_properties(hls_flow cosim_mismatch_report axi_stream_wrapper four_state_reset_check ecp5_thin_products ecp5_dsp_registers ecp5_route_seeds rtl_render route_top_small sweep_quick fit_default fit_bunny
                      PROPERTIES LABELS flow)

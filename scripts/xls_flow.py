@@ -155,7 +155,8 @@ def main():
                                              os.path.join(out, "four_state", "sss_top"), {"LANES": pipeline.top.lanes})
         # The whole top, all lanes, RAMs and control, synthesised, placed and routed (slow).
         top_routed = pool.submit(synthesis.ecp5_place_and_route, top_paths[0], "sss_top", os.path.join(out, "ecp5", "sss_top"),
-                                 top_paths[1:] + unit_files, router="router2") if flow.get("route_top") else None
+                                 top_paths[1:] + unit_files, seeds=tuple(range(1, flow.get("route_seeds", 1) + 1)),
+                                 router="router2", route_timeout_s=flow.get("route_timeout_s") or None) if flow.get("route_top") else None
         for name in verilog_paths:
             kernel = report["units"][name]
             kernel["resources_xc7"] = synthesised[name].result()
@@ -191,6 +192,10 @@ def main():
         print("xls_flow: %-20s routed on the LFE5U-85F: %.1f MHz, %s %% of its LUT4/FF/MULT18/DP16KD (%.0f s)"
               % ("sss_top", top_routed_result["fmax_mhz"] or 0, "/".join(str(v) for v in top_routed_result["utilisation_percent"].values()),
                  top_routed_result["seconds"]), flush=True)
+        if len(top_routed_result["seeds"]) > 1:
+            print("xls_flow: %-20s placements: %s; seed %d kept" % ("sss_top", ", ".join(
+                "seed %d %s" % (r["seed"], "%.1f MHz" % r["fmax_mhz"] if r["routed"] else "not routed")
+                for r in top_routed_result["seeds"]), top_routed_result["seed"]), flush=True)
     if top_result:
         cosim["top"] = top_result
         print("xls_flow: %-20s co-simulation of a %dx%d frame: %d pixels, %d mismatches, %d cycles, %.2f pixel-entry pairs/cycle"

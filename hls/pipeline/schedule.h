@@ -123,8 +123,8 @@ struct Phase {
 inline std::vector<Phase> top_phases() {
   return {
       // The top's copies of the reset, then the STL streams through, then the last entry leaves
-      // the compactor (taken from the sampler through a register); two cycles hand over.
-      {"stream_stl", false, false, 4, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
+      // the compactor (taken from the sampler through two registers); two cycles hand over.
+      {"stream_stl", false, false, 5, 1, 0, 0, {"sampler", "compactor"}, "pass1"},
       // LOAD: a pixel a cycle, and the cycle that sees the group complete.
       {"load", true, false, 1, 0, 1, 0, {}, "pass2"},
       // FETCH: the first ASL word is read; FETCH_AHEAD: it is taken, and the second one read.

@@ -26,6 +26,8 @@ const std::vector<OptionSpec>& hls_options() {
       {"no-ecp5", "", "skip ECP5 synthesis and place-and-route (no fmax, no frame model)"},
       {"no-cosim", "", "skip the Verilator co-simulation (resources only, as the sweep uses it)"},
       {"route-top", "", "also synthesise, place and route the whole top at --lanes on the LFE5U-85F (slow; its fmax clocks the frame model)"},
+      {"route-seeds", "N", "with --route-top: place and route the top with nextpnr seeds 1..N (two at a time on two cores) and keep the fastest (default 1)"},
+      {"route-timeout", "S", "with --route-top: stop a seed's place and route after S seconds and count it as not routed (default: none)"},
       {"cosim-width", "N", "width of the frame the whole pipeline is co-simulated on (default 64; height by the aspect)"},
       {"trace", "UNIT|top", "dump that unit's co-simulation, or the whole top's (sss_top), as FST waveforms into DIR/cosim/<name>/ (a run with a mismatch always gets a window around its first one)"},
       {"axi-stream", "", "also co-simulate the frame through the AXI4-Stream wrapper sss_top_axis (always generated and linted)"},
@@ -65,6 +67,13 @@ int hls_command(const std::vector<std::string>& args, const std::string& command
   if (multiplier_width != 0 && (multiplier_width < 6 || multiplier_width > 64))
     throw InputError("--multiplier-width " + std::to_string(multiplier_width) + ": expected 0 or 6 to 64");
   if (cli.has("route-top") && cli.has("no-ecp5")) throw InputError("--route-top needs the ECP5 flow: drop --no-ecp5");
+  for (const char* option : {"route-seeds", "route-timeout"})
+    if (cli.has(option) && !cli.has("route-top")) throw InputError(std::string("--") + option + " places the whole top: add --route-top");
+  const int route_seeds = cli.get_int("route-seeds", 1);
+  if (route_seeds < 1 || route_seeds > 64) throw InputError("--route-seeds " + std::to_string(route_seeds) + ": expected 1 to 64");
+  const int route_timeout_s = cli.get_int("route-timeout", 0);
+  if (cli.has("route-timeout") && (route_timeout_s < 1 || route_timeout_s > 7 * 24 * 3600))
+    throw InputError("--route-timeout " + std::to_string(route_timeout_s) + ": expected 1 to 604800 seconds");
   const Scene scene = scene_from_options(cli);
   const auto profile = load_profile(cli.get("profile").value_or("default"));
   check_scene_fits(scene, *profile);
@@ -113,6 +122,8 @@ int hls_command(const std::vector<std::string>& args, const std::string& command
   settings.ecp5 = !cli.has("no-ecp5");
   settings.cosim = !cli.has("no-cosim");
   settings.route_top = cli.has("route-top");
+  settings.route_seeds = route_seeds;
+  settings.route_timeout_s = route_timeout_s;
   settings.trace = trace;
   settings.axi_stream = cli.has("axi-stream");
   const nlohmann::json frame_info = {{"scene", scene.name}, {"width", scene.camera.width}, {"height", scene.camera.height},

@@ -55,7 +55,8 @@ void run_hls_flow(const std::string& out, const PreparedFrame& model, const Prof
                   pipeline_schema(description, {settings.lanes, profile.asl_depth, scene.algorithm.asl_capacity}).dump(2) + "\n");
   nlohmann::json manifest = {
       {"provenance", provenance()}, {"scene", scene.name}, {"profile", profile.name}, {"clock_ps", settings.clock_ps},
-      {"delay_model", settings.delay_model}, {"multiplier_width", settings.multiplier_width}, {"ecp5", settings.ecp5}, {"route_top", settings.route_top}, {"cosim", settings.cosim},
+      {"delay_model", settings.delay_model}, {"multiplier_width", settings.multiplier_width}, {"ecp5", settings.ecp5}, {"route_top", settings.route_top},
+      {"route_seeds", settings.route_seeds}, {"route_timeout_s", settings.route_timeout_s}, {"cosim", settings.cosim},
       {"rtl_frame", settings.rtl_frame}, {"trace", settings.trace}, {"axi_stream", settings.axi_stream}, {"frame", frame_info},
       {"top_frame", {{"vectors", "vectors/frame"}, {"frame", top_frame}}},
       {"units", nlohmann::json::array()}};

@@ -25,6 +25,8 @@ struct HlsFlowSettings {
   bool ecp5 = true;    // ECP5 synthesis, place and route (fmax)
   bool cosim = true;   // Verilator co-simulation of every unit and of the whole pipeline
   bool route_top = false;  // synthesise, place and route the whole top on the LFE5U-85F (slow)
+  int route_seeds = 1;     // placements of the top (nextpnr seeds 1..N); the fastest is kept
+  int route_timeout_s = 0; // a seed's place and route stopped after this many seconds; 0: never
   bool rtl_frame = false;  // only the Verilog and the whole pipeline's frame (render --mode rtl)
   std::string trace;       // a unit or "top": its co-simulation dumped as FST waveforms; empty: none
   bool axi_stream = false; // also co-simulate the frame through the AXI4-Stream wrapper

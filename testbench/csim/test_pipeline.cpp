@@ -178,7 +178,7 @@ TEST_CASE("pipeline: the cycle model follows the top's sequence", "[pipeline]") 
          std::vector<std::tuple<long, long, long, int, int>>{{2048, 1500, 711, 4, 16}, {100, 1, 1, 1, 4}, {5000, 333, 4096, 7, 32}}) {
       const long groups = (pixels + lanes * slots - 1) / (lanes * slots);
       const pipeline::FrameCycles c = cycles(stl, asl, pixels, lanes, slots);
-      CHECK(c.pass1 == stl + latency.at("sampler") + latency.at("compactor") + 4);
+      CHECK(c.pass1 == stl + latency.at("sampler") + latency.at("compactor") + 5);
       CHECK(c.pass2 == groups * (asl * slots + lane_latency + 7) + 2 * pixels + latency.at("accumulator_output") + 3);
     }
   }
