@@ -180,7 +180,10 @@ def main():
         glue_result = {l: {"xc7": glue[l].result(), "ecp5": glue_ecp5[l].result() if l in glue_ecp5 else None} for l in glue_lanes}
         top_result = top_bench.result() if top_bench else None
         axi_result = axi_bench.result() if axi_bench else None
-        top_routed_result = top_routed.result() if top_routed else None
+        try:
+            top_routed_result = top_routed.result() if top_routed else None
+        except RuntimeError as error:  # a tool's failure, said plainly (no report: the design has no clock)
+            sys.exit("xls_flow: sss_top: %s" % error)
     report["timings_s"]["yosys_cosim_ecp5"] = round(time.time() - t0, 2)
     report["kernels"] = {name: report_tools.roll_up(report["units"], units) for name, units in pipeline.kernels.items()}
     report["top"] = report_tools.top_level(pipeline, report["units"], pipeline.top.lanes, glue_result, top_parameters, top_lint,

@@ -219,8 +219,6 @@ def ecp5_place_and_route(verilog_path, name, work, extra_paths=(), seeds=(1,), r
             routes = list(pool.map(route, seeds))
         routed = [r for r in routes if r["routed"]]
         if not routed:
-            if one_seed and "stopped after" not in routes[0]["why"]:
-                raise RuntimeError(routes[0]["why"])
             raise RuntimeError("nextpnr-ecp5 on %s routed none of seeds %s: %s"
                                % (name, list(seeds), "; ".join(r["why"] for r in routes)))
         best = max(routed, key=lambda r: r["fmax_mhz"] or 0)
