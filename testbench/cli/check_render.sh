@@ -45,7 +45,7 @@ for image in images:
 assert "%.4f" % r["compare"]["sss"]["rel_rmse"] in page and r["provenance"]["commit"] in page
 PY
 # The images carry the provenance as metadata.
-oiiotool --info -v "$out/a/beauty.exr" | grep -q "sss:commit" || { echo "beauty.exr has no sss:commit attribute"; exit 1; }
+grep -q "sss:commit" <<< "$(oiiotool --info -v "$out/a/beauty.exr")" || { echo "beauty.exr has no sss:commit attribute"; exit 1; }
 # The reference reports its resolution and estimated error, and writes the error image.
 [ -s "$out/a/compare_reference/sss_error.exr" ] || { echo "missing compare_reference/sss_error.exr"; exit 1; }
 /usr/bin/python3 - "$out/a/compare_reference/report.json" <<'PY'
@@ -100,9 +100,11 @@ PY
 /usr/bin/python3 -c "import json,sys; assert json.load(open(sys.argv[1]))['compare']['cached'] is True" "$out/a/report.json"
 
 # The version; -h; --name=value.
-"$sss" --version | grep -q "^sss [0-9][0-9.]* (commit " || { echo "sss --version printed no version and commit"; exit 1; }
-"$sss" render -h | grep -q "^usage: sss render" || { echo "sss render -h printed no usage"; exit 1; }
-"$sss" cosim --help | grep -q "^usage: sss cosim" || { echo "sss cosim --help does not name cosim"; exit 1; }
+# Each output captured whole before grep -q reads it: grep exits at its first match, and a program
+# still writing into the closed pipe dies of SIGPIPE, which pipefail reports as a failure.
+grep -q "^sss [0-9][0-9.]* (commit " <<< "$("$sss" --version)" || { echo "sss --version printed no version and commit"; exit 1; }
+grep -q "^usage: sss render" <<< "$("$sss" render -h)" || { echo "sss render -h printed no usage"; exit 1; }
+grep -q "^usage: sss cosim" <<< "$("$sss" cosim --help)" || { echo "sss cosim --help does not name cosim"; exit 1; }
 status=0; "$sss" hls --out /etc/passwd/hls >"$out/log" 2>&1 || status=$?
 [ "$status" -eq 2 ] && grep -q "cannot create or write the output folder" "$out/log" && ! grep -q "recording" "$out/log" \
   || { echo "sss hls with an unwritable --out (status $status):"; cat "$out/log"; exit 1; }
