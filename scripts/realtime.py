@@ -22,11 +22,7 @@ import os
 import subprocess
 import sys
 
-from flow import files, schema
-
-# What `sss hls --route-top` says when nextpnr routed the top with none of its seeds
-# (scripts/flow/synthesis.py): that lane count does not route, the others may.
-NOT_ROUTED = "routed none of seeds"
+from flow import files, schema, synthesis
 
 
 def run(command, tolerated=None):
@@ -71,7 +67,7 @@ def routed_design(args, lights, lanes):
     if os.path.exists(failure):
         return None, open(failure).read()
     if not os.path.exists(os.path.join(directory, "hls_report.json")):
-        why = run(hls_command(args, lights, lanes, directory, route=True), tolerated=NOT_ROUTED)
+        why = run(hls_command(args, lights, lanes, directory, route=True), tolerated=synthesis.NOT_ROUTED)
         if why:
             files.write_text(failure, why)
             return None, why
@@ -169,11 +165,11 @@ def main():
             u["lut4"], u["ff"], u["mult18x18d"], u["dp16kd"], row["cycles"], "**" if row["fps"] >= 60 else "", row["fps"],
             "**" if row["fps"] >= 60 else "", row["sss_rel_p99"], row["sss_rel_rmse"]))
     lines += ["", "The routed tops (each row above takes the one with the most frames a second):", "",
-              "| lights | lanes | routed MHz | LUT4 / FF / MULT18 / DP16KD % | placements (seed: MHz) |", "|---|---|---|---|---|"]
+              "| lights | lanes | routed MHz | LUT4 / FF / MULT18 / DP16KD % | placements |", "|---|---|---|---|---|"]
     for d in designs:
         if d["routed"]:
             u = d["utilisation_percent"]
-            seeds = ", ".join("%d: %s" % (x["seed"], "%.1f" % x["fmax_mhz"] if x["routed"] else "not routed") for x in d["seeds"] or [])
+            seeds = synthesis.placements(d["seeds"] or [])
             lines.append("| %d | %d | %.1f | %.0f / %.0f / %.0f / %.0f | %s |" % (d["lights"], d["lanes"], d["clock_mhz"], u["lut4"], u["ff"],
                                                                              u["mult18x18d"], u["dp16kd"], seeds))
         else:

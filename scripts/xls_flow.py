@@ -196,9 +196,8 @@ def main():
               % ("sss_top", top_routed_result["fmax_mhz"] or 0, "/".join(str(v) for v in top_routed_result["utilisation_percent"].values()),
                  top_routed_result["seconds"]), flush=True)
         if len(top_routed_result["seeds"]) > 1:
-            print("xls_flow: %-20s placements: %s; seed %d kept" % ("sss_top", ", ".join(
-                "seed %d %s" % (r["seed"], "%.1f MHz" % r["fmax_mhz"] if r["routed"] else "not routed")
-                for r in top_routed_result["seeds"]), top_routed_result["seed"]), flush=True)
+            print("xls_flow: %-20s placements: %s; seed %d kept" % ("sss_top", synthesis.placements(top_routed_result["seeds"]),
+                                                                   top_routed_result["seed"]), flush=True)
     if top_result:
         cosim["top"] = top_result
         print("xls_flow: %-20s co-simulation of a %dx%d frame: %d pixels, %d mismatches, %d cycles, %.2f pixel-entry pairs/cycle"

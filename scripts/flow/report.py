@@ -6,7 +6,7 @@ target, an estimate); DIR/hls_report.json and a readable DIR/hls_report.md."""
 import os
 
 from . import benches, files, ports
-from .synthesis import LFE5U_85F, XC7K325T, percent_of_part
+from .synthesis import LFE5U_85F, XC7K325T, percent_of_part, placements
 
 
 RESOURCE_KEYS = ("lut", "ff", "dsp", "bram")
@@ -369,9 +369,8 @@ def write_markdown(report, path):
         lines += ["", "Routed whole on the LFE5U-85F: %.1f MHz; %s LUT4, %s FF, %s MULT18X18D, %s DP16KD." % (
             routed["fmax_mhz"] or 0, *(with_percent(routed[key], u[key]) for key in ECP5_KEYS))]
         if len(routed.get("seeds", [])) > 1:
-            lines[-1] += " The fastest of %d placements (nextpnr seed %d): %s." % (len(routed["seeds"]), routed["seed"], ", ".join(
-                "seed %d %s" % (r["seed"], "%.1f MHz" % r["fmax_mhz"] if r["routed"] else "not routed (%s)" % r["why"][:80])
-                for r in routed["seeds"]))
+            lines[-1] += " The fastest of %d placements (nextpnr seed %d): %s." % (len(routed["seeds"]), routed["seed"],
+                                                                                  placements(routed["seeds"]))
     wrapper = top.get("axi_stream")
     if wrapper:
         lines += ["", "AXI4-Stream wrapper `sss_top_axis` (`%s`): lint %s; FuseSoC core `%s` (targets %s)."
