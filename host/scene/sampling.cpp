@@ -127,6 +127,11 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
   return elements;
 }
 
+// The nearest-sample searches stop where every sample left lies beyond a bound; the bound's square
+// is shrunk by this factor, far more than the rounding of the coordinates and distances (about
+// 1e-6 of a cell), so that a sample skipped cannot be the nearest.
+constexpr float kReachMargin = 1.0f - 1e-4f;
+
 // A uniform grid over the mesh's bounding box, with cells of about the samples' spacing. It stays
 // the same while the samples move between Lloyd steps, so the area elements are bucketed once.
 class CellGrid {
@@ -142,6 +147,14 @@ class CellGrid {
   std::size_t cells() const { return static_cast<std::size_t>(dims_.x) * dims_.y * dims_.z; }
   glm::ivec3 coordinates(glm::vec3 p) const { return glm::clamp(glm::ivec3(glm::floor((p - lo_) / cell_)), glm::ivec3(0), dims_ - 1); }
   std::size_t index(glm::ivec3 c) const { return (static_cast<std::size_t>(c.z) * dims_.y + c.y) * dims_.x + c.x; }
+  // How far p lies inside its cell: the distance to the cell's nearest face (0 where rounding puts
+  // it on or past one). A sample two cells away along an axis is at least cell() + inset(p) from p.
+  float inset(glm::vec3 p) const {
+    const glm::vec3 corner = lo_ + glm::vec3(coordinates(p)) * cell_;
+    const glm::vec3 inside = glm::min(p - corner, corner + cell_ - p);
+    return std::max(std::min({inside.x, inside.y, inside.z}), 0.0f);
+  }
+  glm::vec3 corner(glm::ivec3 c) const { return lo_ + glm::vec3(c) * cell_; }
   glm::ivec3 cell_of(std::size_t i) const {
     return {static_cast<int>(i % dims_.x), static_cast<int>(i / dims_.x % dims_.y), static_cast<int>(i / dims_.x / dims_.y)};
   }
@@ -260,14 +273,17 @@ class SampleCells {
     const float cell = grid_.cell();
     float best = std::numeric_limits<float>::max();
     int found = -1;
+    const float inset = grid_.inset(x);
     const int rings = std::max({dims.x, dims.y, dims.z});
     for (int ring = 0; ring <= rings; ++ring) {
-      // Every sample in ring r is at least (r - 1) cells away (x may lie anywhere in its cell).
-      const float reach = std::max(ring - 1, 0) * cell;
-      if (found >= 0 && reach * reach > best) break;
-      auto visit = [&](int x0, int y, int z) {
-        const std::size_t i = grid_.index({x0, y, z});
-        for (int k = start_[i]; k < start_[i + 1]; ++k) {
+      // Every sample in ring r >= 1 is at least (r - 1) cells and x's inset away; the bound is
+      // shrunk by far more than the rounding of the distances, so a sample it skips cannot win.
+      const float reach = ring == 0 ? 0.0f : (ring - 1) * cell + inset;
+      if (found >= 0 && reach * reach * kReachMargin > best) break;
+      // The samples of the cells from x_lo to x_hi of one row: one run of the arrays.
+      auto visit = [&](int x_lo, int x_hi, int y, int z) {
+        const int end = start_[grid_.index({x_hi, y, z}) + 1];
+        for (int k = start_[grid_.index({x_lo, y, z})]; k < end; ++k) {
           const glm::vec3 d = glm::vec3(points_.x[k], points_.y[k], points_.z[k]) - x;
           const float d2 = glm::dot(d, d);
           if (d2 < best && accept(members_[k])) best = d2, found = members_[k];
@@ -279,10 +295,10 @@ class SampleCells {
       for (int z = lo.z; z <= hi.z; ++z)
         for (int y = lo.y; y <= hi.y; ++y) {
           if (std::abs(z - centre.z) == ring || std::abs(y - centre.y) == ring) {
-            for (int x0 = lo.x; x0 <= hi.x; ++x0) visit(x0, y, z);
+            visit(lo.x, hi.x, y, z);
           } else {
-            if (centre.x - ring >= 0) visit(centre.x - ring, y, z);
-            if (ring > 0 && centre.x + ring < dims.x) visit(centre.x + ring, y, z);
+            if (centre.x - ring >= 0) visit(centre.x - ring, centre.x - ring, y, z);
+            if (ring > 0 && centre.x + ring < dims.x) visit(centre.x + ring, centre.x + ring, y, z);
           }
         }
     }
@@ -298,19 +314,40 @@ class SampleCells {
 // Each element's sample: the nearest whose normal is within a cone of the element's (cos above
 // `min_cosine`), or the nearest one at all. A cell's elements are compared with the samples of its
 // neighbourhood together; an element whose nearest agreeing sample there is farther than a cell's
-// width (about 1 in 200 on the bunny) searches the rings of cells instead.
+// width and its inset (about 1 in 500 on the bunny) searches the rings of cells instead.
+// The neighbourhood's samples are copied once per cell into one run of local arrays (a
+// neighbourhood is 9 rows of one or two samples each, and a cell has about ten vectors of
+// elements: walking the rows for each vector cost more than the distances).
 // `owner` gets each element's sample; it keeps its memory from one pass to the next.
 void nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
                      const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals, float min_cosine,
                      std::vector<int>& owner) {
   owner.resize(elements.positions.size());
   const SampleCells samples(grid, positions, normals);
-  const float reach2 = grid.cell() * grid.cell();
   using Floats = xsimd::batch<float>;
   using Ints = xsimd::batch<int32_t>;
+  const Floats cell_width(grid.cell());
   parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
+    PointArrays near;  // the neighbourhood's samples, in its order
+    std::vector<float> near_id;  // their indices, as bits
     for (std::size_t o = begin; o < end; ++o) {
       const ElementCells::Cell& cell = element_cells.occupied[o];
+      std::size_t count = 0;
+      for (const ElementCells::Row row : element_cells.neighbourhood(o))
+        count += static_cast<std::size_t>(samples.run_end(row.end) - samples.run_begin(row.first));
+      near.resize(count);
+      near_id.resize(count);
+      std::size_t next = 0;
+      const PointArrays& s = samples.points();
+      for (const ElementCells::Row row : element_cells.neighbourhood(o))
+        for (int k = samples.run_begin(row.first); k < samples.run_end(row.end); ++k, ++next) {
+          near.x[next] = s.x[k], near.y[next] = s.y[k], near.z[next] = s.z[k];
+          near.nx[next] = s.nx[k], near.ny[next] = s.ny[k], near.nz[next] = s.nz[k];
+          near_id[next] = std::bit_cast<float>(samples.members()[k]);
+        }
+      const float *sx = near.x.data(), *sy = near.y.data(), *sz = near.z.data();
+      const float *snx = near.nx.data(), *sny = near.ny.data(), *snz = near.nz.data(), *sid = near_id.data();
+      const glm::vec3 corner = grid.corner(grid.cell_of(static_cast<std::size_t>(cell.cell)));
       for (int first = cell.first; first < cell.first + cell.count; first += ElementCells::kLanes) {
         // kLanes elements against every sample of the neighbourhood, in its order.
         const PointArrays& e = element_cells.points;
@@ -319,24 +356,27 @@ void nearest_samples(const AreaElements& elements, const ElementCells& element_c
         const Floats enx = Floats::load_unaligned(&e.nx[first]), eny = Floats::load_unaligned(&e.ny[first]),
                      enz = Floats::load_unaligned(&e.nz[first]);
         Floats best(std::numeric_limits<float>::max());
-        Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));  // the samples' indices, as bits
-        const PointArrays& s = samples.points();
-        for (const ElementCells::Row row : element_cells.neighbourhood(o))
-          for (int k = samples.run_begin(row.first); k < samples.run_end(row.end); ++k) {
-            // The same sums as glm::dot in the ring search, so both give the same nearest sample.
-            const Floats dx = s.x[k] - ex, dy = s.y[k] - ey, dz = s.z[k] - ez;
-            const Floats d2 = dx * dx + dy * dy + dz * dz;
-            const auto closer = (d2 < best) & (s.nx[k] * enx + s.ny[k] * eny + s.nz[k] * enz > min_cosine);
-            best = xsimd::select(closer, d2, best);
-            found = xsimd::select(closer, Floats(std::bit_cast<float>(samples.members()[k])), found);
-          }
-        alignas(64) float best_d2[ElementCells::kLanes];
+        Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));
+        for (std::size_t k = 0; k < count; ++k) {
+          // The same sums as glm::dot in the ring search, so both give the same nearest sample.
+          const Floats dx = sx[k] - ex, dy = sy[k] - ey, dz = sz[k] - ez;
+          const Floats d2 = dx * dx + dy * dy + dz * dz;
+          const auto closer = (d2 < best) & (snx[k] * enx + sny[k] * eny + snz[k] * enz > min_cosine);
+          best = xsimd::select(closer, d2, best);
+          found = xsimd::select(closer, Floats(sid[k]), found);
+        }
+        // Samples outside the neighbourhood lie at least a cell and the element's inset away
+        // (CellGrid::inset, for the elements of one cell).
+        auto inside = [&](const Floats& p, float lo) { return xsimd::min(p - lo, (lo + grid.cell()) - p); };
+        const Floats inset = xsimd::max(
+            xsimd::min(xsimd::min(inside(ex, corner.x), inside(ey, corner.y)), inside(ez, corner.z)), Floats(0.0f));
+        const Floats reach = cell_width + inset;
+        const auto settled = best < reach * reach * kReachMargin;
         alignas(64) int32_t best_sample[ElementCells::kLanes];
-        best.store_aligned(best_d2);
-        xsimd::bitwise_cast<Ints>(found).store_aligned(best_sample);
+        xsimd::bitwise_cast<Ints>(xsimd::select(settled, found, xsimd::bitwise_cast<Floats>(Ints(-1)))).store_aligned(best_sample);
         for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - first); ++i) {
           const int element = element_cells.element[first + i];
-          if (best_sample[i] >= 0 && best_d2[i] <= reach2) {
+          if (best_sample[i] >= 0) {
             owner[element] = best_sample[i];
             continue;
           }
