@@ -435,12 +435,20 @@ void for_each_sample(std::size_t first, std::size_t samples, const Body& body) {
 // the whole area through it, and one point's normal on a scanned surface carries the bumps of its
 // triangles (on the bunny at STL 2048 the per-pixel p99 fell from 10.7 % to 9.3 %, the median from
 // 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse: docs/accuracy.md).
+// With `centroids`, each movable sample's area centroid too (for Lloyd's step), from the same
+// walk over its elements.
 void take_mean_normals(const AreaElements& elements, const Membership& members, std::size_t first_movable,
-                       std::vector<glm::vec3>& normals) {
+                       std::vector<glm::vec3>& normals, std::vector<glm::vec3>* centroids) {
+  if (centroids) centroids->resize(members.samples());
   for_each_sample(first_movable, members.samples(), [&](std::size_t s) {
-    glm::dvec3 vector_area(0.0);
-    for (int e : members.of(s)) vector_area += elements.areas[e] * glm::dvec3(elements.normals[e]);
+    glm::dvec3 vector_area(0.0), weighted(0.0);
+    double area = 0.0;
+    for (int e : members.of(s)) {
+      vector_area += elements.areas[e] * glm::dvec3(elements.normals[e]);
+      if (centroids) weighted += elements.areas[e] * glm::dvec3(elements.positions[e]), area += elements.areas[e];
+    }
     if (glm::length(vector_area) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area));
+    if (centroids) (*centroids)[s] = glm::vec3(weighted / area);  // NaN for no area: such a sample stays
   });
 }
 
@@ -571,32 +579,25 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   const ElementCells element_cells(elements, grid);
   std::vector<int> owner;
   Membership members(positions.size());
-  // Each element to its nearest sample within the cone, then the movable samples' mean normals.
-  auto measure_areas = [&](float min_cosine) {
+  std::vector<glm::vec3> centroids;
+  // Each element to its nearest sample within the cone, then the movable samples' mean normals
+  // (and, while Lloyd's steps remain, their areas' centroids).
+  auto measure_areas = [&](float min_cosine, bool relaxing) {
     nearest_samples(elements, element_cells, grid, positions, normals, min_cosine, owner);
     members.assign(owner);
-    take_mean_normals(elements, members, first_movable, normals);
+    take_mean_normals(elements, members, first_movable, normals, relaxing ? &centroids : nullptr);
   };
-  measure_areas(kThinWallCosine);
-  measure_areas(kSameSideCosine);
+  measure_areas(kThinWallCosine, false);
+  measure_areas(kSameSideCosine, relaxation_steps > 0);
   for (int step = 0; step < relaxation_steps; ++step) {
     for_each_sample(first_movable, positions.size(), [&](std::size_t s) {
-      const std::span<const int> own = members.of(s);
-      if (own.empty()) return;
-      glm::dvec3 weighted(0.0);
-      double area = 0.0;
-      for (int e : own) {
-        weighted += elements.areas[e] * glm::dvec3(elements.positions[e]);
-        area += elements.areas[e];
-      }
-      const glm::vec3 centroid(weighted / area);
       float closest = std::numeric_limits<float>::max();
-      for (int e : own) {
-        const glm::vec3 d = elements.positions[e] - centroid;
+      for (int e : members.of(s)) {
+        const glm::vec3 d = elements.positions[e] - centroids[s];
         if (glm::dot(d, d) < closest) closest = glm::dot(d, d), positions[s] = elements.positions[e];
       }
     });
-    measure_areas(kSameSideCosine);
+    measure_areas(kSameSideCosine, step + 1 < relaxation_steps);
   }
   set.areas.assign(positions.size(), 0.0);
   for_each_sample(0, positions.size(), [&](std::size_t s) {
