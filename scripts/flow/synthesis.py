@@ -78,15 +78,21 @@ def harness_module(verilog, name):
     register of its own between it and the shift registers, which run along the part's edge: a
     path from a port to the kernel's logic then starts (or ends) at a register the placer puts
     beside that logic, as an integration's registered ports would be, and not at a bit of the
-    chain across the part. The harness adds no logic to the kernel's timing paths. rst is
-    registered too: sss_top starts each frame with a reset, so its net is a timed path of the
-    design (from a pin, nextpnr leaves it untimed). `verilog` is the text of module `name` (its
-    ports are read from it)."""
+    chain across the part. Those port registers load only on the `load` pin: loaded every cycle
+    they would have the same D as the chain's next bit, and Yosys's opt_merge took them as one
+    flip-flop, and with them every register of a unit whose data registers load every cycle that
+    just carries an input down its pipeline (each has the same D as the chain's bit after it):
+    the three-light sampler's stage-37 product then took a factor from a chain bit at the part's
+    edge, 3.5 ns of wire away, and routed at 133.5 MHz, 154.1 with its own registers (an artefact
+    of the harness: in sss_top those registers are the unit's own). The harness adds no logic to
+    the kernel's timing paths. rst is registered too: sss_top starts each frame with a reset, so
+    its net is a timed path of the design (from a pin, nextpnr leaves it untimed). `verilog` is
+    the text of module `name` (its ports are read from it)."""
     ports = module_ports(verilog)
     inputs = [(name_, width) for direction, name_, width in ports if direction == "input" and name_ not in ("clk", "rst")]
     outputs = [(name_, width) for direction, name_, width in ports if direction == "output"]
     total_in, total_out = sum(w for _, w in inputs), sum(w for _, w in outputs)
-    lines = ["module %s_harness(input wire clk, input wire rst, input wire din, output wire dout);" % name,
+    lines = ["module %s_harness(input wire clk, input wire rst, input wire din, input wire load, output wire dout);" % name,
              "  reg [%d:0] chain;" % total_in,
              "  always @(posedge clk) chain <= {chain[%d:0], din};" % (total_in - 1),
              "  reg rst_in;",
@@ -94,7 +100,7 @@ def harness_module(verilog, name):
     offset = 0
     for port, width in inputs:
         lines.append("  reg [%d:0] h_%s;" % (width - 1, port))
-        lines.append("  always @(posedge clk) h_%s <= chain[%d:%d];" % (port, offset + width - 1, offset))
+        lines.append("  always @(posedge clk) if (load) h_%s <= chain[%d:%d];" % (port, offset + width - 1, offset))
         offset += width
     for port, width in outputs:
         lines.append("  wire [%d:0] k_%s;" % (width - 1, port))
