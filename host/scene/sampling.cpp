@@ -7,6 +7,7 @@
 #include <array>
 #include <bit>
 #include <cmath>
+#include <cstring>
 #include <limits>
 #include <numbers>
 #include <random>
@@ -642,7 +643,11 @@ int largest_fitting_grid(const Mesh& mesh, int capacity) {
   }
   auto occupied_cells = [&](int cells) {
     const glm::vec3 cell = make_grid(box, cells).cell;
-    std::vector<uint64_t> occupied((static_cast<std::size_t>(cells) * cells * cells + 63) / 64, 0);
+    // A byte a cell, each vertex's stored without reading it (a set bit was a read, a shift and
+    // a write, each vertex's waiting on the one before it in the same word), counted at the end:
+    // a test before each store was a branch the predictor missed half the time.
+    const std::size_t cell_count = static_cast<std::size_t>(cells) * cells * cells;
+    std::vector<uint8_t> occupied((cell_count + 7) / 8 * 8, 0);
     const Ints last(cells - 1), zero(0), row(cells);
     auto axis = [&](const std::vector<float>& d, std::size_t i, float size) {
       return xsimd::min(xsimd::max(xsimd::batch_cast<int32_t>(xsimd::floor(Floats::load_unaligned(&d[i]) / Floats(size))), zero), last);
@@ -650,11 +655,14 @@ int largest_fitting_grid(const Mesh& mesh, int capacity) {
     alignas(64) int32_t index[kLanes];
     for (std::size_t i = 0; i < padded; i += kLanes) {
       ((axis(z, i, cell.z) * row + axis(y, i, cell.y)) * row + axis(x, i, cell.x)).store_aligned(index);
-      for (const int32_t c : index) occupied[c / 64] |= uint64_t{1} << (c % 64);
+      for (const int32_t c : index) occupied[c] = 1;
     }
-    // Counted at the end: a test before each set was a branch the predictor missed half the time.
     int count = 0;
-    for (const uint64_t word : occupied) count += std::popcount(word);
+    for (std::size_t c = 0; c < occupied.size(); c += 8) {
+      uint64_t word;  // eight cells' bytes, each 0 or 1
+      std::memcpy(&word, &occupied[c], sizeof word);
+      count += std::popcount(word);
+    }
     return count;
   };
   constexpr int kLargest = 512, kBatch = 8;
