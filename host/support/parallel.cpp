@@ -3,6 +3,8 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <condition_variable>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
@@ -47,13 +49,97 @@ void Progress::advance(std::size_t done) {
   printed_ = true;
 }
 
+namespace {
+
+// Threads kept from one parallel_for to the next. Pass 1 of a frame makes some 25 calls of a
+// millisecond or less, with serial steps of a fraction of one between them; on this 2-core VM
+// starting and joining threads cost 60-100 us a call, and waking a thread asleep on a condition
+// variable about as much (measured: a kept pool that always slept gained nothing). So a worker
+// that has finished a job spins for kSpin on the job counter before it sleeps, and a call that
+// follows within that time starts at once.
+class WorkerPool {
+ public:
+  ~WorkerPool() {
+    {
+      std::lock_guard<std::mutex> lock(sleep_mutex_);
+      stopping_ = true;
+    }
+    wake_.notify_all();
+    for (std::thread& t : threads_) t.join();
+  }
+
+  // Runs `job` on the caller and on `helpers` workers; returns when all of them have returned.
+  void run(int helpers, const std::function<void()>& job) {
+    std::lock_guard<std::mutex> one_job(job_mutex_);
+    while (static_cast<int>(threads_.size()) < helpers) {
+      const int index = static_cast<int>(threads_.size());
+      threads_.emplace_back([this, index, seen = generation_.load()] { work(index, seen); });
+    }
+    job_ = &job;
+    helpers_ = helpers;
+    running_ = helpers;
+    generation_.fetch_add(1);  // publishes job_ and helpers_ to the workers
+    if (sleepers_.load() > 0) {
+      std::lock_guard<std::mutex> lock(sleep_mutex_);
+      wake_.notify_all();
+    }
+    job();
+    while (running_.load() > 0) std::this_thread::yield();
+  }
+
+  // Set on the pool's threads and on a caller while its job runs: a parallel_for inside a job
+  // runs on the thread that calls it (the pool is busy with the outer one).
+  static thread_local bool in_job;
+
+ private:
+  static constexpr std::chrono::microseconds kSpin{500};
+
+  void work(int index, std::uint64_t seen) {
+    in_job = true;
+    for (;;) {
+      const auto spin_until = std::chrono::steady_clock::now() + kSpin;
+      while (generation_.load() == seen && std::chrono::steady_clock::now() < spin_until) std::this_thread::yield();
+      if (generation_.load() == seen) {
+        std::unique_lock<std::mutex> lock(sleep_mutex_);
+        ++sleepers_;
+        wake_.wait(lock, [&] { return stopping_ || generation_.load() != seen; });
+        --sleepers_;
+        if (stopping_) return;
+      }
+      seen = generation_.load();
+      if (index < helpers_) {
+        (*job_)();
+        running_.fetch_sub(1);
+      }
+    }
+  }
+
+  std::mutex job_mutex_, sleep_mutex_;
+  std::condition_variable wake_;
+  std::vector<std::thread> threads_;
+  std::atomic<std::uint64_t> generation_{0};
+  std::atomic<int> sleepers_{0}, running_{0};
+  const std::function<void()>* job_ = nullptr;
+  int helpers_ = 0;
+  bool stopping_ = false;
+};
+
+thread_local bool WorkerPool::in_job = false;
+
+WorkerPool& worker_pool() {
+  static WorkerPool pool;
+  return pool;
+}
+
+}  // namespace
+
 void parallel_for(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body,
                   Progress* progress) {
   grain = std::max<std::size_t>(grain, 1);
   std::atomic<std::size_t> next{0};
   std::exception_ptr failure;
   std::mutex failure_mutex;
-  auto worker = [&] {
+  const std::function<void()> worker = [&] {
     for (;;) {
       const std::size_t begin = next.fetch_add(grain);
       if (begin >= count) return;
@@ -70,10 +156,13 @@ void parallel_for(std::size_t count, std::size_t grain, const std::function<void
     }
   };
   const int threads = static_cast<int>(std::min<std::size_t>(worker_count(), (count + grain - 1) / grain));
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(worker);
-  worker();
-  for (std::thread& t : pool) t.join();
+  if (threads <= 1 || WorkerPool::in_job) {
+    worker();
+  } else {
+    WorkerPool::in_job = true;
+    worker_pool().run(threads - 1, worker);
+    WorkerPool::in_job = false;
+  }
   if (failure) std::rethrow_exception(failure);
 }
 
