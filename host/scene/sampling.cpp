@@ -399,18 +399,14 @@ void nearest_samples(const AreaElements& elements, const ElementCells& element_c
 constexpr float kThinWallCosine = 0.0f;
 constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 
-// Each sample's elements, in element order (a counting sort by owner): the sums over a sample's
-// area then run in parallel over the samples and add the same terms in the same order as one
-// loop over all the elements, so they give the same bits whatever the threads.
-// Rebuilt in place after each pass of nearest_samples, its arrays reused.
+// Each sample's elements, in element order (a counting sort by owner), for the coverage points'
+// k-means, which takes each sample's elements together.
 struct Membership {
-  explicit Membership(std::size_t samples) : start(samples + 1, 0) {}
-  void assign(const std::vector<int>& owner) {
-    std::fill(start.begin(), start.end(), 0);
+  Membership(const std::vector<int>& owner, std::size_t samples) : start(samples + 1, 0) {
     for (int s : owner) ++start[s + 1];
     for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
     element.resize(owner.size());
-    fill.assign(start.begin(), start.end() - 1);
+    std::vector<int> fill(start.begin(), start.end() - 1);
     for (std::size_t e = 0; e < owner.size(); ++e) element[fill[owner[e]]++] = static_cast<int>(e);
   }
   std::size_t samples() const { return start.size() - 1; }
@@ -418,17 +414,22 @@ struct Membership {
     return {element.data() + start[sample], static_cast<std::size_t>(start[sample + 1] - start[sample])};
   }
   std::vector<int> start, element;
-
- private:
-  std::vector<int> fill;
 };
 
-// Calls body(sample) for every sample from `first`, on the worker threads.
+// Calls body(element, sample) for every element whose owner is a sample from `first`, each
+// sample's elements in element order and on one thread: the workers split the samples into runs
+// and each walks all the elements for those of its run. A sum over a sample's area then adds the
+// same terms in the same order whatever the threads, reading the elements' arrays in order (a
+// counting sort by owner before each sum, and the sums' gathers, cost 1 to 1.5 ms more a build).
 template <class Body>
-void for_each_sample(std::size_t first, std::size_t samples, const Body& body) {
+void for_each_owned_element(const std::vector<int>& owner, std::size_t first, std::size_t samples, const Body& body) {
   if (first >= samples) return;
-  parallel_for(samples - first, 256, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t s = first + begin; s < first + end; ++s) body(s);
+  const std::size_t runs = std::min<std::size_t>(static_cast<std::size_t>(worker_count()), samples - first);
+  parallel_for(runs, 1, [&](std::size_t begin, std::size_t end) {
+    const int lo = static_cast<int>(first + begin * (samples - first) / runs);
+    const int hi = static_cast<int>(first + end * (samples - first) / runs);
+    for (std::size_t e = 0; e < owner.size(); ++e)
+      if (owner[e] >= lo && owner[e] < hi) body(static_cast<int>(e), owner[e]);
   });
 }
 
@@ -438,19 +439,23 @@ void for_each_sample(std::size_t first, std::size_t samples, const Body& body) {
 // 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse: docs/accuracy.md).
 // With `centroids`, each movable sample's area centroid too (for Lloyd's step), from the same
 // walk over its elements.
-void take_mean_normals(const AreaElements& elements, const Membership& members, std::size_t first_movable,
+void take_mean_normals(const AreaElements& elements, const std::vector<int>& owner, std::size_t first_movable,
                        std::vector<glm::vec3>& normals, std::vector<glm::vec3>* centroids) {
-  if (centroids) centroids->resize(members.samples());
-  for_each_sample(first_movable, members.samples(), [&](std::size_t s) {
-    glm::dvec3 vector_area(0.0), weighted(0.0);
+  const std::size_t samples = normals.size();
+  struct Sums {
+    glm::dvec3 vector_area{0.0}, weighted{0.0};
     double area = 0.0;
-    for (int e : members.of(s)) {
-      vector_area += elements.areas[e] * glm::dvec3(elements.normals[e]);
-      if (centroids) weighted += elements.areas[e] * glm::dvec3(elements.positions[e]), area += elements.areas[e];
-    }
-    if (glm::length(vector_area) > 0.0) normals[s] = glm::vec3(glm::normalize(vector_area));
-    if (centroids) (*centroids)[s] = glm::vec3(weighted / area);  // NaN for no area: such a sample stays
+  };
+  std::vector<Sums> sums(samples);
+  for_each_owned_element(owner, first_movable, samples, [&](int e, int s) {
+    sums[s].vector_area += elements.areas[e] * glm::dvec3(elements.normals[e]);
+    if (centroids) sums[s].weighted += elements.areas[e] * glm::dvec3(elements.positions[e]), sums[s].area += elements.areas[e];
   });
+  if (centroids) centroids->resize(samples);
+  for (std::size_t s = first_movable; s < samples; ++s) {
+    if (glm::length(sums[s].vector_area) > 0.0) normals[s] = glm::vec3(glm::normalize(sums[s].vector_area));
+    if (centroids) (*centroids)[s] = glm::vec3(sums[s].weighted / sums[s].area);  // NaN for no area: such a sample stays
+  }
 }
 
 // Each sample's own point for its coverage: the paper's single ray (also a vertex's, whose
@@ -579,33 +584,30 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells element_cells(elements, grid);
   std::vector<int> owner;
-  Membership members(positions.size());
   std::vector<glm::vec3> centroids;
   // Each element to its nearest sample within the cone, then the movable samples' mean normals
   // (and, while Lloyd's steps remain, their areas' centroids).
   auto measure_areas = [&](float min_cosine, bool relaxing) {
     nearest_samples(elements, element_cells, grid, positions, normals, min_cosine, owner);
-    members.assign(owner);
-    take_mean_normals(elements, members, first_movable, normals, relaxing ? &centroids : nullptr);
+    take_mean_normals(elements, owner, first_movable, normals, relaxing ? &centroids : nullptr);
   };
   measure_areas(kThinWallCosine, false);
   measure_areas(kSameSideCosine, relaxation_steps > 0);
+  std::vector<float> closest;
   for (int step = 0; step < relaxation_steps; ++step) {
-    for_each_sample(first_movable, positions.size(), [&](std::size_t s) {
-      float closest = std::numeric_limits<float>::max();
-      for (int e : members.of(s)) {
-        const glm::vec3 d = elements.positions[e] - centroids[s];
-        if (glm::dot(d, d) < closest) closest = glm::dot(d, d), positions[s] = elements.positions[e];
-      }
+    // Each movable sample to its element nearest its area's centroid (of those as near, the first
+    // in element order).
+    closest.assign(positions.size(), std::numeric_limits<float>::max());
+    for_each_owned_element(owner, first_movable, positions.size(), [&](int e, int s) {
+      const glm::vec3 d = elements.positions[e] - centroids[s];
+      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), positions[s] = elements.positions[e];
     });
     measure_areas(kSameSideCosine, step + 1 < relaxation_steps);
   }
   set.areas.assign(positions.size(), 0.0);
-  for_each_sample(0, positions.size(), [&](std::size_t s) {
-    for (int e : members.of(s)) set.areas[s] += elements.areas[e];
-  });
+  for_each_owned_element(owner, 0, positions.size(), [&](int e, int s) { set.areas[s] += elements.areas[e]; });
   if (coverage_rays == 1) take_own_coverage_points(set);
-  else take_coverage_points(elements, members, coverage_rays, set);
+  else take_coverage_points(elements, Membership(owner, positions.size()), coverage_rays, set);
 }
 
 struct Grid {
