@@ -64,8 +64,9 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
 // would give each sample's area a Monte-Carlo error of 1/sqrt(elements per sample) (35 % at 8),
 // which shows as blotches in the subsurface term. n is the nearest to sqrt(triangle's area /
 // element's area), so that a mesh's triangles finer than the elements stay whole (the bunny at
-// STL 2048: 49 elements a sample, not the 151 that n from the longest edge gave; the default
-// configuration's error the same, some others' up to 0.5 points of p99 worse: docs/accuracy.md),
+// STL 2048 and 64 a sample: 49 elements a sample, not the 151 that n from the longest edge gave;
+// the default configuration's error the same, some others' up to 0.5 points of p99 worse:
+// docs/accuracy.md),
 // and at least what keeps every sub-triangle's longest edge within two elements' edges, so that a
 // sliver is cut along its length and not given whole to the sample nearest its centroid.
 // `total`: the mesh's surface area.
@@ -577,7 +578,11 @@ void take_coverage_points(const AreaElements& elements, const Membership& member
 void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int coverage_rays, std::size_t first_movable = 0) {
   std::vector<glm::vec3>& positions = set.positions;
   std::vector<glm::vec3>& normals = set.normals;
-  constexpr int kElementsPerSample = 64;
+  // 32 elements a sample (the bunny at STL 2048: 35, its triangles mostly whole): against the
+  // converged reference the SSS term's error at 32, 48 and 64 a sample differs by no more than the
+  // elements' layout moves it (rel. RMSE within 0.05 points, p99 within 0.3), and the STL build
+  // takes a fifth to a third less time than at 64 (docs/accuracy.md, "Fewer elements").
+  constexpr int kElementsPerSample = 32;
   const double surface = surface_area(mesh);
   const double spacing = std::sqrt(surface / std::max<std::size_t>(positions.size(), 1));
   const AreaElements elements = subdivided_elements(mesh, surface, positions.size(), kElementsPerSample);

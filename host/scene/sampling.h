@@ -36,7 +36,7 @@ struct SampleSet {
 // Subsampled sets are then relaxed (params.relaxation_steps of Lloyd's algorithm on the surface):
 // each sample moves to the centre of the area it stands for and takes the mean direction of that
 // area's normals; of the virtual points, only they move.
-// Areas: every element of a dense deterministic subdivision of the surface (about 64 per sample,
+// Areas: every element of a dense deterministic subdivision of the surface (about 32 per sample,
 // or the mesh's own triangles where they are finer)
 // goes to the nearest chosen point whose normal agrees, so the areas sum to the surface area
 // whatever the count, without the noise of a few random or vertex elements per sample.
