@@ -152,11 +152,11 @@ class CellGrid {
   // How far p lies inside its cell: the distance to the cell's nearest face (0 where rounding puts
   // it on or past one). A sample two cells away along an axis is at least cell() + inset(p) from p.
   float inset(glm::vec3 p) const {
-    const glm::vec3 corner = lo_ + glm::vec3(coordinates(p)) * cell_;
-    const glm::vec3 inside = glm::min(p - corner, corner + cell_ - p);
+    const glm::vec3 low = corner(coordinates(p));
+    const glm::vec3 inside = glm::min(p - low, low + cell_ - p);
     return std::max(std::min({inside.x, inside.y, inside.z}), 0.0f);
   }
-  glm::vec3 corner(glm::ivec3 c) const { return lo_ + glm::vec3(c) * cell_; }
+  glm::vec3 corner(glm::ivec3 c) const { return lo_ + glm::vec3(c) * cell_; }  // the cell's lowest corner
   glm::ivec3 cell_of(std::size_t i) const {
     return {static_cast<int>(i % dims_.x), static_cast<int>(i / dims_.x % dims_.y), static_cast<int>(i / dims_.x / dims_.y)};
   }

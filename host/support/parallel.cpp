@@ -75,10 +75,15 @@ class WorkerPool {
       const int index = static_cast<int>(threads_.size());
       threads_.emplace_back([this, index, seen = generation_.load()] { work(index, seen); });
     }
-    job_ = &job;
-    helpers_ = helpers;
-    running_ = helpers;
-    generation_.fetch_add(1);  // publishes job_ and helpers_ to the workers
+    {
+      // The job, its helper count and its generation together: a worker that was slow to see
+      // the last job reads all three of the next one, never a mix.
+      std::lock_guard<std::mutex> lock(publish_mutex_);
+      job_ = &job;
+      helpers_ = helpers;
+      running_ = helpers;
+      generation_.fetch_add(1);
+    }
     if (sleepers_.load() > 0) {
       std::lock_guard<std::mutex> lock(sleep_mutex_);
       wake_.notify_all();
@@ -106,15 +111,22 @@ class WorkerPool {
         --sleepers_;
         if (stopping_) return;
       }
-      seen = generation_.load();
-      if (index < helpers_) {
-        (*job_)();
+      const std::function<void()>* job;
+      bool helping;
+      {
+        std::lock_guard<std::mutex> lock(publish_mutex_);
+        seen = generation_.load();
+        job = job_;
+        helping = index < helpers_;
+      }
+      if (helping) {
+        (*job)();
         running_.fetch_sub(1);
       }
     }
   }
 
-  std::mutex job_mutex_, sleep_mutex_;
+  std::mutex job_mutex_, publish_mutex_, sleep_mutex_;
   std::condition_variable wake_;
   std::vector<std::thread> threads_;
   std::atomic<std::uint64_t> generation_{0};
