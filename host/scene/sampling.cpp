@@ -192,14 +192,18 @@ struct PointArrays {
     x[i] = p.x, y[i] = p.y, z[i] = p.z;
     nx[i] = n.x, ny[i] = n.y, nz[i] = n.z;
   }
+  glm::vec3 position(std::size_t i) const { return {x[i], y[i], z[i]}; }
+  glm::vec3 normal(std::size_t i) const { return {nx[i], ny[i], nz[i]}; }
 };
 
-// The area elements in cell order, each occupied cell's run padded to whole vectors of kLanes:
-// padding lanes lie beyond every sample (their distance overflows to infinity) and stand for no
-// element (-1). With each occupied cell, its neighbourhood: the cell and its 26 neighbours that
-// lie in the grid, as up to 9 rows along x of up to 3 cells (each row one run of the grid's
-// cells, and so of the samples bucketed by cell), in z, y order. The grid stays while the samples
-// move, so every pass of nearest_samples reuses them.
+// The area elements in cell order (in the order they were made within a cell), each occupied
+// cell's run padded to whole vectors of kLanes: a padding slot lies beyond every sample (its
+// distance overflows to infinity) and has no area. Every later step indexes the elements by their
+// slot here, so that nearest_samples stores a vector's samples in one instruction and the sums
+// over an area read one copy of the elements. With each occupied cell, its neighbourhood: the
+// cell and its 26 neighbours that lie in the grid, as up to 9 rows along x of up to 3 cells (each
+// row one run of the grid's cells, and so of the samples bucketed by cell), in z, y order. The
+// grid stays while the samples move, so every pass of nearest_samples reuses them.
 struct ElementCells {
   static constexpr int kLanes = static_cast<int>(xsimd::batch<float>::size);
   ElementCells(const AreaElements& elements, const CellGrid& grid) {
@@ -214,13 +218,15 @@ struct ElementCells {
     }
     points.resize(padded_size);
     std::fill(points.x.begin(), points.x.end(), std::numeric_limits<float>::max());
-    element.assign(padded_size, -1);
+    areas.assign(padded_size, 0.0);
+    slot_of.resize(elements.positions.size());
     parallel_for(occupied.size(), 256, [&](std::size_t begin, std::size_t end) {
       for (std::size_t o = begin; o < end; ++o)
         for (int i = 0; i < occupied[o].count; ++i) {
-          const int e = order[start[occupied[o].cell] + i];
-          element[occupied[o].first + i] = e;
-          points.set(occupied[o].first + i, elements.positions[e], elements.normals[e]);
+          const int e = order[start[occupied[o].cell] + i], slot = occupied[o].first + i;
+          points.set(slot, elements.positions[e], elements.normals[e]);
+          areas[slot] = elements.areas[e];
+          slot_of[e] = slot;
         }
     });
     row_start.push_back(0);
@@ -242,9 +248,11 @@ struct ElementCells {
   std::span<const Row> neighbourhood(std::size_t o) const {
     return {rows.data() + row_start[o], static_cast<std::size_t>(row_start[o + 1] - row_start[o])};
   }
+  std::size_t slots() const { return areas.size(); }
   std::vector<Cell> occupied;
-  std::vector<int> element;
   PointArrays points;
+  std::vector<double> areas;
+  std::vector<int> slot_of;  // each element's slot, in the order the elements were made
   std::vector<Row> rows;
   std::vector<int> row_start;
 };
@@ -320,15 +328,18 @@ class SampleCells {
 // The neighbourhood's samples are copied once per cell into one run of local arrays (a
 // neighbourhood is 9 rows of one or two samples each, and a cell has about ten vectors of
 // elements: walking the rows for each vector cost more than the distances).
-// `owner` gets each element's sample; it keeps its memory from one pass to the next.
-void nearest_samples(const AreaElements& elements, const ElementCells& element_cells, const CellGrid& grid,
-                     const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals, float min_cosine,
-                     std::vector<int>& owner) {
-  owner.resize(elements.positions.size());
+// `owner` gets each slot's sample (-1 for a padding slot); it keeps its memory from one pass to
+// the next.
+void nearest_samples(const ElementCells& element_cells, const CellGrid& grid, const std::vector<glm::vec3>& positions,
+                     const std::vector<glm::vec3>& normals, float min_cosine, std::vector<int>& owner) {
+  owner.resize(element_cells.slots());
   const SampleCells samples(grid, positions, normals);
   using Floats = xsimd::batch<float>;
   using Ints = xsimd::batch<int32_t>;
   const Floats cell_width(grid.cell());
+  alignas(64) std::array<float, ElementCells::kLanes> lane_numbers;
+  for (int i = 0; i < ElementCells::kLanes; ++i) lane_numbers[i] = static_cast<float>(i);
+  const Floats lane = Floats::load_aligned(lane_numbers.data());
   parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
     PointArrays near;  // the neighbourhood's samples, in its order
     std::vector<float> near_id;  // their indices, as bits
@@ -374,17 +385,14 @@ void nearest_samples(const AreaElements& elements, const ElementCells& element_c
             xsimd::min(xsimd::min(inside(ex, corner.x), inside(ey, corner.y)), inside(ez, corner.z)), Floats(0.0f));
         const Floats reach = cell_width + inset;
         const auto settled = best < reach * reach * kReachMargin;
-        alignas(64) int32_t best_sample[ElementCells::kLanes];
-        xsimd::bitwise_cast<Ints>(xsimd::select(settled, found, xsimd::bitwise_cast<Floats>(Ints(-1)))).store_aligned(best_sample);
-        for (int i = 0; i < std::min(ElementCells::kLanes, cell.first + cell.count - first); ++i) {
-          const int element = element_cells.element[first + i];
-          if (best_sample[i] >= 0) {
-            owner[element] = best_sample[i];
-            continue;
-          }
-          const glm::vec3 x = elements.positions[element], normal = elements.normals[element];
+        xsimd::bitwise_cast<Ints>(xsimd::select(settled, found, xsimd::bitwise_cast<Floats>(Ints(-1)))).store_unaligned(&owner[first]);
+        const int elements_here = cell.first + cell.count - first;
+        if (!xsimd::any(!settled && lane < Floats(static_cast<float>(elements_here)))) continue;
+        for (int i = 0; i < std::min(ElementCells::kLanes, elements_here); ++i) {
+          if (owner[first + i] >= 0) continue;
+          const glm::vec3 x = e.position(first + i), normal = e.normal(first + i);
           const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
-          owner[element] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
+          owner[first + i] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
         }
       }
     }
@@ -400,15 +408,18 @@ void nearest_samples(const AreaElements& elements, const ElementCells& element_c
 constexpr float kThinWallCosine = 0.0f;
 constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 
-// Each sample's elements, in element order (a counting sort by owner), for the coverage points'
-// k-means, which takes each sample's elements together.
+// Each sample's elements (their slots), in the order the elements were made, which follows the
+// mesh's faces (a counting sort by owner), for the coverage points' k-means, which takes each
+// sample's elements together and seeds itself from elements spread through that order (spread
+// through the cells' order instead, one step's seeds left the bunny's three-light rel. RMSE 0.09
+// points worse).
 struct Membership {
-  Membership(const std::vector<int>& owner, std::size_t samples) : start(samples + 1, 0) {
-    for (int s : owner) ++start[s + 1];
+  Membership(const ElementCells& elements, const std::vector<int>& owner, std::size_t samples) : start(samples + 1, 0) {
+    for (int slot : elements.slot_of) ++start[owner[slot] + 1];
     for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
-    element.resize(owner.size());
+    element.resize(elements.slot_of.size());
     std::vector<int> fill(start.begin(), start.end() - 1);
-    for (std::size_t e = 0; e < owner.size(); ++e) element[fill[owner[e]]++] = static_cast<int>(e);
+    for (int slot : elements.slot_of) element[fill[owner[slot]]++] = slot;
   }
   std::size_t samples() const { return start.size() - 1; }
   std::span<const int> of(std::size_t sample) const {
@@ -440,7 +451,7 @@ void for_each_owned_element(const std::vector<int>& owner, std::size_t first, st
 // 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse: docs/accuracy.md).
 // With `centroids`, each movable sample's area centroid too (for Lloyd's step), from the same
 // walk over its elements.
-void take_mean_normals(const AreaElements& elements, const std::vector<int>& owner, std::size_t first_movable,
+void take_mean_normals(const ElementCells& elements, const std::vector<int>& owner, std::size_t first_movable,
                        std::vector<glm::vec3>& normals, std::vector<glm::vec3>* centroids) {
   const std::size_t samples = normals.size();
   struct Sums {
@@ -449,8 +460,8 @@ void take_mean_normals(const AreaElements& elements, const std::vector<int>& own
   };
   std::vector<Sums> sums(samples);
   for_each_owned_element(owner, first_movable, samples, [&](int e, int s) {
-    sums[s].vector_area += elements.areas[e] * glm::dvec3(elements.normals[e]);
-    if (centroids) sums[s].weighted += elements.areas[e] * glm::dvec3(elements.positions[e]), sums[s].area += elements.areas[e];
+    sums[s].vector_area += elements.areas[e] * glm::dvec3(elements.points.normal(e));
+    if (centroids) sums[s].weighted += elements.areas[e] * glm::dvec3(elements.points.position(e)), sums[s].area += elements.areas[e];
   });
   if (centroids) centroids->resize(samples);
   for (std::size_t s = first_movable; s < samples; ++s) {
@@ -470,7 +481,10 @@ void take_own_coverage_points(SampleSet& set) {
 
 // `count` of a sample's elements that split its area into parts of about equal size: k-means
 // (Lloyd's algorithm over the elements, seeded by elements spread through their order, which
-// follows the mesh's faces), each part represented by its element nearest to its centroid.
+// follows the mesh's faces), each part represented by its element nearest to its centroid. One
+// step: against the converged reference the bunny's SSS term is the same within 0.02 points of
+// rel. RMSE and 0.1 of p99 after 0 to 4 steps (8 parts of about 35 elements; docs/accuracy.md),
+// and each step takes about 0.18 ms of the bunny's STL build (1.6 ms at 4 steps, 1.1 at one).
 // The elements' coordinates as separate arrays, so that each centre is compared with all of them
 // by vector instructions (in centre order, the first nearest winning, as a loop over the centres).
 // Its arrays live in `scratch`, which one worker reuses from sample to sample.
@@ -482,10 +496,10 @@ struct KMeansScratch {
   std::vector<double> weight;
   std::vector<float> closest;
 };
-std::vector<int> spread_elements(const AreaElements& elements, std::span<const int> members, std::size_t count,
+std::vector<int> spread_elements(const ElementCells& elements, std::span<const int> members, std::size_t count,
                                  KMeansScratch& scratch) {
   using Floats = xsimd::batch<float>;
-  constexpr int kSteps = 4;
+  constexpr int kSteps = 1;
   constexpr std::size_t kLanes = Floats::size;
   const std::size_t n = members.size(), padded = (n + kLanes - 1) / kLanes * kLanes;
   // Padding lanes lie beyond every centre (their distance overflows to infinity), so they keep
@@ -496,12 +510,11 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
   std::vector<int32_t>& nearest = scratch.nearest;
   nearest.resize(padded);
   for (std::size_t i = 0; i < n; ++i) {
-    const glm::vec3 p = elements.positions[members[i]];
-    x[i] = p.x, y[i] = p.y, z[i] = p.z;
+    x[i] = elements.points.x[members[i]], y[i] = elements.points.y[members[i]], z[i] = elements.points.z[members[i]];
   }
   std::vector<glm::vec3>& centres = scratch.centres;
   centres.clear();
-  for (std::size_t j = 0; j < count; ++j) centres.push_back(elements.positions[members[(2 * j + 1) * n / (2 * count)]]);
+  for (std::size_t j = 0; j < count; ++j) centres.push_back(elements.points.position(members[(2 * j + 1) * n / (2 * count)]));
   auto assign_to_centres = [&] {
     for (std::size_t i = 0; i < padded; i += kLanes) {
       const Floats px = Floats::load_unaligned(&x[i]), py = Floats::load_unaligned(&y[i]), pz = Floats::load_unaligned(&z[i]);
@@ -526,7 +539,7 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
     weight.assign(count, 0.0);
     for (std::size_t i = 0; i < n; ++i) {
       const int e = members[i];
-      sum[nearest[i]] += elements.areas[e] * glm::dvec3(elements.positions[e]);
+      sum[nearest[i]] += elements.areas[e] * glm::dvec3(elements.points.position(e));
       weight[nearest[i]] += elements.areas[e];
     }
     for (std::size_t c = 0; c < count; ++c)
@@ -543,7 +556,7 @@ std::vector<int> spread_elements(const AreaElements& elements, std::span<const i
 
 // Of each sample's elements, `per_sample` spread over its area, or all of them where there are
 // fewer.
-void take_coverage_points(const AreaElements& elements, const Membership& members, int per_sample, SampleSet& set) {
+void take_coverage_points(const ElementCells& elements, const Membership& members, int per_sample, SampleSet& set) {
   const std::size_t n = set.positions.size();
   std::vector<std::vector<int>> picked(n);
   parallel_for(n, 256, [&](std::size_t begin, std::size_t end) {
@@ -557,8 +570,8 @@ void take_coverage_points(const AreaElements& elements, const Membership& member
   set.coverage_offsets.assign(1, 0);
   for (std::size_t s = 0; s < n; ++s) {
     for (int e : picked[s]) {
-      set.coverage_positions.push_back(elements.positions[e]);
-      set.coverage_normals.push_back(elements.normals[e]);
+      set.coverage_positions.push_back(elements.points.position(e));
+      set.coverage_normals.push_back(elements.points.normal(e));
     }
     if (picked[s].empty()) {  // an area too small for an element of its own: the sample's own point
       set.coverage_positions.push_back(set.positions[s]);
@@ -585,15 +598,14 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   constexpr int kElementsPerSample = 32;
   const double surface = surface_area(mesh);
   const double spacing = std::sqrt(surface / std::max<std::size_t>(positions.size(), 1));
-  const AreaElements elements = subdivided_elements(mesh, surface, positions.size(), kElementsPerSample);
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
-  const ElementCells element_cells(elements, grid);
+  const ElementCells elements(subdivided_elements(mesh, surface, positions.size(), kElementsPerSample), grid);
   std::vector<int> owner;
   std::vector<glm::vec3> centroids;
   // Each element to its nearest sample within the cone, then the movable samples' mean normals
   // (and, while Lloyd's steps remain, their areas' centroids).
   auto measure_areas = [&](float min_cosine, bool relaxing) {
-    nearest_samples(elements, element_cells, grid, positions, normals, min_cosine, owner);
+    nearest_samples(elements, grid, positions, normals, min_cosine, owner);
     take_mean_normals(elements, owner, first_movable, normals, relaxing ? &centroids : nullptr);
   };
   measure_areas(kThinWallCosine, false);
@@ -601,18 +613,18 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   std::vector<float> closest;
   for (int step = 0; step < relaxation_steps; ++step) {
     // Each movable sample to its element nearest its area's centroid (of those as near, the first
-    // in element order).
+    // in the elements' order).
     closest.assign(positions.size(), std::numeric_limits<float>::max());
     for_each_owned_element(owner, first_movable, positions.size(), [&](int e, int s) {
-      const glm::vec3 d = elements.positions[e] - centroids[s];
-      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), positions[s] = elements.positions[e];
+      const glm::vec3 d = elements.points.position(e) - centroids[s];
+      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), positions[s] = elements.points.position(e);
     });
     measure_areas(kSameSideCosine, step + 1 < relaxation_steps);
   }
   set.areas.assign(positions.size(), 0.0);
   for_each_owned_element(owner, 0, positions.size(), [&](int e, int s) { set.areas[s] += elements.areas[e]; });
   if (coverage_rays == 1) take_own_coverage_points(set);
-  else take_coverage_points(elements, Membership(owner, positions.size()), coverage_rays, set);
+  else take_coverage_points(elements, Membership(elements, owner, positions.size()), coverage_rays, set);
 }
 
 struct Grid {
