@@ -78,6 +78,10 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
   const double edge = std::sqrt(element_area / 0.43);
   // Each triangle's cuts (0 for a degenerate one), then its first element: the triangles fill
   // their own runs of the arrays in parallel, in triangle order.
+  // Well inside both bounds (by far more than their rounding), a triangle stays whole without the
+  // divisions and roots: round(sqrt(x)) <= 1 for x < 2.25, ceil(x) <= 1 for x <= 1.
+  constexpr double kWholeArea = 2.2499;
+  const float whole_length2 = static_cast<float>((2.0 * edge * 0.9999) * (2.0 * edge * 0.9999));
   const std::size_t triangles = mesh.triangles.size();
   std::vector<int> cuts(triangles, 0);
   std::vector<double> area(triangles, 0.0);
@@ -87,9 +91,13 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
       const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
       area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
       if (area[t] > 0.0) {
+        const float longest2 = std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p1, p2 - p1), glm::dot(p0 - p2, p0 - p2)});
+        if (area[t] < kWholeArea * element_area && longest2 < whole_length2) {
+          cuts[t] = 1;
+          continue;
+        }
         // The root of the longest squared edge: the longest edge's length, with one square root.
-        const double longest =
-            std::sqrt(std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p1, p2 - p1), glm::dot(p0 - p2, p0 - p2)}));
+        const double longest = std::sqrt(longest2);
         const double by_area = std::round(std::sqrt(area[t] / element_area)), by_length = std::ceil(longest / (2.0 * edge));
         cuts[t] = std::clamp(static_cast<int>(std::max(by_area, by_length)), 1, 256);
       }
@@ -107,7 +115,7 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
       const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
       const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
       const int c = cuts[t];
-      const double element_area = area[t] / (c * c);
+      const double element_area = c == 1 ? area[t] : area[t] / (c * c);
       std::size_t next = first[t];
       auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
         const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
@@ -119,6 +127,10 @@ AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t sam
                                                 : glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
         elements.areas[next++] = element_area;
       };
+      if (c == 1) {  // the triangle whole: (i + 1/3) / c without the divisions
+        add(1.0 / 3.0, 1.0 / 3.0);
+        continue;
+      }
       for (int i = 0; i < c; ++i)
         for (int j = 0; i + j < c; ++j) {
           add((i + 1.0 / 3.0) / c, (j + 1.0 / 3.0) / c);                        // upward
