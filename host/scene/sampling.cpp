@@ -659,7 +659,8 @@ Grid make_grid(const BoundingBox& box, int cells) {
 // from the box's corner are computed once (the same floats Grid::index computes from them), as
 // separate arrays so that the cells of a vector of them come from vector instructions (the same
 // division, floor and clamp as Grid::index); the counts for a few N at a time run on the worker
-// threads.
+// threads. The counts do not grow with N at every step, so the search goes on upwards until an N
+// occupies more than twice the capacity.
 int largest_fitting_grid(const Mesh& mesh, int capacity) {
   using Floats = xsimd::batch<float>;
   using Ints = xsimd::batch<int32_t>;
@@ -696,23 +697,31 @@ int largest_fitting_grid(const Mesh& mesh, int capacity) {
     }
     return count;
   };
-  constexpr int kLargest = 512, kBatch = 8;
-  int best = 1;
-  for (int from = 1; from <= kLargest; from += kBatch) {
+  // No more than N^3 cells can be occupied: an N with N^3 <= capacity fits without counting, and
+  // one with N^3 <= 2 capacity cannot end the search, so those are counted only if no larger N
+  // fits (the bunny at 2048: N 13 to 16 never counted).
+  constexpr int kLargest = 512, kBatch = 4;
+  auto cube = [](long long n) { return n * n * n; };
+  int fits_uncounted = 1;
+  while (fits_uncounted < kLargest && cube(fits_uncounted + 1) <= capacity) ++fits_uncounted;
+  int cannot_stop = fits_uncounted;
+  while (cannot_stop < kLargest && cube(cannot_stop + 1) <= 2LL * capacity) ++cannot_stop;
+  int best = 0;
+  bool stopped = false;
+  for (int from = cannot_stop + 1; from <= kLargest && !stopped; from += kBatch) {
     std::array<int, kBatch> counts{};
     parallel_for(kBatch, 1, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t k = begin; k < end; ++k) {
-        const long long n = from + static_cast<long long>(k);
-        // No more cells than N^3 can be occupied: those N fit without counting.
-        if (n <= kLargest) counts[k] = n * n * n <= capacity ? static_cast<int>(n * n * n) : occupied_cells(static_cast<int>(n));
-      }
+      for (std::size_t k = begin; k < end; ++k)
+        if (from + static_cast<int>(k) <= kLargest) counts[k] = occupied_cells(from + static_cast<int>(k));
     });
-    for (int k = 0; k < kBatch && from + k <= kLargest; ++k) {
+    for (int k = 0; k < kBatch && from + k <= kLargest && !stopped; ++k) {
       if (counts[k] <= capacity) best = from + k;
-      if (counts[k] > 2 * capacity) return best;
+      stopped = counts[k] > 2 * capacity;
     }
   }
-  return best;
+  for (int n = cannot_stop; best == 0 && n > fits_uncounted; --n)
+    if (occupied_cells(n) <= capacity) best = n;
+  return best > 0 ? best : fits_uncounted;
 }
 
 int normal_k(int bins) {
