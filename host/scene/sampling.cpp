@@ -736,15 +736,17 @@ int normal_k(int bins) {
 std::vector<int> pick_from_groups(const std::vector<long long>& group_of, int capacity, uint64_t seed, int& groups_out) {
   std::vector<int> by_group(group_of.size());
   for (std::size_t v = 0; v < by_group.size(); ++v) by_group[v] = static_cast<int>(v);
-  // In the order of the keys (never negative), each key's members in vertex order: a radix sort,
-  // 11 bits a pass from the lowest, as many passes as the largest key has digits (two for the
-  // grid's cells); each pass a stable counting sort.
+  // In the order of the keys (never negative), each key's members in vertex order: a radix sort
+  // from the lowest digit, each pass a stable counting sort, with as few passes of at most 16 bits
+  // as the largest key needs (one for the grid's cells: two passes of 11 bits took 0.35 ms of the
+  // bunny's STL, its second reading the keys out of order).
   const long long largest = group_of.empty() ? 0 : *std::max_element(group_of.begin(), group_of.end());
-  constexpr int kDigitBits = 11;
-  std::vector<int> sorted(by_group.size());
-  for (int shift = 0; shift == 0 || (shift < 63 && (largest >> shift) != 0); shift += kDigitBits) {
-    std::array<int, (1 << kDigitBits) + 1> start{};
-    auto digit = [&](int v) { return static_cast<int>((group_of[v] >> shift) & ((1 << kDigitBits) - 1)); };
+  const int key_bits = std::max(1, static_cast<int>(std::bit_width(static_cast<unsigned long long>(largest))));
+  const int passes = (key_bits + 15) / 16, digit_bits = (key_bits + passes - 1) / passes;
+  std::vector<int> sorted(by_group.size()), start((std::size_t{1} << digit_bits) + 1);
+  for (int shift = 0; shift < passes * digit_bits; shift += digit_bits) {
+    std::fill(start.begin(), start.end(), 0);
+    auto digit = [&](int v) { return static_cast<int>((group_of[v] >> shift) & ((1 << digit_bits) - 1)); };
     for (int v : by_group) ++start[digit(v) + 1];
     for (std::size_t d = 1; d < start.size(); ++d) start[d] += start[d - 1];
     for (int v : by_group) sorted[start[digit(v)]++] = v;
