@@ -269,35 +269,44 @@ struct ElementCells {
   std::vector<int> row_start;
 };
 
-// The samples in the grid's cells, for nearest-sample queries: their positions and normals in
-// cell order as separate arrays, so that a cell's samples are one run of memory, each broadcast
-// from there to a vector of elements.
+// A sample as the nearest-sample searches read it, in 32 bytes: copying one into a cell's
+// neighbourhood is one vector load and store (seven arrays cost a third of the searches' time).
+struct alignas(32) SampleRecord {
+  float x, y, z, nx, ny, nz;
+  int32_t sample, unused;
+};
+
+// The samples in the grid's cells, for nearest-sample queries, in cell order, so that a row of
+// cells' samples is one run of memory, each broadcast from there to a vector of elements.
 class SampleCells {
  public:
   SampleCells(const CellGrid& grid, const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals)
       : grid_(grid) {
-    grid.bucket(positions, start_, members_);
-    points_.resize(members_.size());
-    for (std::size_t k = 0; k < members_.size(); ++k) points_.set(k, positions[members_[k]], normals[members_[k]]);
+    std::vector<int> members;
+    grid.bucket(positions, start_, members);
+    records_.resize(members.size());
+    for (std::size_t k = 0; k < members.size(); ++k) {
+      const glm::vec3 p = positions[members[k]], n = normals[members[k]];
+      records_[k] = {p.x, p.y, p.z, n.x, n.y, n.z, members[k], 0};
+    }
   }
 
-  // The run of points() and members() that holds the samples of grid cells [first, end).
+  // The run of records() that holds the samples of grid cells [first, end).
   int run_begin(int first) const { return start_[first]; }
   int run_end(int end) const { return start_[end]; }
-  const PointArrays& points() const { return points_; }
-  const std::vector<int>& members() const { return members_; }
+  const std::vector<SampleRecord>& records() const { return records_; }
 
   // The nearest sample for which accept(sample) holds, or -1: rings of cells outwards until no
-  // closer one can remain.
+  // closer one can remain. From ring `first_ring` on, with `found` at squared distance `best`
+  // the nearest accepted in the rings before it.
   template <class Accept>
-  int nearest(glm::vec3 x, const Accept& accept) const {
+  int nearest(glm::vec3 x, const Accept& accept, int first_ring = 0, float best = std::numeric_limits<float>::max(),
+              int found = -1) const {
     const glm::ivec3 centre = grid_.coordinates(x), dims = grid_.dims();
     const float cell = grid_.cell();
-    float best = std::numeric_limits<float>::max();
-    int found = -1;
     const float inset = grid_.inset(x);
     const int rings = std::max({dims.x, dims.y, dims.z});
-    for (int ring = 0; ring <= rings; ++ring) {
+    for (int ring = first_ring; ring <= rings; ++ring) {
       // Every sample in ring r >= 1 is at least (r - 1) cells and x's inset away; the bound is
       // shrunk by far more than the rounding of the distances, so a sample it skips cannot win.
       const float reach = ring == 0 ? 0.0f : (ring - 1) * cell + inset;
@@ -306,9 +315,9 @@ class SampleCells {
       auto visit = [&](int x_lo, int x_hi, int y, int z) {
         const int end = start_[grid_.index({x_hi, y, z}) + 1];
         for (int k = start_[grid_.index({x_lo, y, z})]; k < end; ++k) {
-          const glm::vec3 d = glm::vec3(points_.x[k], points_.y[k], points_.z[k]) - x;
+          const glm::vec3 d = glm::vec3(records_[k].x, records_[k].y, records_[k].z) - x;
           const float d2 = glm::dot(d, d);
-          if (d2 < best && accept(members_[k])) best = d2, found = members_[k];
+          if (d2 < best && accept(records_[k].sample)) best = d2, found = records_[k].sample;
         }
       };
       // The cells of the ring's shell that lie in the grid, in z, y, x order: a whole row where
@@ -329,17 +338,17 @@ class SampleCells {
 
  private:
   const CellGrid& grid_;
-  std::vector<int> start_, members_;
-  PointArrays points_;
+  std::vector<int> start_;
+  std::vector<SampleRecord> records_;
 };
 
 // Each element's sample: the nearest whose normal is within a cone of the element's (cos above
 // `min_cosine`), or the nearest one at all. A cell's elements are compared with the samples of its
 // neighbourhood together; an element whose nearest agreeing sample there is farther than a cell's
-// width and its inset (about 1 in 500 on the bunny) searches the rings of cells instead.
-// The neighbourhood's samples are copied once per cell into one run of local arrays (a
-// neighbourhood is 9 rows of one or two samples each, and a cell has about ten vectors of
-// elements: walking the rows for each vector cost more than the distances).
+// width and its inset (about 1 in 450 on the bunny) searches the rings of cells beyond it.
+// The neighbourhood's samples are copied once per cell into one run of records (on the bunny a
+// neighbourhood is 9 rows of about 11 samples in all, and a cell has about 4 vectors of elements:
+// walking the rows for each vector cost more than the distances).
 // `owner` gets each slot's sample (-1 for a padding slot); it keeps its memory from one pass to
 // the next.
 void nearest_samples(const ElementCells& element_cells, const CellGrid& grid, const std::vector<glm::vec3>& positions,
@@ -353,25 +362,16 @@ void nearest_samples(const ElementCells& element_cells, const CellGrid& grid, co
   for (int i = 0; i < ElementCells::kLanes; ++i) lane_numbers[i] = static_cast<float>(i);
   const Floats lane = Floats::load_aligned(lane_numbers.data());
   parallel_for(element_cells.occupied.size(), 16, [&](std::size_t begin, std::size_t end) {
-    PointArrays near;  // the neighbourhood's samples, in its order
-    std::vector<float> near_id;  // their indices, as bits
+    std::vector<SampleRecord> near;  // the neighbourhood's samples, in its order
     for (std::size_t o = begin; o < end; ++o) {
       const ElementCells::Cell& cell = element_cells.occupied[o];
       std::size_t count = 0;
       for (const ElementCells::Row row : element_cells.neighbourhood(o))
         count += static_cast<std::size_t>(samples.run_end(row.end) - samples.run_begin(row.first));
-      near.resize(count);
-      near_id.resize(count);
-      std::size_t next = 0;
-      const PointArrays& s = samples.points();
+      if (near.size() < count) near.resize(count);
+      SampleRecord* next = near.data();
       for (const ElementCells::Row row : element_cells.neighbourhood(o))
-        for (int k = samples.run_begin(row.first); k < samples.run_end(row.end); ++k, ++next) {
-          near.x[next] = s.x[k], near.y[next] = s.y[k], near.z[next] = s.z[k];
-          near.nx[next] = s.nx[k], near.ny[next] = s.ny[k], near.nz[next] = s.nz[k];
-          near_id[next] = std::bit_cast<float>(samples.members()[k]);
-        }
-      const float *sx = near.x.data(), *sy = near.y.data(), *sz = near.z.data();
-      const float *snx = near.nx.data(), *sny = near.ny.data(), *snz = near.nz.data(), *sid = near_id.data();
+        for (int k = samples.run_begin(row.first); k < samples.run_end(row.end); ++k) *next++ = samples.records()[k];
       const glm::vec3 corner = grid.corner(grid.cell_of(static_cast<std::size_t>(cell.cell)));
       for (int first = cell.first; first < cell.first + cell.count; first += ElementCells::kLanes) {
         // kLanes elements against every sample of the neighbourhood, in its order.
@@ -382,13 +382,13 @@ void nearest_samples(const ElementCells& element_cells, const CellGrid& grid, co
                      enz = Floats::load_unaligned(&e.nz[first]);
         Floats best(std::numeric_limits<float>::max());
         Floats found = xsimd::bitwise_cast<Floats>(Ints(-1));
-        for (std::size_t k = 0; k < count; ++k) {
+        for (const SampleRecord& r : std::span<const SampleRecord>(near.data(), count)) {
           // The same sums as glm::dot in the ring search, so both give the same nearest sample.
-          const Floats dx = sx[k] - ex, dy = sy[k] - ey, dz = sz[k] - ez;
+          const Floats dx = r.x - ex, dy = r.y - ey, dz = r.z - ez;
           const Floats d2 = dx * dx + dy * dy + dz * dz;
-          const auto closer = (d2 < best) & (snx[k] * enx + sny[k] * eny + snz[k] * enz > min_cosine);
+          const auto closer = (d2 < best) & (r.nx * enx + r.ny * eny + r.nz * enz > min_cosine);
           best = xsimd::select(closer, d2, best);
-          found = xsimd::select(closer, Floats(sid[k]), found);
+          found = xsimd::select(closer, Floats(std::bit_cast<float>(r.sample)), found);
         }
         // Samples outside the neighbourhood lie at least a cell and the element's inset away
         // (CellGrid::inset, for the elements of one cell).
@@ -400,10 +400,16 @@ void nearest_samples(const ElementCells& element_cells, const CellGrid& grid, co
         xsimd::bitwise_cast<Ints>(xsimd::select(settled, found, xsimd::bitwise_cast<Floats>(Ints(-1)))).store_unaligned(&owner[first]);
         const int elements_here = cell.first + cell.count - first;
         if (!xsimd::any(!settled && lane < Floats(static_cast<float>(elements_here)))) continue;
+        // The rest by the ring search, from the ring past the neighbourhood with its nearest.
+        alignas(64) std::array<float, ElementCells::kLanes> best_here;
+        alignas(64) std::array<int32_t, ElementCells::kLanes> found_here;
+        best.store_aligned(best_here.data());
+        xsimd::bitwise_cast<Ints>(found).store_aligned(found_here.data());
         for (int i = 0; i < std::min(ElementCells::kLanes, elements_here); ++i) {
           if (owner[first + i] >= 0) continue;
           const glm::vec3 x = e.position(first + i), normal = e.normal(first + i);
-          const int agreeing = samples.nearest(x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; });
+          const int agreeing = samples.nearest(
+              x, [&](int sample) { return glm::dot(normals[sample], normal) > min_cosine; }, 2, best_here[i], found_here[i]);
           owner[first + i] = agreeing >= 0 ? agreeing : samples.nearest(x, [](int) { return true; });
         }
       }
