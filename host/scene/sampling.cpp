@@ -69,77 +69,83 @@ AreaElements surface_points(const Mesh& mesh, int count, uint64_t seed) {
 // docs/accuracy.md),
 // and at least what keeps every sub-triangle's longest edge within two elements' edges, so that a
 // sliver is cut along its length and not given whole to the sample nearest its centroid.
-// `total`: the mesh's surface area.
-AreaElements subdivided_elements(const Mesh& mesh, double total, std::size_t samples, int per_sample) {
-  AreaElements elements;
-  if (!(total > 0.0) || samples == 0) return elements;
-  // An equilateral element of edge h has 0.43 h^2 of area.
-  const double element_area = total / (static_cast<double>(samples) * per_sample);
-  const double edge = std::sqrt(element_area / 0.43);
-  // Each triangle's cuts (0 for a degenerate one), then its first element: the triangles fill
-  // their own runs of the arrays in parallel, in triangle order.
-  // Well inside both bounds (by far more than their rounding), a triangle stays whole without the
-  // divisions and roots: round(sqrt(x)) <= 1 for x < 2.25, ceil(x) <= 1 for x <= 1.
-  constexpr double kWholeArea = 2.2499;
-  const float whole_length2 = static_cast<float>((2.0 * edge * 0.9999) * (2.0 * edge * 0.9999));
-  const std::size_t triangles = mesh.triangles.size();
-  std::vector<int> cuts(triangles, 0);
-  std::vector<double> area(triangles, 0.0);
-  parallel_for(triangles, 4096, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t t = begin; t < end; ++t) {
-      const glm::uvec3 tri = mesh.triangles[t];
-      const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
-      area[t] = 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0));
-      if (area[t] > 0.0) {
+// The elements are numbered triangle by triangle and made again from the mesh wherever they are
+// read (twice: once for their cells, once into their slots), not kept in arrays of their own.
+class Subdivision {
+ public:
+  // `total`: the mesh's surface area.
+  Subdivision(const Mesh& mesh, double total, std::size_t samples, int per_sample)
+      : mesh_(mesh), cuts_(mesh.triangles.size(), 0), first_(mesh.triangles.size() + 1, 0) {
+    if (!(total > 0.0) || samples == 0) return;
+    // An equilateral element of edge h has 0.43 h^2 of area.
+    const double element_area = total / (static_cast<double>(samples) * per_sample);
+    const double edge = std::sqrt(element_area / 0.43);
+    // Well inside both bounds (by far more than their rounding), a triangle stays whole without
+    // the divisions and roots: round(sqrt(x)) <= 1 for x < 2.25, ceil(x) <= 1 for x <= 1.
+    constexpr double kWholeArea = 2.2499;
+    const float whole_length2 = static_cast<float>((2.0 * edge * 0.9999) * (2.0 * edge * 0.9999));
+    parallel_for(cuts_.size(), 4096, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t t = begin; t < end; ++t) {
+        const glm::uvec3 tri = mesh.triangles[t];
+        const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
+        const double area = triangle_area(p0, p1, p2);
+        if (!(area > 0.0)) continue;  // degenerate: no elements
         const float longest2 = std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p1, p2 - p1), glm::dot(p0 - p2, p0 - p2)});
-        if (area[t] < kWholeArea * element_area && longest2 < whole_length2) {
-          cuts[t] = 1;
+        if (area < kWholeArea * element_area && longest2 < whole_length2) {
+          cuts_[t] = 1;
           continue;
         }
         // The root of the longest squared edge: the longest edge's length, with one square root.
         const double longest = std::sqrt(longest2);
-        const double by_area = std::round(std::sqrt(area[t] / element_area)), by_length = std::ceil(longest / (2.0 * edge));
-        cuts[t] = std::clamp(static_cast<int>(std::max(by_area, by_length)), 1, 256);
+        const double by_area = std::round(std::sqrt(area / element_area)), by_length = std::ceil(longest / (2.0 * edge));
+        cuts_[t] = std::clamp(static_cast<int>(std::max(by_area, by_length)), 1, 256);
       }
-    }
-  });
-  std::vector<std::size_t> first(triangles + 1, 0);
-  for (std::size_t t = 0; t < triangles; ++t) first[t + 1] = first[t] + static_cast<std::size_t>(cuts[t]) * cuts[t];
-  elements.positions.resize(first.back());
-  elements.normals.resize(first.back());
-  elements.areas.resize(first.back());
-  parallel_for(triangles, 1024, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t t = begin; t < end; ++t) {
-      if (cuts[t] == 0) continue;
-      const glm::uvec3 tri = mesh.triangles[t];
-      const glm::vec3 p[3] = {mesh.positions[tri.x], mesh.positions[tri.y], mesh.positions[tri.z]};
-      const glm::vec3 n[3] = {mesh.normals[tri.x], mesh.normals[tri.y], mesh.normals[tri.z]};
-      const int c = cuts[t];
-      const double element_area = c == 1 ? area[t] : area[t] / (c * c);
-      std::size_t next = first[t];
-      auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
-        const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
-        elements.positions[next] = w * p[0] + u * p[1] + v * p[2];
-        const glm::vec3 normal = w * n[0] + u * n[1] + v * n[2];
+    });
+    for (std::size_t t = 0; t < cuts_.size(); ++t) first_[t + 1] = first_[t] + static_cast<std::size_t>(cuts_[t]) * cuts_[t];
+  }
+
+  std::size_t triangles() const { return cuts_.size(); }
+  std::size_t elements() const { return first_.back(); }
+
+  // Calls element(index, position, normal, area) for each element of triangle t, in their order;
+  // without kNormals, the normal passed is zero (the cells need only the positions).
+  template <bool kNormals, class Body>
+  void for_each_element(std::size_t t, const Body& element) const {
+    const int c = cuts_[t];
+    if (c == 0) return;
+    const glm::uvec3 tri = mesh_.triangles[t];
+    const glm::vec3 p[3] = {mesh_.positions[tri.x], mesh_.positions[tri.y], mesh_.positions[tri.z]};
+    const double area = triangle_area(p[0], p[1], p[2]);
+    const double element_area = c == 1 ? area : area / (c * c);
+    std::size_t next = first_[t];
+    auto add = [&](double a, double b) {  // the element whose centroid has barycentrics (1-a-b, a, b)
+      const float u = static_cast<float>(a), v = static_cast<float>(b), w = 1.0f - u - v;
+      glm::vec3 normal(0.0f);
+      if constexpr (kNormals) {
+        normal = w * mesh_.normals[tri.x] + u * mesh_.normals[tri.y] + v * mesh_.normals[tri.z];
         // glm::normalize's arithmetic, its length tested once.
         const float length2 = glm::dot(normal, normal);
-        elements.normals[next] = length2 > 0.0f ? normal * (1.0f / std::sqrt(length2))
-                                                : glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
-        elements.areas[next++] = element_area;
-      };
-      if (c == 1) {  // the triangle whole: (i + 1/3) / c without the divisions
-        add(1.0 / 3.0, 1.0 / 3.0);
-        continue;
+        normal = length2 > 0.0f ? normal * (1.0f / std::sqrt(length2)) : glm::normalize(glm::cross(p[1] - p[0], p[2] - p[0]));
       }
-      for (int i = 0; i < c; ++i)
-        for (int j = 0; i + j < c; ++j) {
-          add((i + 1.0 / 3.0) / c, (j + 1.0 / 3.0) / c);                        // upward
-          if (i + j + 1 < c) add((i + 2.0 / 3.0) / c, (j + 2.0 / 3.0) / c);    // downward
-        }
+      element(next++, w * p[0] + u * p[1] + v * p[2], normal, element_area);
+    };
+    if (c == 1) {  // the triangle whole: (i + 1/3) / c without the divisions
+      add(1.0 / 3.0, 1.0 / 3.0);
+      return;
     }
-  });
-  return elements;
-}
+    for (int i = 0; i < c; ++i)
+      for (int j = 0; i + j < c; ++j) {
+        add((i + 1.0 / 3.0) / c, (j + 1.0 / 3.0) / c);                        // upward
+        if (i + j + 1 < c) add((i + 2.0 / 3.0) / c, (j + 2.0 / 3.0) / c);    // downward
+      }
+  }
+
+ private:
+  static double triangle_area(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2) { return 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0)); }
+  const Mesh& mesh_;
+  std::vector<int> cuts_;            // each triangle's n (0 for a degenerate one)
+  std::vector<std::size_t> first_;   // each triangle's first element
+};
 
 // The nearest-sample searches stop where every sample left lies beyond a bound; the bound's square
 // is shrunk by this factor, far more than the rounding of the coordinates and distances (about
@@ -218,28 +224,37 @@ struct PointArrays {
 // grid stays while the samples move, so every pass of nearest_samples reuses them.
 struct ElementCells {
   static constexpr int kLanes = static_cast<int>(xsimd::batch<float>::size);
-  ElementCells(const AreaElements& elements, const CellGrid& grid) {
-    std::vector<int> start, order;
-    grid.bucket(elements.positions, start, order);
+  ElementCells(const Subdivision& subdivision, const CellGrid& grid) {
+    // Each element's cell, then the occupied cells' runs and each element's slot in them: a
+    // counting sort, which keeps the elements' order within a cell.
+    std::vector<int> cell_of(subdivision.elements());
+    parallel_for(subdivision.triangles(), 1024, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t t = begin; t < end; ++t)
+        subdivision.for_each_element<false>(t, [&](std::size_t e, glm::vec3 p, glm::vec3, double) {
+          cell_of[e] = static_cast<int>(grid.index(grid.coordinates(p)));
+        });
+    });
+    std::vector<int> next_slot(grid.cells(), 0);  // first each cell's count, then its next slot
+    for (int c : cell_of) ++next_slot[c];
     int padded_size = 0;
-    for (std::size_t c = 0; c + 1 < start.size(); ++c) {
-      const int count = start[c + 1] - start[c];
+    for (std::size_t c = 0; c < next_slot.size(); ++c) {
+      const int count = next_slot[c];
       if (count == 0) continue;
       occupied.push_back({static_cast<int>(c), padded_size, count});
+      next_slot[c] = padded_size;
       padded_size += (count + kLanes - 1) / kLanes * kLanes;
     }
+    slot_of.resize(cell_of.size());
+    for (std::size_t e = 0; e < cell_of.size(); ++e) slot_of[e] = next_slot[cell_of[e]]++;
     points.resize(padded_size);
     std::fill(points.x.begin(), points.x.end(), std::numeric_limits<float>::max());
     areas.assign(padded_size, 0.0);
-    slot_of.resize(elements.positions.size());
-    parallel_for(occupied.size(), 256, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t o = begin; o < end; ++o)
-        for (int i = 0; i < occupied[o].count; ++i) {
-          const int e = order[start[occupied[o].cell] + i], slot = occupied[o].first + i;
-          points.set(slot, elements.positions[e], elements.normals[e]);
-          areas[slot] = elements.areas[e];
-          slot_of[e] = slot;
-        }
+    parallel_for(subdivision.triangles(), 1024, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t t = begin; t < end; ++t)
+        subdivision.for_each_element<true>(t, [&](std::size_t e, glm::vec3 p, glm::vec3 n, double area) {
+          points.set(slot_of[e], p, n);
+          areas[slot_of[e]] = area;
+        });
     });
     row_start.push_back(0);
     for (const Cell& cell : occupied) {
@@ -617,7 +632,7 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   const double surface = surface_area(mesh);
   const double spacing = std::sqrt(surface / std::max<std::size_t>(positions.size(), 1));
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
-  const ElementCells elements(subdivided_elements(mesh, surface, positions.size(), kElementsPerSample), grid);
+  const ElementCells elements(Subdivision(mesh, surface, positions.size(), kElementsPerSample), grid);
   std::vector<int> owner;
   std::vector<glm::vec3> centroids;
   // Each element to its nearest sample within the cone, then the movable samples' mean normals
