@@ -4,8 +4,11 @@
 
 #include <catch2/catch.hpp>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdlib>
+#include <limits>
 #include <numeric>
 
 using namespace sss;
@@ -224,5 +227,102 @@ TEST_CASE("sampling: a sample's area does not depend on how the surface is trian
     for (std::size_t s = 0; s < 64; ++s) largest = std::max(largest, std::abs(set.areas[s] - reference.areas[s]) / mean);
     INFO((other == &flipped ? "flipped diagonals" : "slivers") << ": largest difference " << 100.0 * largest << " % of the mean area");
     CHECK(largest < 0.25);
+  }
+}
+
+TEST_CASE("sampling: each element goes to the nearest sample within its cone, as a brute-force search finds", "[sampling]") {
+  // A second implementation of the areas' two passes without relaxation: every element against
+  // every sample. On a bulb of 43,000 triangles at 200 samples every triangle is one element (its
+  // centroid, its interpolated normal, its area). Most elements settle in their cell's
+  // neighbourhood, some in the rings beyond it (searching from the third ring, or stopping a
+  // search 20 % early, fails here). Not the linear strategy: its samples, the first
+  // rings' vertices, all lie far from most elements, which then have samples at the same distance
+  // to the last bit, settled differently by the two searches.
+  // The vertices are moved by up to 0.005 (a fiftieth of their spacing) so that no element lies at
+  // exactly the same distance from two samples, which the two searches would settle differently.
+  Shape shape;
+  shape.type = "bulb";
+  shape.size = 30.0;
+  shape.resolution = 120;
+  Mesh mesh = make_shape(shape);
+  uint64_t state = 1;
+  for (glm::vec3& p : mesh.positions)
+    for (int axis = 0; axis < 3; ++axis) {
+      state = state * 6364136223846793005ull + 1442695040888963407ull;
+      p[axis] += 0.01f * (static_cast<float>(state >> 40) / 16777216.0f - 0.5f);
+    }
+  constexpr std::size_t kSamples = 200;
+  struct Element {
+    glm::vec3 position, normal;
+    double area;
+  };
+  std::vector<Element> elements;
+  for (const glm::uvec3 t : mesh.triangles) {
+    const glm::vec3 p0 = mesh.positions[t.x], p1 = mesh.positions[t.y], p2 = mesh.positions[t.z];
+    const float third = static_cast<float>(1.0 / 3.0), rest = 1.0f - third - third;
+    const glm::vec3 normal = rest * mesh.normals[t.x] + third * mesh.normals[t.y] + third * mesh.normals[t.z];
+    elements.push_back({rest * p0 + third * p1 + third * p2, normal * (1.0f / std::sqrt(glm::dot(normal, normal))),
+                        0.5 * glm::length(glm::cross(p1 - p0, p2 - p0))});
+  }
+  // Each element's nearest sample whose normal is within the cone, or the nearest at all; `ties`
+  // counts the elements with two such samples at the same distance.
+  int ties = 0;
+  auto owners = [&](const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals, float min_cosine) {
+    std::vector<int> owner;
+    for (const Element& e : elements) {
+      const float inf = std::numeric_limits<float>::infinity();
+      std::array<float, 2> agreeing{inf, inf}, any{inf, inf};  // the two nearest distances of each
+      std::array<int, 2> nearest{-1, -1};                       // the nearest sample of each
+      auto keep = [](std::array<float, 2>& two, int& index, float d2, int s) {
+        if (d2 < two[0]) two[1] = two[0], two[0] = d2, index = s;
+        else if (d2 < two[1]) two[1] = d2;
+      };
+      for (std::size_t s = 0; s < positions.size(); ++s) {
+        const glm::vec3 d = positions[s] - e.position;
+        const float d2 = glm::dot(d, d);
+        keep(any, nearest[1], d2, static_cast<int>(s));
+        if (glm::dot(normals[s], e.normal) > min_cosine) keep(agreeing, nearest[0], d2, static_cast<int>(s));
+      }
+      const bool agrees = nearest[0] >= 0;
+      const std::array<float, 2>& two = agrees ? agreeing : any;
+      if (two[0] == two[1]) ++ties;
+      owner.push_back(nearest[agrees ? 0 : 1]);
+    }
+    return owner;
+  };
+  // A sample's mean normal over its area; one without area keeps its normal.
+  auto mean_normals = [&](const std::vector<int>& owner, std::vector<glm::vec3> normals) {
+    std::vector<glm::dvec3> sum(normals.size(), glm::dvec3(0.0));
+    for (std::size_t e = 0; e < elements.size(); ++e) sum[owner[e]] += elements[e].area * glm::dvec3(elements[e].normal);
+    for (std::size_t s = 0; s < normals.size(); ++s)
+      if (glm::length(sum[s]) > 0.0) normals[s] = glm::vec3(glm::normalize(sum[s]));
+    return normals;
+  };
+  for (const char* strategy : {"grid", "random"}) {
+    ties = 0;
+    AlgorithmParams params;
+    params.strategy = parse_strategy(strategy);
+    params.stl_capacity = kSamples;
+    params.relaxation_steps = 0;
+    params.coverage_rays = 1;
+    const SampleSet set = build_sample_set(mesh, params);
+    REQUIRE(set.positions.size() == kSamples);
+    // The samples' own vertices' normals, for the first pass (the bulb's vertices are distinct).
+    std::vector<glm::vec3> vertex_normals;
+    for (const glm::vec3 p : set.positions)
+      vertex_normals.push_back(mesh.normals[std::find(mesh.positions.begin(), mesh.positions.end(), p) - mesh.positions.begin()]);
+    const std::vector<glm::vec3> first_normals = mean_normals(owners(set.positions, vertex_normals, 0.0f), vertex_normals);
+    const std::vector<int> owner = owners(set.positions, first_normals, 0.8f);
+    std::vector<double> areas(kSamples, 0.0);
+    for (std::size_t e = 0; e < elements.size(); ++e) areas[owner[e]] += elements[e].area;
+    const std::vector<glm::vec3> normals = mean_normals(owner, first_normals);
+    INFO(strategy);
+    REQUIRE(ties == 0);
+    REQUIRE(total(set.areas) == Approx(total(areas)).epsilon(1e-9));
+    for (std::size_t s = 0; s < kSamples; ++s) {
+      INFO("sample " << s);
+      CHECK(set.areas[s] == Approx(areas[s]).epsilon(1e-9));
+      CHECK(glm::dot(set.normals[s], normals[s]) > 1.0f - 1e-6f);
+    }
   }
 }
