@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <limits>
+#include <utility>
 
 namespace sss {
 
@@ -84,7 +85,7 @@ PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelForm
   auto t0 = clock::now();
   SampleSet samples = build_sample_set(frame.mesh, params);
   prepared.stl_ms = ms_since(t0);
-  prepared.surface = sample_surface(frame, samples);
+  prepared.surface = sample_surface(frame, std::move(samples));
   t0 = clock::now();
   const double sigma = footprint_sigma_mm(frame.scene, prepared.surface.samples);
   // The detail below the near field's radius is the pixels' own (host/physics/near_field.h).

@@ -5,6 +5,7 @@
 
 #include <chrono>
 #include <limits>
+#include <utility>
 
 namespace sss {
 PreparedFrame prepare_frame(const Scene& scene) {
@@ -24,8 +25,9 @@ PreparedFrame prepare_frame(const Scene& scene) {
   return frame;
 }
 
-SampledSurface sample_surface(const PreparedFrame& frame, const SampleSet& samples) {
-  return {samples, frame.rays->coverage(samples, frame.scene.lights)};
+SampledSurface sample_surface(const PreparedFrame& frame, SampleSet samples) {
+  std::vector<float> coverage = frame.rays->coverage(samples, frame.scene.lights);
+  return {std::move(samples), std::move(coverage)};
 }
 
 }  // namespace sss

@@ -55,6 +55,7 @@ struct SampledSurface {
   SampleSet samples;
   std::vector<float> coverage;
 };
-SampledSurface sample_surface(const PreparedFrame& frame, const SampleSet& samples);
+// The set is taken, not copied: a frame pays only for its coverage rays.
+SampledSurface sample_surface(const PreparedFrame& frame, SampleSet samples);
 
 }  // namespace sss
