@@ -5,7 +5,6 @@
 #include <catch2/catch.hpp>
 
 #include <algorithm>
-#include <array>
 #include <cmath>
 #include <cstdlib>
 #include <limits>
@@ -269,24 +268,26 @@ TEST_CASE("sampling: each element goes to the nearest sample within its cone, as
   int ties = 0;
   auto owners = [&](const std::vector<glm::vec3>& positions, const std::vector<glm::vec3>& normals, float min_cosine) {
     std::vector<int> owner;
+    // The nearest sample of those seen, and the two smallest distances (equal: a tie).
+    struct Nearest {
+      int sample = -1;
+      float d2 = std::numeric_limits<float>::infinity(), second_d2 = std::numeric_limits<float>::infinity();
+      void see(int s, float distance2) {
+        if (distance2 < d2) second_d2 = d2, d2 = distance2, sample = s;
+        else if (distance2 < second_d2) second_d2 = distance2;
+      }
+    };
     for (const Element& e : elements) {
-      const float inf = std::numeric_limits<float>::infinity();
-      std::array<float, 2> agreeing{inf, inf}, any{inf, inf};  // the two nearest distances of each
-      std::array<int, 2> nearest{-1, -1};                       // the nearest sample of each
-      auto keep = [](std::array<float, 2>& two, int& index, float d2, int s) {
-        if (d2 < two[0]) two[1] = two[0], two[0] = d2, index = s;
-        else if (d2 < two[1]) two[1] = d2;
-      };
+      Nearest agreeing, any;
       for (std::size_t s = 0; s < positions.size(); ++s) {
         const glm::vec3 d = positions[s] - e.position;
         const float d2 = glm::dot(d, d);
-        keep(any, nearest[1], d2, static_cast<int>(s));
-        if (glm::dot(normals[s], e.normal) > min_cosine) keep(agreeing, nearest[0], d2, static_cast<int>(s));
+        any.see(static_cast<int>(s), d2);
+        if (glm::dot(normals[s], e.normal) > min_cosine) agreeing.see(static_cast<int>(s), d2);
       }
-      const bool agrees = nearest[0] >= 0;
-      const std::array<float, 2>& two = agrees ? agreeing : any;
-      if (two[0] == two[1]) ++ties;
-      owner.push_back(nearest[agrees ? 0 : 1]);
+      const Nearest& chosen = agreeing.sample >= 0 ? agreeing : any;
+      if (chosen.d2 == chosen.second_d2) ++ties;
+      owner.push_back(chosen.sample);
     }
     return owner;
   };
