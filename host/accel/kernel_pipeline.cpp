@@ -67,9 +67,8 @@ double table_range_mm(const Scene& scene, const Mesh& mesh) {
 }
 
 double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples) {
-  double total = 0.0;
-  for (double a : samples.areas) total += a;
-  return samples.areas.empty() ? 0.0 : std::sqrt(total / static_cast<double>(samples.areas.size())) * scene.mm_per_unit;
+  const std::size_t count = samples.positions.size();
+  return count == 0 ? 0.0 : std::sqrt(samples.surface_area / static_cast<double>(count)) * scene.mm_per_unit;
 }
 
 double footprint_sigma_mm(const Scene& scene, const SampleSet& samples) {
@@ -83,17 +82,25 @@ PipelineInputs pipeline_inputs(const PreparedFrame& frame, const hls::KernelForm
   const auto ms_since = [](clock::time_point t) { return std::chrono::duration<double, std::milli>(clock::now() - t).count(); };
   PipelineInputs prepared;
   auto t0 = clock::now();
-  SampleSet samples = build_sample_set(frame.mesh, params);
+  PickedSamples picked = pick_samples(frame.mesh, params);
   prepared.stl_ms = ms_since(t0);
-  prepared.surface = sample_surface(frame, std::move(samples));
+  // The table needs only the samples' spacing, known once they are picked: its entries are left to
+  // the worker threads' idle time while the areas are measured and the coverage rays traced (on
+  // the bunny the table's 2.5 ms fell to about 0.5).
   t0 = clock::now();
-  const double sigma = footprint_sigma_mm(frame.scene, prepared.surface.samples);
+  const double sigma = footprint_sigma_mm(frame.scene, picked.set);
   // The detail below the near field's radius is the pixels' own (host/physics/near_field.h).
   const double near_radius = params.near_field == NearField::Pixel ? kNearRadiusPerSigma * sigma : 0.0;
-  prepared.table = build_rd_table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh),
-                                  params.table_mapping, params.table_interpolation, log_mantissa_bits(params), sigma,
-                                  near_radius);
+  RdTableBuild table(frame.scene.material, params.table_size, table_range_mm(frame.scene, frame.mesh), params.table_mapping,
+                     params.table_interpolation, log_mantissa_bits(params), sigma, near_radius);
   prepared.rd_table_ms = ms_since(t0);
+  t0 = clock::now();
+  SampleSet samples = measure_sample_areas(frame.mesh, std::move(picked), params.relaxation_steps, params.coverage_rays);
+  prepared.stl_ms += ms_since(t0);
+  prepared.surface = sample_surface(frame, std::move(samples));
+  t0 = clock::now();
+  prepared.table = table.take();
+  prepared.rd_table_ms += ms_since(t0);
   prepared.registers = pipeline_registers(frame, prepared.surface.samples, prepared.table, formats.rd_rom.entry);
   return prepared;
 }

@@ -67,7 +67,8 @@ hls::pipeline::FrameCounts fixed_point_frame_counts(const PreparedFrame& frame, 
 // surface points are farther apart, so the cap loses nothing).
 double table_range_mm(const Scene& scene, const Mesh& mesh);
 
-// sqrt of the samples' mean area, in mm.
+// sqrt of the samples' mean area (the surface's area over their count), in mm: known once they
+// are picked, before their areas are measured.
 double mean_sample_spacing_mm(const Scene& scene, const SampleSet& samples);
 
 // The ripple a footprint may leave (host/physics/dipole.h footprint_sigma_for_spacing).

@@ -7,6 +7,7 @@
 #include <array>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <stdexcept>
 #include <string>
 #include <tuple>
@@ -401,8 +402,31 @@ std::vector<double> bin_edges(int size, double r_max_mm, hls::TableMapping mappi
 
 }  // namespace
 
-RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
-                       int log_mantissa_bits, double footprint_sigma_mm, double near_field_radius_mm) {
+struct RdTableBuild::Entries {
+  RdTable table;
+  std::array<DipoleChannel, 3> channels;
+  bool shared = false;  // channels_share_pieces: the three channels' integrals on one lattice
+  RdLattice lattice;
+  std::optional<BackgroundLoop> loop;  // last, so that it finishes before the rest goes
+
+  void fill(std::size_t i) {
+    const double sigma = table.footprint_sigma_mm, near = table.near_field_radius_mm;
+    const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
+    const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
+    if (shared) {
+      const Channels reflectance = annulus_reflectance_shared(channels, lattice, sigma, r0, r1);
+      for (int c = 0; c < 3; ++c) table.entries[i][c] = reflectance[c] / annulus_area;
+      return;
+    }
+    for (int c = 0; c < 3; ++c)
+      table.entries[i][c] = table.interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0, near) : far_field_rd(channels[c], near, r0))
+                                              : annulus_reflectance(channels[c], sigma, near, r0, r1) / annulus_area;
+  }
+};
+
+RdTableBuild::RdTableBuild(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
+                           int log_mantissa_bits, double footprint_sigma_mm, double near_field_radius_mm)
+    : entries_(std::make_unique<Entries>()) {
   if (size < 1) throw InputError("Rd table size must be at least 1, got " + std::to_string(size));
   if (!(r_max_mm > 0.0) || !std::isfinite(r_max_mm))
     throw InputError("Rd table range must be finite and > 0 mm, got " + std::to_string(r_max_mm));
@@ -412,39 +436,42 @@ RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls:
                                std::to_string(1 << log_mantissa_bits) + " bins (log mapping)");
     if (interpolate) throw InputError("Rd table interpolation is not available with the log mapping");
   }
-  RdTable table;
+  if (!(footprint_sigma_mm >= 0.0) || !std::isfinite(footprint_sigma_mm))
+    throw InputError("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
+  if (!(near_field_radius_mm >= 0.0) || !std::isfinite(near_field_radius_mm))
+    throw InputError("Rd table near-field radius must be finite and >= 0 mm, got " + std::to_string(near_field_radius_mm));
+  Entries& e = *entries_;
+  RdTable& table = e.table;
   table.r_max_mm = r_max_mm;
   table.mapping = mapping;
   table.interpolate = interpolate;
   table.log_mantissa_bits = log_mantissa_bits;
   table.footprint_sigma_mm = footprint_sigma_mm;
   table.near_field_radius_mm = near_field_radius_mm;
-  if (!(footprint_sigma_mm >= 0.0) || !std::isfinite(footprint_sigma_mm))
-    throw InputError("Rd table footprint sigma must be finite and >= 0 mm, got " + std::to_string(footprint_sigma_mm));
-  if (!(near_field_radius_mm >= 0.0) || !std::isfinite(near_field_radius_mm))
-    throw InputError("Rd table near-field radius must be finite and >= 0 mm, got " + std::to_string(near_field_radius_mm));
-  const double near = near_field_radius_mm;
   table.edges_mm = bin_edges(size, r_max_mm, mapping, log_mantissa_bits);
   table.entries.resize(size);
-  const std::array<DipoleChannel, 3> channels = dipole_channels(material);
-  const double sigma = footprint_sigma_mm;
-  const bool shared = !interpolate && channels_share_pieces(channels, sigma);
-  const RdLattice lattice = shared ? rd_lattice(channels, sigma, near, r_max_mm) : RdLattice{};
-  parallel_for(static_cast<std::size_t>(size), 16, [&](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) {
-      const double r0 = table.edges_mm[i], r1 = table.edges_mm[i + 1];
-      const double annulus_area = std::numbers::pi * (r1 * r1 - r0 * r0);
-      if (shared) {
-        const Channels reflectance = annulus_reflectance_shared(channels, lattice, sigma, r0, r1);
-        for (int c = 0; c < 3; ++c) table.entries[i][c] = reflectance[c] / annulus_area;
-        continue;
-      }
-      for (int c = 0; c < 3; ++c)
-        table.entries[i][c] = interpolate ? (sigma > 0.0 ? footprint_rd(channels[c], sigma, r0, near) : far_field_rd(channels[c], near, r0))
-                                          : annulus_reflectance(channels[c], sigma, near, r0, r1) / annulus_area;
-    }
+  e.channels = dipole_channels(material);
+  e.shared = !interpolate && channels_share_pieces(e.channels, footprint_sigma_mm);
+  if (e.shared) e.lattice = rd_lattice(e.channels, footprint_sigma_mm, near_field_radius_mm, r_max_mm);
+  // Chunks of 4 entries (about 10 us on the bunny's table): a worker that has one in hand when the
+  // caller's next parallel_for starts joins it that much later.
+  e.loop.emplace(static_cast<std::size_t>(size), 4, [&e](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) e.fill(i);
   });
-  return table;
+}
+
+RdTableBuild::~RdTableBuild() = default;
+
+RdTable RdTableBuild::take() {
+  entries_->loop->finish();
+  return std::move(entries_->table);
+}
+
+RdTable build_rd_table(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
+                       int log_mantissa_bits, double footprint_sigma_mm, double near_field_radius_mm) {
+  return RdTableBuild(material, size, r_max_mm, mapping, interpolate, log_mantissa_bits, footprint_sigma_mm,
+                      near_field_radius_mm)
+      .take();
 }
 
 }  // namespace sss

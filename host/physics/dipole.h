@@ -8,6 +8,7 @@
 
 #include <array>
 #include <cmath>
+#include <memory>
 #include <numbers>
 #include <vector>
 
@@ -124,5 +125,23 @@ struct RdTable {
 RdTable build_rd_table(const Material& material, int size, double r_max_mm,
                        hls::TableMapping mapping = hls::TableMapping::Radius, bool interpolate = false,
                        int log_mantissa_bits = 6, double footprint_sigma_mm = 0.0, double near_field_radius_mm = 0.0);
+
+// build_rd_table in two steps, for a caller with other work to do meanwhile: the constructor checks
+// the inputs and prepares the bins, then leaves the entries to the worker threads' idle time (a
+// BackgroundLoop, host/support/parallel.h); take() finishes them and returns the table, the same
+// as build_rd_table's.
+class RdTableBuild {
+ public:
+  RdTableBuild(const Material& material, int size, double r_max_mm, hls::TableMapping mapping, bool interpolate,
+               int log_mantissa_bits, double footprint_sigma_mm, double near_field_radius_mm);
+  ~RdTableBuild();
+  RdTableBuild(const RdTableBuild&) = delete;
+  RdTableBuild& operator=(const RdTableBuild&) = delete;
+  RdTable take();
+
+ private:
+  struct Entries;
+  std::unique_ptr<Entries> entries_;
+};
 
 }  // namespace sss

@@ -621,7 +621,7 @@ void take_coverage_points(const ElementCells& elements, const Membership& member
 // a blotch wherever the picked vertices are irregular (one per grid cell, anywhere in it). Only
 // the samples from `first_movable` on move, and they take their area's mean normal direction.
 // Fills set.areas and, from the same elements, the coverage points.
-void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int coverage_rays, std::size_t first_movable = 0) {
+void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int coverage_rays, std::size_t first_movable) {
   std::vector<glm::vec3>& positions = set.positions;
   std::vector<glm::vec3>& normals = set.normals;
   // 32 elements a sample (the bunny at STL 2048: 35, its triangles mostly whole): against the
@@ -629,7 +629,7 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   // elements' layout moves it (rel. RMSE within 0.05 points, p99 within 0.3), and the STL build
   // takes a fifth to a third less time than at 64 (docs/accuracy.md, "Fewer elements").
   constexpr int kElementsPerSample = 32;
-  const double surface = surface_area(mesh);
+  const double surface = set.surface_area;
   const double spacing = std::sqrt(surface / std::max<std::size_t>(positions.size(), 1));
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells elements(Subdivision(mesh, surface, positions.size(), kElementsPerSample), grid);
@@ -795,6 +795,31 @@ std::vector<int> pick_from_groups(const std::vector<long long>& group_of, int ca
   return picked;
 }
 
+// Every vertex, and virtual points up to `minimum_points`.
+PickedSamples pick_all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed) {
+  PickedSamples picked;
+  SampleSet& set = picked.set;
+  set.strategy = "all";
+  set.surface_area = surface_area(mesh);
+  set.positions = mesh.positions;
+  set.normals = mesh.normals;
+  const int missing = minimum_points - static_cast<int>(mesh.positions.size());
+  if (missing <= 0) {
+    picked.vertex_areas = true;
+    return picked;
+  }
+  const AreaElements virtual_points = surface_points(mesh, missing, seed);
+  set.positions.insert(set.positions.end(), virtual_points.positions.begin(), virtual_points.positions.end());
+  set.normals.insert(set.normals.end(), virtual_points.normals.begin(), virtual_points.normals.end());
+  set.virtual_points = static_cast<int>(virtual_points.positions.size());
+  if (set.virtual_points > 0) set.strategy = "all+virtual";
+  // The vertices' own one-thirds are lumps too coarse for a sparse mesh: the areas are measured
+  // with a dense set of elements instead. The virtual points, placed at random, are relaxed into
+  // the gaps between the vertices (which stay where they are).
+  picked.first_movable = mesh.positions.size();
+  return picked;
+}
+
 }  // namespace
 
 int normal_bin(glm::vec3 normal, int k) {
@@ -806,40 +831,20 @@ int normal_bin(glm::vec3 normal, int k) {
 }
 
 SampleSet all_vertices(const Mesh& mesh, int minimum_points, uint64_t seed, int relaxation_steps, int coverage_rays) {
-  SampleSet set;
-  set.strategy = "all";
-  set.positions = mesh.positions;
-  set.normals = mesh.normals;
-  const int missing = minimum_points - static_cast<int>(mesh.positions.size());
-  if (missing <= 0) {
-    set.areas = vertex_areas(mesh);
-    take_own_coverage_points(set);
-    return set;
-  }
-  const AreaElements virtual_points = surface_points(mesh, missing, seed);
-  set.positions.insert(set.positions.end(), virtual_points.positions.begin(), virtual_points.positions.end());
-  set.normals.insert(set.normals.end(), virtual_points.normals.begin(), virtual_points.normals.end());
-  set.virtual_points = static_cast<int>(virtual_points.positions.size());
-  // The vertices' own one-thirds are lumps too coarse for a sparse mesh: measure the areas with a
-  // dense set of elements instead. The virtual points, placed at random, are relaxed into the
-  // gaps between the vertices (which stay where they are).
-  sample_areas(mesh, set, relaxation_steps, coverage_rays, mesh.positions.size());
-  return set;
+  return measure_sample_areas(mesh, pick_all_vertices(mesh, minimum_points, seed), relaxation_steps, coverage_rays);
 }
 
-SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
+PickedSamples pick_samples(const Mesh& mesh, const AlgorithmParams& params) {
   const int capacity = params.stl_capacity;
   const int vertex_count = static_cast<int>(mesh.positions.size());
   if (vertex_count <= capacity) {
     // Virtual points only where they at least double the samples: a few dropped among the vertices
     // break their regular spacing and show as spots (docs/accuracy.md).
     const bool sparse = 2 * vertex_count <= capacity;
-    SampleSet set = all_vertices(mesh, params.virtual_points && sparse ? capacity : 0, params.seed, params.relaxation_steps,
-                                 params.coverage_rays);
-    set.strategy = set.virtual_points > 0 ? "all+virtual" : "all";
-    return set;
+    return pick_all_vertices(mesh, params.virtual_points && sparse ? capacity : 0, params.seed);
   }
-  SampleSet set;
+  PickedSamples result;
+  SampleSet& set = result.set;
   SamplingStrategy strategy = params.strategy == SamplingStrategy::Auto ? SamplingStrategy::Grid : params.strategy;
   set.strategy = strategy_name(strategy);
   // The candidates: vertices on the surface. A vertex on no face (a zero normal; the Stanford
@@ -877,8 +882,23 @@ SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
     set.positions.push_back(mesh.positions[v]);
     set.normals.push_back(mesh.normals[v]);
   }
-  sample_areas(mesh, set, params.relaxation_steps, params.coverage_rays);
-  return set;
+  set.surface_area = surface_area(mesh);
+  return result;
+}
+
+SampleSet measure_sample_areas(const Mesh& mesh, PickedSamples picked, int relaxation_steps, int coverage_rays) {
+  SampleSet& set = picked.set;
+  if (picked.vertex_areas) {
+    set.areas = vertex_areas(mesh);
+    take_own_coverage_points(set);
+  } else {
+    sample_areas(mesh, set, relaxation_steps, coverage_rays, picked.first_movable);
+  }
+  return std::move(set);
+}
+
+SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params) {
+  return measure_sample_areas(mesh, pick_samples(mesh, params), params.relaxation_steps, params.coverage_rays);
 }
 
 }  // namespace sss

@@ -14,6 +14,7 @@ struct SampleSet {
   std::vector<glm::vec3> positions;
   std::vector<glm::vec3> normals;
   std::vector<double> areas;  // scene units^2; they sum to the mesh's surface area
+  double surface_area = 0.0;  // the mesh's (scene units^2)
   // Points spread over each sample's area (sample i's from coverage_offsets[i] up to
   // coverage_offsets[i + 1]), from which the host's occlusion rays measure the fraction of the
   // area each light reaches (hls/kernels/sampler.h).
@@ -42,6 +43,17 @@ struct SampleSet {
 // whatever the count, without the noise of a few random or vertex elements per sample.
 // Coverage points: params.coverage_rays of each sample's elements, or a vertex's own point.
 SampleSet build_sample_set(const Mesh& mesh, const AlgorithmParams& params);
+
+// build_sample_set in its two steps: the points (with the normals they start from), then the area
+// each stands for and its coverage points, which moves them (Lloyd's steps). Between the two the
+// count and the surface area, and so the samples' mean spacing, are known.
+struct PickedSamples {
+  SampleSet set;                  // positions, normals, surface area, strategy; no areas yet
+  std::size_t first_movable = 0;  // the samples before it stay where they are (vertices among virtual points)
+  bool vertex_areas = false;      // every vertex, each with its own one-third area
+};
+PickedSamples pick_samples(const Mesh& mesh, const AlgorithmParams& params);
+SampleSet measure_sample_areas(const Mesh& mesh, PickedSamples picked, int relaxation_steps, int coverage_rays);
 
 // Every vertex with its own one-third area; for meshes with fewer vertices than `minimum_points`,
 // virtual points fill up to it (relaxed into the gaps between the vertices) as in build_sample_set.

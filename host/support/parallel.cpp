@@ -8,6 +8,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
+#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -49,6 +50,38 @@ void Progress::advance(std::size_t done) {
   printed_ = true;
 }
 
+// Hands out a background loop's chunks: `active` counts the threads between taking a chunk and
+// returning from it, so that once `next` has passed `count` and `active` is 0 no body runs or
+// will run (a thread counts itself active before it takes a chunk).
+struct BackgroundLoop::Chunks {
+  std::size_t count, grain;
+  std::function<void(std::size_t, std::size_t)> body;
+  std::atomic<std::size_t> next{0};
+  std::atomic<int> active{0};
+  std::mutex failure_mutex;
+  std::exception_ptr failure;
+
+  bool left() const { return next.load() < count; }
+  // Runs one chunk on this thread; false when none was left.
+  bool run_one() {
+    ++active;
+    const std::size_t begin = next.fetch_add(grain);
+    if (begin >= count) {
+      --active;
+      return false;
+    }
+    try {
+      body(begin, std::min(count, begin + grain));
+    } catch (...) {
+      std::lock_guard<std::mutex> lock(failure_mutex);
+      if (!failure) failure = std::current_exception();
+      next = count;
+    }
+    --active;
+    return true;
+  }
+};
+
 namespace {
 
 // Threads kept from one parallel_for to the next. Pass 1 of a frame makes some 25 calls of a
@@ -68,13 +101,11 @@ class WorkerPool {
     for (std::thread& t : threads_) t.join();
   }
 
-  // Runs `job` on the caller and on `helpers` workers; returns when all of them have returned.
+  // Runs `job` on the caller and on `helpers` workers; returns when all of them have returned
+  // (running background chunks while it waits for them).
   void run(int helpers, const std::function<void()>& job) {
     std::lock_guard<std::mutex> one_job(job_mutex_);
-    while (static_cast<int>(threads_.size()) < helpers) {
-      const int index = static_cast<int>(threads_.size());
-      threads_.emplace_back([this, index, seen = generation_.load()] { work(index, seen); });
-    }
+    start_workers(helpers);
     {
       // The job, its helper count and its generation together: a worker that was slow to see
       // the last job reads all three of the next one, never a mix.
@@ -89,7 +120,29 @@ class WorkerPool {
       wake_.notify_all();
     }
     job();
-    while (running_.load() > 0) std::this_thread::yield();
+    while (running_.load() > 0)
+      if (!run_background_chunk()) std::this_thread::yield();
+  }
+
+  // The workers take `chunks` up whenever they have no job; false if another loop has them.
+  bool post_background(std::shared_ptr<BackgroundLoop::Chunks> chunks, int helpers) {
+    {
+      std::lock_guard<std::mutex> one_job(job_mutex_);
+      start_workers(helpers);
+    }
+    {
+      std::lock_guard<std::mutex> lock(sleep_mutex_);
+      if (background_) return false;
+      background_ = std::move(chunks);
+      has_background_ = true;
+    }
+    wake_.notify_all();
+    return true;
+  }
+  void clear_background() {
+    std::lock_guard<std::mutex> lock(sleep_mutex_);
+    background_.reset();
+    has_background_ = false;
   }
 
   // Set on the pool's threads and on a caller while its job runs: a parallel_for inside a job
@@ -99,17 +152,42 @@ class WorkerPool {
  private:
   static constexpr std::chrono::microseconds kSpin{500};
 
+  // Called with job_mutex_ held.
+  void start_workers(int helpers) {
+    while (static_cast<int>(threads_.size()) < helpers) {
+      const int index = static_cast<int>(threads_.size());
+      threads_.emplace_back([this, index, seen = generation_.load()] { work(index, seen); });
+    }
+  }
+
+  bool run_background_chunk() {
+    if (!has_background_.load()) return false;
+    std::shared_ptr<BackgroundLoop::Chunks> chunks;
+    {
+      std::lock_guard<std::mutex> lock(sleep_mutex_);
+      chunks = background_;
+    }
+    return chunks && chunks->run_one();
+  }
+
   void work(int index, std::uint64_t seen) {
     in_job = true;
     for (;;) {
-      const auto spin_until = std::chrono::steady_clock::now() + kSpin;
-      while (generation_.load() == seen && std::chrono::steady_clock::now() < spin_until) std::this_thread::yield();
-      if (generation_.load() == seen) {
-        std::unique_lock<std::mutex> lock(sleep_mutex_);
-        ++sleepers_;
-        wake_.wait(lock, [&] { return stopping_ || generation_.load() != seen; });
-        --sleepers_;
-        if (stopping_) return;
+      // Until the next job: background chunks, else a spin, else sleep.
+      auto spin_until = std::chrono::steady_clock::now() + kSpin;
+      while (generation_.load() == seen) {
+        if (run_background_chunk()) {
+          spin_until = std::chrono::steady_clock::now() + kSpin;
+        } else if (std::chrono::steady_clock::now() < spin_until) {
+          std::this_thread::yield();
+        } else {
+          std::unique_lock<std::mutex> lock(sleep_mutex_);
+          ++sleepers_;
+          wake_.wait(lock, [&] { return stopping_ || generation_.load() != seen || (background_ && background_->left()); });
+          --sleepers_;
+          if (stopping_) return;
+          spin_until = std::chrono::steady_clock::now() + kSpin;
+        }
       }
       const std::function<void()>* job;
       bool helping;
@@ -131,6 +209,8 @@ class WorkerPool {
   std::vector<std::thread> threads_;
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> sleepers_{0}, running_{0};
+  std::shared_ptr<BackgroundLoop::Chunks> background_;  // guarded by sleep_mutex_
+  std::atomic<bool> has_background_{false};
   const std::function<void()>* job_ = nullptr;
   int helpers_ = 0;
   bool stopping_ = false;
@@ -176,6 +256,41 @@ void parallel_for(std::size_t count, std::size_t grain, const std::function<void
     WorkerPool::in_job = false;
   }
   if (failure) std::rethrow_exception(failure);
+}
+
+BackgroundLoop::BackgroundLoop(std::size_t count, std::size_t grain, std::function<void(std::size_t, std::size_t)> body)
+    : chunks_(std::make_shared<Chunks>()) {
+  chunks_->count = count, chunks_->grain = std::max<std::size_t>(grain, 1), chunks_->body = std::move(body);
+  const int workers = worker_count();
+  if (workers > 1 && !WorkerPool::in_job && count > 0) {
+    posted_ = worker_pool().post_background(chunks_, workers - 1);
+    if (!posted_) throw std::logic_error("BackgroundLoop: another background loop is running");
+  }
+}
+
+BackgroundLoop::~BackgroundLoop() {
+  try {
+    finish();
+  } catch (...) {
+  }
+}
+
+void BackgroundLoop::finish() {
+  if (finished_) return;
+  finished_ = true;
+  Chunks& chunks = *chunks_;
+  if (posted_) {
+    parallel_for(static_cast<std::size_t>(worker_count()), 1, [&](std::size_t, std::size_t) {
+      while (chunks.run_one()) {
+      }
+    });
+    while (chunks.active.load() > 0) std::this_thread::yield();
+    worker_pool().clear_background();
+  } else {
+    while (chunks.run_one()) {
+    }
+  }
+  if (chunks.failure) std::rethrow_exception(chunks.failure);
 }
 
 }  // namespace sss

@@ -5,6 +5,7 @@
 #include <chrono>
 #include <cstddef>
 #include <functional>
+#include <memory>
 #include <mutex>
 #include <string>
 
@@ -38,5 +39,27 @@ class Progress {
 // thrown by a body is re-thrown on the caller's thread after all workers stop.
 void parallel_for(std::size_t count, std::size_t grain, const std::function<void(std::size_t, std::size_t)>& body,
                   Progress* progress = nullptr);
+
+// A loop whose result is needed only later, run in chunks by the pool's threads in the time they
+// would otherwise wait: while the caller runs the serial steps between its parallel_for calls, and
+// while a call's last chunks finish. finish() runs the chunks left on every thread and returns
+// when all are done, re-throwing the first exception a chunk threw; the destructor finishes too
+// (and drops the exception). `body` is called as parallel_for calls it, each chunk once, on any
+// thread; one background loop at a time. Inside a parallel_for's body, or with one worker, the
+// whole loop runs in finish().
+class BackgroundLoop {
+ public:
+  BackgroundLoop(std::size_t count, std::size_t grain, std::function<void(std::size_t, std::size_t)> body);
+  ~BackgroundLoop();
+  BackgroundLoop(const BackgroundLoop&) = delete;
+  BackgroundLoop& operator=(const BackgroundLoop&) = delete;
+  void finish();
+
+  struct Chunks;  // the loop's state, shared with the pool's threads
+
+ private:
+  std::shared_ptr<Chunks> chunks_;
+  bool posted_ = false, finished_ = false;
+};
 
 }  // namespace sss

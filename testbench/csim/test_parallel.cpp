@@ -1,5 +1,6 @@
 // parallel_for: every index once, whatever the thread count from one call to the next, inside
-// another call's body, and after a body threw.
+// another call's body, and after a body threw. BackgroundLoop: every index once while the caller
+// runs parallel_for calls and serial work, its exception at finish(), one loop at a time.
 #include "host/support/parallel.h"
 
 #include <catch2/catch.hpp>
@@ -60,6 +61,62 @@ TEST_CASE("parallel: a body's exception reaches the caller, and the next call vi
   const std::vector<int> seen = visits(500, 7);
   unsetenv("SSS_THREADS");
   CHECK(seen == std::vector<int>(500, 1));
+}
+
+TEST_CASE("parallel: a background loop visits every index once around the caller's own loops", "[parallel]") {
+  for (const char* threads : {"1", "2", "3"}) {
+    setenv("SSS_THREADS", threads, 1);
+    for (const std::size_t grain : {std::size_t{1}, std::size_t{4}}) {
+      std::vector<std::atomic<int>> seen(3000);
+      BackgroundLoop loop(seen.size(), grain, [&](std::size_t begin, std::size_t end) {
+        for (std::size_t i = begin; i < end; ++i) ++seen[i];
+      });
+      // The caller's work meanwhile: loops of its own and serial steps between them.
+      for (int round = 0; round < 20; ++round) {
+        CHECK(visits(200, 3) == std::vector<int>(200, 1));
+        volatile double serial = 0.0;
+        for (int i = 0; i < 20000; ++i) serial = serial + 1.0 / (i + 1);
+      }
+      loop.finish();
+      for (const auto& s : seen) CHECK(s.load() == 1);
+    }
+  }
+  unsetenv("SSS_THREADS");
+}
+
+TEST_CASE("parallel: a background loop's exception reaches finish(), and one loop runs at a time", "[parallel]") {
+  setenv("SSS_THREADS", "2", 1);
+  {
+    BackgroundLoop failing(100, 1, [](std::size_t begin, std::size_t) {
+      if (begin == 57) throw std::runtime_error("chunk 57");
+    });
+    CHECK_THROWS_AS(BackgroundLoop(10, 1, [](std::size_t, std::size_t) {}), std::logic_error);
+    CHECK_THROWS_AS(failing.finish(), std::runtime_error);
+  }
+  std::vector<std::atomic<int>> seen(500);
+  BackgroundLoop next(seen.size(), 7, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t i = begin; i < end; ++i) ++seen[i];
+  });
+  next.finish();
+  const std::vector<int> after = visits(500, 7);
+  unsetenv("SSS_THREADS");
+  for (const auto& s : seen) CHECK(s.load() == 1);
+  CHECK(after == std::vector<int>(500, 1));
+}
+
+TEST_CASE("parallel: a background loop inside a parallel_for body runs at its finish()", "[parallel]") {
+  setenv("SSS_THREADS", "2", 1);
+  std::vector<std::atomic<int>> seen(8 * 30);
+  parallel_for(8, 1, [&](std::size_t begin, std::size_t end) {
+    for (std::size_t outer = begin; outer < end; ++outer) {
+      BackgroundLoop inner(30, 4, [&](std::size_t b, std::size_t e) {
+        for (std::size_t i = b; i < e; ++i) ++seen[outer * 30 + i];
+      });
+      inner.finish();
+    }
+  });
+  unsetenv("SSS_THREADS");
+  for (const auto& s : seen) CHECK(s.load() == 1);
 }
 
 }  // namespace sss
