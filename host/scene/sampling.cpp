@@ -473,8 +473,10 @@ void for_each_owned_element(const std::vector<int>& owner, std::size_t first, st
   parallel_for(runs, 1, [&](std::size_t begin, std::size_t end) {
     const int lo = static_cast<int>(first + begin * (samples - first) / runs);
     const int hi = static_cast<int>(first + end * (samples - first) / runs);
-    for (std::size_t e = 0; e < owner.size(); ++e)
-      if (owner[e] >= lo && owner[e] < hi) body(static_cast<int>(e), owner[e]);
+    const int* const owners = owner.data();
+    const std::size_t slots = owner.size();
+    for (std::size_t e = 0; e < slots; ++e)
+      if (owners[e] >= lo && owners[e] < hi) body(static_cast<int>(e), owners[e]);
   });
 }
 
@@ -492,10 +494,20 @@ void take_mean_normals(const ElementCells& elements, const std::vector<int>& own
     double area = 0.0;
   };
   std::vector<Sums> sums(samples);
-  for_each_owned_element(owner, first_movable, samples, [&](int e, int s) {
-    sums[s].vector_area += elements.areas[e] * glm::dvec3(elements.points.normal(e));
-    if (centroids) sums[s].weighted += elements.areas[e] * glm::dvec3(elements.points.position(e)), sums[s].area += elements.areas[e];
-  });
+  // The arrays' data as pointers, so that the loop keeps them in registers (through the vectors it
+  // reloaded them after every store to a sum).
+  Sums* const sum = sums.data();
+  const double* const area = elements.areas.data();
+  const PointArrays& p = elements.points;
+  const float *const x = p.x.data(), *const y = p.y.data(), *const z = p.z.data();
+  const float *const nx = p.nx.data(), *const ny = p.ny.data(), *const nz = p.nz.data();
+  if (centroids)
+    for_each_owned_element(owner, first_movable, samples, [=](int e, int s) {
+      sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]);
+      sum[s].weighted += area[e] * glm::dvec3(x[e], y[e], z[e]), sum[s].area += area[e];
+    });
+  else
+    for_each_owned_element(owner, first_movable, samples, [=](int e, int s) { sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]); });
   if (centroids) centroids->resize(samples);
   for (std::size_t s = first_movable; s < samples; ++s) {
     if (glm::length(sums[s].vector_area) > 0.0) normals[s] = glm::vec3(glm::normalize(sums[s].vector_area));
@@ -648,14 +660,20 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
     // Each movable sample to its element nearest its area's centroid (of those as near, the first
     // in the elements' order).
     closest.assign(positions.size(), std::numeric_limits<float>::max());
-    for_each_owned_element(owner, first_movable, positions.size(), [&](int e, int s) {
-      const glm::vec3 d = elements.points.position(e) - centroids[s];
-      if (glm::dot(d, d) < closest[s]) closest[s] = glm::dot(d, d), positions[s] = elements.points.position(e);
+    float* const closest_distance2 = closest.data();
+    glm::vec3* const position = positions.data();
+    const glm::vec3* const centroid = centroids.data();
+    const float *const x = elements.points.x.data(), *const y = elements.points.y.data(), *const z = elements.points.z.data();
+    for_each_owned_element(owner, first_movable, positions.size(), [=](int e, int s) {
+      const glm::vec3 d = glm::vec3(x[e], y[e], z[e]) - centroid[s];
+      if (glm::dot(d, d) < closest_distance2[s]) closest_distance2[s] = glm::dot(d, d), position[s] = glm::vec3(x[e], y[e], z[e]);
     });
     measure_areas(kSameSideCosine, step + 1 < relaxation_steps);
   }
   set.areas.assign(positions.size(), 0.0);
-  for_each_owned_element(owner, 0, positions.size(), [&](int e, int s) { set.areas[s] += elements.areas[e]; });
+  double* const sample_area = set.areas.data();
+  const double* const element_area = elements.areas.data();
+  for_each_owned_element(owner, 0, positions.size(), [=](int e, int s) { sample_area[s] += element_area[e]; });
   if (coverage_rays == 1) take_own_coverage_points(set);
   else take_coverage_points(elements, Membership(elements, owner, positions.size()), coverage_rays, set);
 }
@@ -845,6 +863,9 @@ PickedSamples pick_samples(const Mesh& mesh, const AlgorithmParams& params) {
   }
   PickedSamples result;
   SampleSet& set = result.set;
+  // The surface's area summed by a worker while this thread picks (0.4 ms of the bunny's): the same
+  // sum in the same order, as a background loop of one chunk.
+  BackgroundLoop surface(1, 1, [&](std::size_t, std::size_t) { set.surface_area = surface_area(mesh); });
   SamplingStrategy strategy = params.strategy == SamplingStrategy::Auto ? SamplingStrategy::Grid : params.strategy;
   set.strategy = strategy_name(strategy);
   // The candidates: vertices on the surface. A vertex on no face (a zero normal; the Stanford
@@ -882,7 +903,7 @@ PickedSamples pick_samples(const Mesh& mesh, const AlgorithmParams& params) {
     set.positions.push_back(mesh.positions[v]);
     set.normals.push_back(mesh.normals[v]);
   }
-  set.surface_area = surface_area(mesh);
+  surface.finish();
   return result;
 }
 
