@@ -179,20 +179,24 @@ struct RdLattice {
   std::vector<std::array<Channels, kMaxGaussNodes>> rd;  // [piece][node], rho * Rd / sigma^2
   std::vector<Nodes> rho, inverse, inverse_sqrt;          // [piece][node]: rho, 1 / rho, rho^-1/2
 };
-RdLattice rd_lattice(const std::array<DipoleChannel, 3>& channels, double sigma_mm, double near_radius_mm, double r_max_mm) {
+// The lattice's pieces, not yet filled in.
+RdLattice empty_rd_lattice(double sigma_mm, double r_max_mm) {
   RdLattice lattice;
   lattice.piece = 0.5 * sigma_mm;
-  const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
   const std::size_t pieces = static_cast<std::size_t>(std::ceil((r_max_mm + 8.0 * sigma_mm) / lattice.piece)) + 1;
   lattice.rd.resize(pieces);
   for (std::vector<RdLattice::Nodes>* v : {&lattice.rho, &lattice.inverse, &lattice.inverse_sqrt}) v->resize(pieces);
-  for (std::size_t j = 0; j < pieces; ++j)
-    for (int k = 0; k < kMaxGaussNodes; ++k) {
-      const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * lattice.piece;
-      lattice.rho[j][k] = rho, lattice.inverse[j][k] = 1.0 / rho, lattice.inverse_sqrt[j][k] = 1.0 / std::sqrt(rho);
-      for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = far_field_rd(channels[c], near_radius_mm, rho) * rho / (sigma_mm * sigma_mm);
-    }
   return lattice;
+}
+// Piece j's nodes.
+void fill_rd_lattice_piece(RdLattice& lattice, const std::array<DipoleChannel, 3>& channels, double sigma_mm,
+                           double near_radius_mm, std::size_t j) {
+  const GaussRule& rule = gauss_rules()[kMaxGaussNodes];
+  for (int k = 0; k < kMaxGaussNodes; ++k) {
+    const double rho = (j + 0.5 + 0.5 * rule.nodes[k]) * lattice.piece;
+    lattice.rho[j][k] = rho, lattice.inverse[j][k] = 1.0 / rho, lattice.inverse_sqrt[j][k] = 1.0 / std::sqrt(rho);
+    for (int c = 0; c < 3; ++c) lattice.rd[j][k][c] = far_field_rd(channels[c], near_radius_mm, rho) * rho / (sigma_mm * sigma_mm);
+  }
 }
 
 // annulus_reflectance of the three channels on shared nodes (channels_share_pieces): the
@@ -452,12 +456,19 @@ RdTableBuild::RdTableBuild(const Material& material, int size, double r_max_mm, 
   table.entries.resize(size);
   e.channels = dipole_channels(material);
   e.shared = !interpolate && channels_share_pieces(e.channels, footprint_sigma_mm);
-  if (e.shared) e.lattice = rd_lattice(e.channels, footprint_sigma_mm, near_field_radius_mm, r_max_mm);
-  // Chunks of 4 entries (about 10 us on the bunny's table): a worker that has one in hand when the
-  // caller's next parallel_for starts joins it that much later.
-  e.loop.emplace(static_cast<std::size_t>(size), 4, [&e](std::size_t begin, std::size_t end) {
-    for (std::size_t i = begin; i < end; ++i) e.fill(i);
-  });
+  if (e.shared) e.lattice = empty_rd_lattice(footprint_sigma_mm, r_max_mm);
+  // The lattice's pieces, then the entries, which read them. Chunks of about 10 us on the bunny's
+  // table (16 pieces, 4 entries): a worker that has one in hand when the caller's next parallel_for
+  // starts joins it that much later.
+  std::vector<BackgroundLoop::Stage> stages;
+  stages.push_back({e.lattice.rd.size(), 16, [&e](std::size_t begin, std::size_t end) {
+                      for (std::size_t j = begin; j < end; ++j)
+                        fill_rd_lattice_piece(e.lattice, e.channels, e.table.footprint_sigma_mm, e.table.near_field_radius_mm, j);
+                    }});
+  stages.push_back({static_cast<std::size_t>(size), 4, [&e](std::size_t begin, std::size_t end) {
+                      for (std::size_t i = begin; i < end; ++i) e.fill(i);
+                    }});
+  e.loop.emplace(std::move(stages));
 }
 
 RdTableBuild::~RdTableBuild() = default;

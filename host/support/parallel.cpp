@@ -8,7 +8,6 @@
 #include <cstdio>
 #include <cstdlib>
 #include <exception>
-#include <stdexcept>
 #include <thread>
 #include <vector>
 
@@ -50,35 +49,69 @@ void Progress::advance(std::size_t done) {
   printed_ = true;
 }
 
-// Hands out a background loop's chunks: `active` counts the threads between taking a chunk and
-// returning from it, so that once `next` has passed `count` and `active` is 0 no body runs or
-// will run (a thread counts itself active before it takes a chunk).
+// Hands out a background loop's chunks, numbered through its stages in order: a stage's chunks
+// wait until every chunk of the one before has returned. `active` counts the threads between
+// taking a chunk and returning from it, so that once `next` has passed the last chunk and `active`
+// is 0 no body runs or will run (a thread counts itself active before it takes a chunk).
 struct BackgroundLoop::Chunks {
-  std::size_t count, grain;
-  std::function<void(std::size_t, std::size_t)> body;
+  std::vector<Stage> stages;
+  std::vector<std::size_t> first_chunk;                  // each stage's first chunk, then the total
+  std::unique_ptr<std::atomic<std::size_t>[]> returned;  // each stage's chunks returned
   std::atomic<std::size_t> next{0};
   std::atomic<int> active{0};
   std::mutex failure_mutex;
   std::exception_ptr failure;
 
-  bool left() const { return next.load() < count; }
-  // Runs one chunk on this thread; false when none was left.
+  explicit Chunks(std::vector<Stage> all) : stages(std::move(all)), returned(new std::atomic<std::size_t>[stages.size()]) {
+    first_chunk.push_back(0);
+    for (std::size_t s = 0; s < stages.size(); ++s) {
+      stages[s].grain = std::max<std::size_t>(stages[s].grain, 1);
+      first_chunk.push_back(first_chunk.back() + (stages[s].count + stages[s].grain - 1) / stages[s].grain);
+      returned[s] = 0;
+    }
+  }
+  std::size_t total() const { return first_chunk.back(); }
+  std::size_t stage_of(std::size_t chunk) const {
+    return static_cast<std::size_t>(std::upper_bound(first_chunk.begin(), first_chunk.end(), chunk) - first_chunk.begin()) - 1;
+  }
+  bool ready(std::size_t chunk) const {
+    const std::size_t s = stage_of(chunk);
+    for (std::size_t before = 0; before < s; ++before)  // not only the one before: it may be empty
+      if (returned[before].load() != first_chunk[before + 1] - first_chunk[before]) return false;
+    return true;
+  }
+  bool left() const {
+    const std::size_t chunk = next.load();
+    return chunk < total() && ready(chunk);
+  }
+  // Runs one chunk on this thread; false when none was left or ready.
   bool run_one() {
     ++active;
-    const std::size_t begin = next.fetch_add(grain);
-    if (begin >= count) {
-      --active;
-      return false;
-    }
+    std::size_t chunk = next.load();
+    do {
+      if (chunk >= total() || !ready(chunk)) {
+        --active;
+        return false;
+      }
+    } while (!next.compare_exchange_weak(chunk, chunk + 1));
+    const std::size_t s = stage_of(chunk);
+    const Stage& stage = stages[s];
+    const std::size_t begin = (chunk - first_chunk[s]) * stage.grain;
     try {
-      body(begin, std::min(count, begin + grain));
+      stage.body(begin, std::min(stage.count, begin + stage.grain));
     } catch (...) {
       std::lock_guard<std::mutex> lock(failure_mutex);
       if (!failure) failure = std::current_exception();
-      next = count;
+      next = total();
     }
+    ++returned[s];
     --active;
     return true;
+  }
+  // Runs chunks until none is left to hand out, waiting where a stage waits for another thread's.
+  void run_all() {
+    while (next.load() < total())
+      if (!run_one()) std::this_thread::yield();
   }
 };
 
@@ -124,25 +157,23 @@ class WorkerPool {
       if (!run_background_chunk()) std::this_thread::yield();
   }
 
-  // The workers take `chunks` up whenever they have no job; false if another loop has them.
-  bool post_background(std::shared_ptr<BackgroundLoop::Chunks> chunks, int helpers) {
+  // The workers take up `chunks` whenever they have no job, after those of the loops posted before.
+  void post_background(std::shared_ptr<BackgroundLoop::Chunks> chunks, int helpers) {
     {
       std::lock_guard<std::mutex> one_job(job_mutex_);
       start_workers(helpers);
     }
     {
       std::lock_guard<std::mutex> lock(sleep_mutex_);
-      if (background_) return false;
-      background_ = std::move(chunks);
+      background_.push_back(std::move(chunks));
       has_background_ = true;
     }
     wake_.notify_all();
-    return true;
   }
-  void clear_background() {
+  void remove_background(const BackgroundLoop::Chunks* chunks) {
     std::lock_guard<std::mutex> lock(sleep_mutex_);
-    background_.reset();
-    has_background_ = false;
+    std::erase_if(background_, [&](const auto& posted) { return posted.get() == chunks; });
+    has_background_ = !background_.empty();
   }
 
   // Set on the pool's threads and on a caller while its job runs: a parallel_for inside a job
@@ -160,12 +191,19 @@ class WorkerPool {
     }
   }
 
+  // With sleep_mutex_ held: the first posted loop with chunks left, or null.
+  std::shared_ptr<BackgroundLoop::Chunks> background_with_chunks() const {
+    for (const auto& chunks : background_)
+      if (chunks->left()) return chunks;
+    return nullptr;
+  }
+
   bool run_background_chunk() {
     if (!has_background_.load()) return false;
     std::shared_ptr<BackgroundLoop::Chunks> chunks;
     {
       std::lock_guard<std::mutex> lock(sleep_mutex_);
-      chunks = background_;
+      chunks = background_with_chunks();
     }
     return chunks && chunks->run_one();
   }
@@ -183,7 +221,7 @@ class WorkerPool {
         } else {
           std::unique_lock<std::mutex> lock(sleep_mutex_);
           ++sleepers_;
-          wake_.wait(lock, [&] { return stopping_ || generation_.load() != seen || (background_ && background_->left()); });
+          wake_.wait(lock, [&] { return stopping_ || generation_.load() != seen || background_with_chunks(); });
           --sleepers_;
           if (stopping_) return;
           spin_until = std::chrono::steady_clock::now() + kSpin;
@@ -209,7 +247,7 @@ class WorkerPool {
   std::vector<std::thread> threads_;
   std::atomic<std::uint64_t> generation_{0};
   std::atomic<int> sleepers_{0}, running_{0};
-  std::shared_ptr<BackgroundLoop::Chunks> background_;  // guarded by sleep_mutex_
+  std::vector<std::shared_ptr<BackgroundLoop::Chunks>> background_;  // guarded by sleep_mutex_
   std::atomic<bool> has_background_{false};
   const std::function<void()>* job_ = nullptr;
   int helpers_ = 0;
@@ -259,12 +297,13 @@ void parallel_for(std::size_t count, std::size_t grain, const std::function<void
 }
 
 BackgroundLoop::BackgroundLoop(std::size_t count, std::size_t grain, std::function<void(std::size_t, std::size_t)> body)
-    : chunks_(std::make_shared<Chunks>()) {
-  chunks_->count = count, chunks_->grain = std::max<std::size_t>(grain, 1), chunks_->body = std::move(body);
+    : BackgroundLoop(std::vector<Stage>{{count, grain, std::move(body)}}) {}
+
+BackgroundLoop::BackgroundLoop(std::vector<Stage> stages) : chunks_(std::make_shared<Chunks>(std::move(stages))) {
   const int workers = worker_count();
-  if (workers > 1 && !WorkerPool::in_job && count > 0) {
-    posted_ = worker_pool().post_background(chunks_, workers - 1);
-    if (!posted_) throw std::logic_error("BackgroundLoop: another background loop is running");
+  if (workers > 1 && !WorkerPool::in_job && chunks_->total() > 0) {
+    worker_pool().post_background(chunks_, workers - 1);
+    posted_ = true;
   }
 }
 
@@ -280,15 +319,11 @@ void BackgroundLoop::finish() {
   finished_ = true;
   Chunks& chunks = *chunks_;
   if (posted_) {
-    parallel_for(static_cast<std::size_t>(worker_count()), 1, [&](std::size_t, std::size_t) {
-      while (chunks.run_one()) {
-      }
-    });
+    parallel_for(static_cast<std::size_t>(worker_count()), 1, [&](std::size_t, std::size_t) { chunks.run_all(); });
     while (chunks.active.load() > 0) std::this_thread::yield();
-    worker_pool().clear_background();
+    worker_pool().remove_background(chunks_.get());
   } else {
-    while (chunks.run_one()) {
-    }
+    chunks.run_all();
   }
   if (chunks.failure) std::rethrow_exception(chunks.failure);
 }

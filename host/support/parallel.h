@@ -8,6 +8,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 namespace sss {
 
@@ -45,10 +46,16 @@ void parallel_for(std::size_t count, std::size_t grain, const std::function<void
 // while a call's last chunks finish. finish() runs the chunks left on every thread and returns
 // when all are done, re-throwing the first exception a chunk threw; the destructor finishes too
 // (and drops the exception). `body` is called as parallel_for calls it, each chunk once, on any
-// thread; one background loop at a time. Inside a parallel_for's body, or with one worker, the
-// whole loop runs in finish().
+// thread. Loops posted while others run wait for their chunks behind theirs. Inside a
+// parallel_for's body, or with one worker, the whole loop runs in finish().
 class BackgroundLoop {
  public:
+  // A loop in stages: a stage's chunks start once every chunk of the stage before it has returned.
+  struct Stage {
+    std::size_t count, grain;
+    std::function<void(std::size_t, std::size_t)> body;
+  };
+  explicit BackgroundLoop(std::vector<Stage> stages);
   BackgroundLoop(std::size_t count, std::size_t grain, std::function<void(std::size_t, std::size_t)> body);
   ~BackgroundLoop();
   BackgroundLoop(const BackgroundLoop&) = delete;

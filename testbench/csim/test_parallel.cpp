@@ -1,13 +1,15 @@
 // parallel_for: every index once, whatever the thread count from one call to the next, inside
 // another call's body, and after a body threw. BackgroundLoop: every index once while the caller
-// runs parallel_for calls and serial work, its exception at finish(), one loop at a time.
+// runs parallel_for calls and serial work, its exception at finish(), two loops at once.
 #include "host/support/parallel.h"
 
 #include <catch2/catch.hpp>
 
 #include <atomic>
+#include <chrono>
 #include <cstdlib>
 #include <stdexcept>
+#include <thread>
 #include <vector>
 
 namespace sss {
@@ -84,13 +86,46 @@ TEST_CASE("parallel: a background loop visits every index once around the caller
   unsetenv("SSS_THREADS");
 }
 
-TEST_CASE("parallel: a background loop's exception reaches finish(), and one loop runs at a time", "[parallel]") {
+TEST_CASE("parallel: a background loop's stage starts after every chunk of the one before", "[parallel]") {
+  for (const char* threads : {"1", "2", "3"}) {
+    setenv("SSS_THREADS", threads, 1);
+    std::vector<std::atomic<int>> first(600);
+    std::atomic<int> early{0}, second{0};
+    std::vector<BackgroundLoop::Stage> stages;
+    // Each chunk of the first stage is slow, so that another thread would start the third while it
+    // runs if the stages did not wait.
+    stages.push_back({first.size(), 30, [&](std::size_t begin, std::size_t end) {
+                        std::this_thread::sleep_for(std::chrono::microseconds(100));
+                        for (std::size_t i = begin; i < end; ++i) ++first[i];
+                      }});
+    stages.push_back({0, 1, [](std::size_t, std::size_t) {}});  // an empty stage passes at once
+    stages.push_back({200, 2, [&](std::size_t begin, std::size_t end) {
+                        for (const auto& f : first)
+                          if (f.load() != 1) ++early;
+                        second += static_cast<int>(end - begin);
+                      }});
+    BackgroundLoop loop(std::move(stages));
+    for (int round = 0; round < 10; ++round) CHECK(visits(300, 5) == std::vector<int>(300, 1));
+    loop.finish();
+    CHECK(early.load() == 0);
+    CHECK(second.load() == 200);
+  }
+  unsetenv("SSS_THREADS");
+}
+
+TEST_CASE("parallel: a background loop's exception reaches finish(), and two loops run at once", "[parallel]") {
   setenv("SSS_THREADS", "2", 1);
   {
     BackgroundLoop failing(100, 1, [](std::size_t begin, std::size_t) {
       if (begin == 57) throw std::runtime_error("chunk 57");
     });
-    CHECK_THROWS_AS(BackgroundLoop(10, 1, [](std::size_t, std::size_t) {}), std::logic_error);
+    std::vector<std::atomic<int>> second(300);
+    BackgroundLoop other(second.size(), 2, [&](std::size_t begin, std::size_t end) {
+      for (std::size_t i = begin; i < end; ++i) ++second[i];
+    });
+    CHECK(visits(100, 1) == std::vector<int>(100, 1));
+    other.finish();
+    for (const auto& s : second) CHECK(s.load() == 1);
     CHECK_THROWS_AS(failing.finish(), std::runtime_error);
   }
   std::vector<std::atomic<int>> seen(500);
