@@ -500,9 +500,10 @@ void for_each_owned_element(const FilledLaterVector<int>& owner, std::size_t fir
 // triangles (on the bunny at STL 2048 the per-pixel p99 fell from 10.7 % to 9.3 %, the median from
 // 1.09 % to 0.99 %; the mean normal's shorter length, kept, made both worse: docs/accuracy.md).
 // With `centroids`, each movable sample's area centroid too (for Lloyd's step), from the same
-// walk over its elements.
+// walk over its elements; with `areas` instead, every sample's area (the walk then takes the
+// samples that stay too).
 void take_mean_normals(const ElementCells& elements, const FilledLaterVector<int>& owner, std::size_t first_movable,
-                       std::vector<glm::vec3>& normals, std::vector<glm::vec3>* centroids) {
+                       std::vector<glm::vec3>& normals, std::vector<glm::vec3>* centroids, std::vector<double>* areas) {
   const std::size_t samples = normals.size();
   struct Sums {
     glm::dvec3 vector_area{0.0}, weighted{0.0};
@@ -521,9 +522,18 @@ void take_mean_normals(const ElementCells& elements, const FilledLaterVector<int
       sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]);
       sum[s].weighted += area[e] * glm::dvec3(x[e], y[e], z[e]), sum[s].area += area[e];
     });
+  else if (areas)
+    for_each_owned_element(owner, 0, samples, [=](int e, int s) {
+      sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]);
+      sum[s].area += area[e];
+    });
   else
     for_each_owned_element(owner, first_movable, samples, [=](int e, int s) { sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]); });
   if (centroids) centroids->resize(samples);
+  if (areas) {
+    areas->resize(samples);
+    for (std::size_t s = 0; s < samples; ++s) (*areas)[s] = sums[s].area;
+  }
   for (std::size_t s = first_movable; s < samples; ++s) {
     if (glm::length(sums[s].vector_area) > 0.0) normals[s] = glm::vec3(glm::normalize(sums[s].vector_area));
     if (centroids) (*centroids)[s] = glm::vec3(sums[s].weighted / sums[s].area);  // NaN for no area: such a sample stays
@@ -663,13 +673,15 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   FilledLaterVector<int> owner;
   std::vector<glm::vec3> centroids;
   // Each element to its nearest sample within the cone, then the movable samples' mean normals
-  // (and, while Lloyd's steps remain, their areas' centroids).
-  auto measure_areas = [&](float min_cosine, bool relaxing) {
+  // (and, while Lloyd's steps remain, their areas' centroids; after the last, the areas).
+  enum class Then { Normals, Centroids, Areas };
+  auto measure_areas = [&](float min_cosine, Then then) {
     nearest_samples(elements, grid, positions, normals, min_cosine, owner);
-    take_mean_normals(elements, owner, first_movable, normals, relaxing ? &centroids : nullptr);
+    take_mean_normals(elements, owner, first_movable, normals, then == Then::Centroids ? &centroids : nullptr,
+                      then == Then::Areas ? &set.areas : nullptr);
   };
-  measure_areas(kThinWallCosine, false);
-  measure_areas(kSameSideCosine, relaxation_steps > 0);
+  measure_areas(kThinWallCosine, Then::Normals);
+  measure_areas(kSameSideCosine, relaxation_steps > 0 ? Then::Centroids : Then::Areas);
   std::vector<float> closest;
   for (int step = 0; step < relaxation_steps; ++step) {
     // Each movable sample to its element nearest its area's centroid (of those as near, the first
@@ -683,12 +695,8 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
       const glm::vec3 d = glm::vec3(x[e], y[e], z[e]) - centroid[s];
       if (glm::dot(d, d) < closest_distance2[s]) closest_distance2[s] = glm::dot(d, d), position[s] = glm::vec3(x[e], y[e], z[e]);
     });
-    measure_areas(kSameSideCosine, step + 1 < relaxation_steps);
+    measure_areas(kSameSideCosine, step + 1 < relaxation_steps ? Then::Centroids : Then::Areas);
   }
-  set.areas.assign(positions.size(), 0.0);
-  double* const sample_area = set.areas.data();
-  const double* const element_area = elements.areas.data();
-  for_each_owned_element(owner, 0, positions.size(), [=](int e, int s) { sample_area[s] += element_area[e]; });
   if (coverage_rays == 1) take_own_coverage_points(set);
   else take_coverage_points(elements, Membership(elements, owner, positions.size()), coverage_rays, set);
 }
