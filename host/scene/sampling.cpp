@@ -490,8 +490,9 @@ void for_each_owned_element(const FilledLaterVector<int>& owner, std::size_t fir
     const int hi = static_cast<int>(first + end * (samples - first) / runs);
     const int* const owners = owner.data();
     const std::size_t slots = owner.size();
+    const Body local = body;  // its captures in registers: through the reference they were reloaded after every store
     for (std::size_t e = 0; e < slots; ++e)
-      if (owners[e] >= lo && owners[e] < hi) body(static_cast<int>(e), owners[e]);
+      if (owners[e] >= lo && owners[e] < hi) local(static_cast<int>(e), owners[e]);
   });
 }
 
