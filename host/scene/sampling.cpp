@@ -1,7 +1,6 @@
 #include "host/scene/sampling.h"
 #include "host/support/errors.h"
 
-#include "host/support/filled_later.h"
 #include "host/support/parallel.h"
 
 #include <algorithm>
@@ -76,11 +75,8 @@ class Subdivision {
  public:
   // `total`: the mesh's surface area.
   Subdivision(const Mesh& mesh, double total, std::size_t samples, int per_sample)
-      : mesh_(mesh), cuts_(mesh.triangles.size()), first_(mesh.triangles.size() + 1, 0) {
-    if (!(total > 0.0) || samples == 0) {
-      std::fill(cuts_.begin(), cuts_.end(), 0);
-      return;
-    }
+      : mesh_(mesh), cuts_(mesh.triangles.size(), 0), first_(mesh.triangles.size() + 1, 0) {
+    if (!(total > 0.0) || samples == 0) return;
     // An equilateral element of edge h has 0.43 h^2 of area.
     const double element_area = total / (static_cast<double>(samples) * per_sample);
     const double edge = std::sqrt(element_area / 0.43);
@@ -93,10 +89,7 @@ class Subdivision {
         const glm::uvec3 tri = mesh.triangles[t];
         const glm::vec3 p0 = mesh.positions[tri.x], p1 = mesh.positions[tri.y], p2 = mesh.positions[tri.z];
         const double area = triangle_area(p0, p1, p2);
-        if (!(area > 0.0)) {  // degenerate: no elements
-          cuts_[t] = 0;
-          continue;
-        }
+        if (!(area > 0.0)) continue;  // degenerate: no elements
         const float longest2 = std::max({glm::dot(p1 - p0, p1 - p0), glm::dot(p2 - p1, p2 - p1), glm::dot(p0 - p2, p0 - p2)});
         if (area < kWholeArea * element_area && longest2 < whole_length2) {
           cuts_[t] = 1;
@@ -150,7 +143,7 @@ class Subdivision {
  private:
   static double triangle_area(glm::vec3 p0, glm::vec3 p1, glm::vec3 p2) { return 0.5 * glm::length(glm::cross(p1 - p0, p2 - p0)); }
   const Mesh& mesh_;
-  FilledLaterVector<int> cuts_;      // each triangle's n (0 for a degenerate one)
+  std::vector<int> cuts_;            // each triangle's n (0 for a degenerate one)
   std::vector<std::size_t> first_;   // each triangle's first element
 };
 
@@ -209,9 +202,9 @@ class CellGrid {
 // Positions and normals as separate arrays, so that one cell's elements are compared with its
 // candidate samples by vector instructions.
 struct PointArrays {
-  FilledLaterVector<float> x, y, z, nx, ny, nz;
+  std::vector<float> x, y, z, nx, ny, nz;
   void resize(std::size_t n) {
-    for (FilledLaterVector<float>* v : {&x, &y, &z, &nx, &ny, &nz}) v->resize(n);
+    for (std::vector<float>* v : {&x, &y, &z, &nx, &ny, &nz}) v->resize(n);
   }
   void set(std::size_t i, glm::vec3 p, glm::vec3 n) {
     x[i] = p.x, y[i] = p.y, z[i] = p.z;
@@ -234,7 +227,7 @@ struct ElementCells {
   ElementCells(const Subdivision& subdivision, const CellGrid& grid) {
     // Each element's cell, then the occupied cells' runs and each element's slot in them: a
     // counting sort, which keeps the elements' order within a cell.
-    FilledLaterVector<int> cell_of(subdivision.elements());
+    std::vector<int> cell_of(subdivision.elements());
     parallel_for(subdivision.triangles(), 1024, [&](std::size_t begin, std::size_t end) {
       for (std::size_t t = begin; t < end; ++t)
         subdivision.for_each_element<false>(t, [&](std::size_t e, glm::vec3 p, glm::vec3, double) {
@@ -254,16 +247,8 @@ struct ElementCells {
     slot_of.resize(cell_of.size());
     for (std::size_t e = 0; e < cell_of.size(); ++e) slot_of[e] = next_slot[cell_of[e]]++;
     points.resize(padded_size);
-    areas.resize(padded_size);
-    parallel_for(occupied.size(), 256, [&](std::size_t begin, std::size_t end) {
-      for (std::size_t o = begin; o < end; ++o) {
-        const int padding_end = (occupied[o].count + kLanes - 1) / kLanes * kLanes;
-        for (int slot = occupied[o].first + occupied[o].count; slot < occupied[o].first + padding_end; ++slot) {
-          points.set(static_cast<std::size_t>(slot), glm::vec3(std::numeric_limits<float>::max(), 0.0f, 0.0f), glm::vec3(0.0f));
-          areas[static_cast<std::size_t>(slot)] = 0.0;
-        }
-      }
-    });
+    std::fill(points.x.begin(), points.x.end(), std::numeric_limits<float>::max());
+    areas.assign(padded_size, 0.0);
     parallel_for(subdivision.triangles(), 1024, [&](std::size_t begin, std::size_t end) {
       for (std::size_t t = begin; t < end; ++t)
         subdivision.for_each_element<true>(t, [&](std::size_t e, glm::vec3 p, glm::vec3 n, double area) {
@@ -293,8 +278,8 @@ struct ElementCells {
   std::size_t slots() const { return areas.size(); }
   std::vector<Cell> occupied;
   PointArrays points;
-  FilledLaterVector<double> areas;
-  FilledLaterVector<int> slot_of;  // each element's slot, in the order the elements were made
+  std::vector<double> areas;
+  std::vector<int> slot_of;  // each element's slot, in the order the elements were made
   std::vector<Row> rows;
   std::vector<int> row_start;
 };
@@ -382,7 +367,7 @@ class SampleCells {
 // `owner` gets each slot's sample (-1 for a padding slot); it keeps its memory from one pass to
 // the next.
 void nearest_samples(const ElementCells& element_cells, const CellGrid& grid, const std::vector<glm::vec3>& positions,
-                     const std::vector<glm::vec3>& normals, float min_cosine, FilledLaterVector<int>& owner) {
+                     const std::vector<glm::vec3>& normals, float min_cosine, std::vector<int>& owner) {
   owner.resize(element_cells.slots());
   const SampleCells samples(grid, positions, normals);
   using Floats = xsimd::batch<float>;
@@ -462,7 +447,7 @@ constexpr float kSameSideCosine = 0.8f;  // 37 degrees
 // through the cells' order instead, one step's seeds left the bunny's three-light rel. RMSE 0.09
 // points worse).
 struct Membership {
-  Membership(const ElementCells& elements, const FilledLaterVector<int>& owner, std::size_t samples) : start(samples + 1, 0) {
+  Membership(const ElementCells& elements, const std::vector<int>& owner, std::size_t samples) : start(samples + 1, 0) {
     for (int slot : elements.slot_of) ++start[owner[slot] + 1];
     for (std::size_t s = 1; s < start.size(); ++s) start[s] += start[s - 1];
     element.resize(elements.slot_of.size());
@@ -482,7 +467,7 @@ struct Membership {
 // same terms in the same order whatever the threads, reading the elements' arrays in order (a
 // counting sort by owner before each sum, and the sums' gathers, cost 1 to 1.5 ms more a build).
 template <class Body>
-void for_each_owned_element(const FilledLaterVector<int>& owner, std::size_t first, std::size_t samples, const Body& body) {
+void for_each_owned_element(const std::vector<int>& owner, std::size_t first, std::size_t samples, const Body& body) {
   if (first >= samples) return;
   const std::size_t runs = std::min<std::size_t>(static_cast<std::size_t>(worker_count()), samples - first);
   parallel_for(runs, 1, [&](std::size_t begin, std::size_t end) {
@@ -503,7 +488,7 @@ void for_each_owned_element(const FilledLaterVector<int>& owner, std::size_t fir
 // With `centroids`, each movable sample's area centroid too (for Lloyd's step), from the same
 // walk over its elements; with `areas` instead, every sample's area (the walk then takes the
 // samples that stay too).
-void take_mean_normals(const ElementCells& elements, const FilledLaterVector<int>& owner, std::size_t first_movable,
+void take_mean_normals(const ElementCells& elements, const std::vector<int>& owner, std::size_t first_movable,
                        std::vector<glm::vec3>& normals, std::vector<glm::vec3>* centroids, std::vector<double>* areas) {
   const std::size_t samples = normals.size();
   struct Sums {
@@ -671,7 +656,7 @@ void sample_areas(const Mesh& mesh, SampleSet& set, int relaxation_steps, int co
   const double spacing = std::sqrt(surface / std::max<std::size_t>(positions.size(), 1));
   const CellGrid grid(bounding_box(mesh.positions), static_cast<float>(spacing));
   const ElementCells elements(Subdivision(mesh, surface, positions.size(), kElementsPerSample), grid);
-  FilledLaterVector<int> owner;
+  std::vector<int> owner;
   std::vector<glm::vec3> centroids;
   // Each element to its nearest sample within the cone, then the movable samples' mean normals
   // (and, while Lloyd's steps remain, their areas' centroids; after the last, the areas).
