@@ -503,18 +503,17 @@ void take_mean_normals(const ElementCells& elements, const std::vector<int>& own
   const PointArrays& p = elements.points;
   const float *const x = p.x.data(), *const y = p.y.data(), *const z = p.z.data();
   const float *const nx = p.nx.data(), *const ny = p.ny.data(), *const nz = p.nz.data();
-  if (centroids)
-    for_each_owned_element(owner, first_movable, samples, [=](int e, int s) {
+  // One walk for each set of sums, so that a walk adds only the ones it is asked for.
+  auto walk = [&]<bool kWeighted, bool kArea>(std::size_t first) {
+    for_each_owned_element(owner, first, samples, [=](int e, int s) {
       sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]);
-      sum[s].weighted += area[e] * glm::dvec3(x[e], y[e], z[e]), sum[s].area += area[e];
+      if constexpr (kWeighted) sum[s].weighted += area[e] * glm::dvec3(x[e], y[e], z[e]);
+      if constexpr (kArea) sum[s].area += area[e];
     });
-  else if (areas)
-    for_each_owned_element(owner, 0, samples, [=](int e, int s) {
-      sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]);
-      sum[s].area += area[e];
-    });
-  else
-    for_each_owned_element(owner, first_movable, samples, [=](int e, int s) { sum[s].vector_area += area[e] * glm::dvec3(nx[e], ny[e], nz[e]); });
+  };
+  if (centroids) walk.template operator()<true, true>(first_movable);
+  else if (areas) walk.template operator()<false, true>(0);
+  else walk.template operator()<false, false>(first_movable);
   if (centroids) centroids->resize(samples);
   if (areas) {
     areas->resize(samples);
